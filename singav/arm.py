@@ -1,0 +1,202 @@
+"""The :class:`Arm`: a 6-DOF PUMA-pattern arm, its limits, its Pinocchio model and kinematics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate, kinematics
+from .exceptions import UnreachablePose
+from .kinematics import DH
+
+Array = NDArray[np.float64]
+
+
+class Arm:
+    """A 6-DOF arm with the PUMA pattern (z1 ⊥ z2, z2 ∥ z3, spherical wrist).
+
+    Joint configurations ``q`` are the six joint angles (rad); twists are ``[v; w]`` of the tool
+    point in the base frame (m/s, rad/s). Arms with a DH table (:attr:`dh` not ``None``) use the
+    paper's closed forms; the Pinocchio :attr:`model` is built from the same URDF and serves as
+    the reference and for the baselines.
+
+    Attributes:
+        name: robot name.
+        dh: modified-DH lengths (m), or ``None`` for an arm built from a URDF only.
+        q_min, q_max: joint position limits (rad), shape (6,).
+        qd_max: joint velocity limits (rad/s), shape (6,).
+        urdf_path: the URDF the model was built from.
+        model: Pinocchio model; ``data`` its data; ``tool_frame_id`` the tool frame's id.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        model: pin.Model,
+        tool_frame: str,
+        urdf_path: Path,
+        *,
+        dh: DH | None = None,
+        q_min: ArrayLike | None = None,
+        q_max: ArrayLike | None = None,
+        qd_max: ArrayLike | None = None,
+        joint_ids: tuple[int, ...] | None = None,
+    ) -> None:
+        self.name = name
+        self.model = model
+        self.data = model.createData()
+        self.urdf_path = Path(urdf_path)
+        self.dh = dh
+        if not model.existFrame(tool_frame):
+            raise ValueError(f"{urdf_path}: no frame named {tool_frame!r}")
+        self.tool_frame = tool_frame
+        self.tool_frame_id = model.getFrameId(tool_frame)
+        if model.nv != 6:
+            raise ValueError(f"{name}: expected 6 velocity DOF, got nv = {model.nv}")
+        self.joint_ids = joint_ids if joint_ids is not None else tuple(range(1, 7))
+        self._iq = [model.joints[j].idx_q for j in self.joint_ids]
+        self._nq = [model.joints[j].nq for j in self.joint_ids]
+        lo = np.array([model.lowerPositionLimit[i] if n == 1 else -np.inf
+                       for i, n in zip(self._iq, self._nq, strict=True)])
+        hi = np.array([model.upperPositionLimit[i] if n == 1 else np.inf
+                       for i, n in zip(self._iq, self._nq, strict=True)])
+        self.q_min = lo if q_min is None else _validate.vector(q_min, 6, "q_min")
+        self.q_max = hi if q_max is None else _validate.vector(q_max, 6, "q_max")
+        self.qd_max = (np.asarray(model.velocityLimit, dtype=float).copy() if qd_max is None
+                       else _validate.vector(qd_max, 6, "qd_max"))
+        if np.any(self.q_min >= self.q_max):
+            raise ValueError(f"{name}: q_min must be < q_max")
+        if np.any(self.qd_max <= 0):
+            raise ValueError(f"{name}: qd_max must be > 0")
+
+    # DH lengths (m); raise AttributeError-like ValueError for URDF-only arms
+    def _dh(self) -> DH:
+        if self.dh is None:
+            raise ValueError(f"{self.name} has no DH table (built from a URDF)")
+        return self.dh
+
+    a1 = property(lambda self: self._dh().a1, doc="a1 (m)")
+    a2 = property(lambda self: self._dh().a2, doc="a2 (m)")
+    a3 = property(lambda self: self._dh().a3, doc="a3 (m)")
+    d3 = property(lambda self: self._dh().d3, doc="d3 (m)")
+    d4 = property(lambda self: self._dh().d4, doc="d4 (m)")
+    d6 = property(lambda self: self._dh().d6, doc="d6 (m)")
+
+    def __repr__(self) -> str:
+        return f"Arm({self.name!r}, dh={self.dh}, urdf={self.urdf_path.name})"
+
+    # ------------------------------------------------------------------ Pinocchio side
+    def to_pinocchio(self, q: ArrayLike) -> Array:
+        """Pinocchio configuration of the six joint angles ``q`` (continuous joints → cos, sin)."""
+        q = _validate.vector(q, 6, "q")
+        qp = pin.neutral(self.model)
+        for k, (i, n) in enumerate(zip(self._iq, self._nq, strict=True)):
+            if n == 1:
+                qp[i] = q[k]
+            else:
+                qp[i], qp[i + 1] = np.cos(q[k]), np.sin(q[k])
+        return qp
+
+    def from_pinocchio(self, qp: ArrayLike) -> Array:
+        """The six joint angles (rad) of a Pinocchio configuration."""
+        qp = _validate.vector(qp, self.model.nq, "qp")
+        out = np.empty(6)
+        for k, (i, n) in enumerate(zip(self._iq, self._nq, strict=True)):
+            out[k] = qp[i] if n == 1 else np.arctan2(qp[i + 1], qp[i])
+        return out
+
+    def pin_fk(self, q: ArrayLike) -> pin.SE3:
+        """Tool-frame placement from Pinocchio (reference for :meth:`fk`)."""
+        pin.framesForwardKinematics(self.model, self.data, self.to_pinocchio(q))
+        return pin.SE3(self.data.oMf[self.tool_frame_id])
+
+    def pin_jacobian(self, q: ArrayLike) -> Array:
+        """Tool-frame Jacobian from Pinocchio, ``LOCAL_WORLD_ALIGNED``, rows [v; w] (6x6)."""
+        return pin.computeFrameJacobian(
+            self.model, self.data, self.to_pinocchio(q), self.tool_frame_id,
+            pin.LOCAL_WORLD_ALIGNED,
+        )
+
+    # ------------------------------------------------------------------ kinematics
+    def fk(self, q: ArrayLike) -> pin.SE3:
+        """Tool frame in the base frame (eqs. 2-3; Pinocchio for URDF-only arms)."""
+        if self.dh is None:
+            return self.pin_fk(q)
+        return kinematics.fk(self.dh, q)
+
+    def jacobian(self, q: ArrayLike) -> Array:
+        """Geometric Jacobian (6x6) at the tool point, rows [v; w] in the base frame."""
+        if self.dh is None:
+            return self.pin_jacobian(q)
+        return kinematics.jacobian(self.dh, q)
+
+    def wrist_blocks(self, q: ArrayLike) -> tuple[Array, Array, Array]:
+        """Blocks (J11, J21, J22) of the wrist-point Jacobian (eqs. 10-11)."""
+        return kinematics.wrist_blocks(self._dh(), q)
+
+    def factors(self, q: ArrayLike) -> Array:
+        """Singular factors [k1, k2, k3] (eq. 14) in (m, m, 1)."""
+        return kinematics.factors(self._dh(), q)
+
+    @staticmethod
+    def euler_zyx(R: ArrayLike) -> Array:
+        """Z-Y-X Euler angles (eq. 4) of a rotation matrix, rad."""
+        return kinematics.euler_zyx(R)
+
+    @staticmethod
+    def rotation_zyx(angles: ArrayLike) -> Array:
+        """Rotation matrix of Z-Y-X Euler angles (inverse of eq. 4)."""
+        return kinematics.rotation_zyx(angles)
+
+    def ik(self, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
+        """All closed-form IK solutions (eq. 5), shape (n, 6); n = 0 if unreachable."""
+        return kinematics.ik(self._dh(), pose, q_ref)
+
+    def within_limits(self, q: ArrayLike) -> bool:
+        """Whether ``q`` lies within [q_min, q_max]."""
+        q = _validate.vector(q, 6, "q")
+        return bool(np.all(q >= self.q_min) and np.all(q <= self.q_max))
+
+    def nearest_solution(self, solutions: ArrayLike, q_ref: ArrayLike) -> Array:
+        """The candidate nearest ``q_ref`` within the limits, each joint shifted by 2πk.
+
+        Raises:
+            UnreachablePose: if no candidate fits the joint limits.
+        """
+        q_ref = _validate.vector(q_ref, 6, "q_ref")
+        sols = np.asarray(solutions, dtype=float).reshape(-1, 6)
+        best, best_d = None, np.inf
+        for s in sols:
+            shifted = q_ref + kinematics.wrap(s - q_ref)  # nearest 2π image of each joint
+            for j in range(6):  # fall back to the other image if outside the limits
+                for k in (0.0, 2 * np.pi, -2 * np.pi):
+                    v = shifted[j] + k
+                    if self.q_min[j] <= v <= self.q_max[j]:
+                        shifted[j] = v
+                        break
+            if not self.within_limits(shifted):
+                continue
+            d = float(np.linalg.norm(shifted - q_ref))
+            if d < best_d:
+                best, best_d = shifted, d
+        if best is None:
+            raise UnreachablePose(f"{self.name}: no IK solution within the joint limits")
+        return best
+
+    def ik_nearest(self, pose: pin.SE3, q_ref: ArrayLike) -> Array:
+        """The IK solution nearest ``q_ref`` (rad) within the joint limits."""
+        sols = self.ik(pose, q_ref)
+        if len(sols) == 0:
+            raise UnreachablePose(f"{self.name}: pose out of reach")
+        return self.nearest_solution(sols, q_ref)
+
+    def random_configurations(self, n: int, rng: np.random.Generator | int | None = None,
+                              ) -> Array:
+        """``n`` configurations uniform within the joint limits (±π for unlimited joints)."""
+        rng = np.random.default_rng(rng)
+        lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
+        hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
+        return rng.uniform(lo, hi, size=(n, 6))

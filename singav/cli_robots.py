@@ -1,0 +1,32 @@
+"""``singav robots``: the known arms, their tables and their singular factors at a pose."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--q", type=float, nargs=6, metavar="RAD", default=None,
+                   help="joint configuration (rad) at which to print k1, k2, k3 "
+                   "(default: 0.3 -0.8 0.6 0.4 0.7 -0.2)")
+
+
+def run(args: argparse.Namespace) -> int:
+    import singav
+
+    q = np.array(args.q if args.q is not None else [0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
+    for name in singav.robots():
+        arm = singav.load(name)
+        print(f"{name}: {arm.urdf_path}")
+        if arm.dh is not None:
+            d = arm.dh
+            print(f"  DH (m): a1={d.a1} a2={d.a2} a3={d.a3} d3={d.d3} d4={d.d4} d6={d.d6}")
+        print("  q_min (deg): " + " ".join(f"{v:7.1f}" for v in np.degrees(arm.q_min)))
+        print("  q_max (deg): " + " ".join(f"{v:7.1f}" for v in np.degrees(arm.q_max)))
+        print("  qd_max (rad/s): " + " ".join(f"{v:5.2f}" for v in arm.qd_max))
+        k = arm.factors(q)
+        print(f"  at q = {np.array2string(q, precision=3)} rad: k1 = {k[0]:+.4f} m, "
+              f"k2 = {k[1]:+.4f} m, k3 = {k[2]:+.4f}")
+    return 0

@@ -1,0 +1,1 @@
+"""Data files of singav: DH tables, damping presets, reconstructed poses."""

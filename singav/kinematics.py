@@ -1,0 +1,309 @@
+"""Closed-form kinematics of the PUMA-pattern arm (paper section 1, eqs. 1-14).
+
+Conventions (see ``docs/conventions.md``):
+
+* Craig's *modified* DH (the paper's section 1.1): T_{i-1,i} = Rx(alpha_{i-1}) Dx(a_{i-1})
+  Rz(theta_i) Dz(d_i), with the table of :data:`DH_ALPHA` and the lengths of :class:`DH`.
+* Units: m, rad, s. Twists are ``[v; w]`` of the tool point in the base frame
+  (Pinocchio's ``LOCAL_WORLD_ALIGNED``).
+* Orientation coordinates (eq. 4): Z-Y-X Euler angles, R = Rz(alpha) Ry(beta) Rx(gamma).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate
+from ._formulas import singular_factors
+
+#: alpha_{i-1} of the modified-DH table (kinematics.md section 1), rad.
+DH_ALPHA = (0.0, -math.pi / 2, 0.0, -math.pi / 2, math.pi / 2, -math.pi / 2)
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class DH:
+    """Lengths of the PUMA-pattern modified-DH table (m).
+
+    a1: shoulder-to-upper-arm offset a_1 (alpha_1 = -90°).
+    a2: upper-arm length. a3: elbow offset. d3: shoulder offset along z3.
+    d4: forearm length (elbow to wrist centre). d6: wrist centre to tool point along z6.
+    """
+
+    a1: float
+    a2: float
+    a3: float
+    d3: float
+    d4: float
+    d6: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("a1", "a2", "a3", "d3", "d4", "d6"):
+            v = getattr(self, name)
+            if not math.isfinite(v):
+                raise ValueError(f"DH.{name} must be finite, got {v!r}")
+        if self.a2 <= 0.0:
+            raise ValueError(f"DH.a2 must be > 0 (upper-arm length), got {self.a2!r}")
+
+    def table(self) -> list[tuple[float, float, float]]:
+        """Rows (alpha_{i-1} [rad], a_{i-1} [m], d_i [m]) for i = 1..6."""
+        a = (0.0, self.a1, self.a2, self.a3, 0.0, 0.0)
+        d = (0.0, 0.0, self.d3, self.d4, 0.0, 0.0)
+        return [(DH_ALPHA[i], a[i], d[i]) for i in range(6)]
+
+
+# --------------------------------------------------------------------------- rotations
+def rot_x(t: float) -> Array:
+    """Rotation about x by ``t`` rad."""
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(t: float) -> Array:
+    """Rotation about y by ``t`` rad."""
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(t: float) -> Array:
+    """Rotation about z by ``t`` rad."""
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rotation_zyx(angles: ArrayLike) -> Array:
+    """Inverse of eq. (4): R = Rz(alpha) Ry(beta) Rx(gamma) from ``(alpha, beta, gamma)`` (rad)."""
+    a, b, g = _validate.vector(angles, 3, "angles")
+    return rot_z(a) @ rot_y(b) @ rot_x(g)
+
+
+def euler_zyx(R: ArrayLike) -> Array:
+    """Eq. (4): Z-Y-X Euler angles ``(alpha, beta, gamma)`` (rad) of a rotation matrix.
+
+    beta ∈ [-π/2, π/2]; at beta = ±π/2 (gimbal lock) gamma is set to 0.
+    """
+    R = _validate.matrix(R, (3, 3), "R")
+    cb = math.hypot(R[0, 0], R[1, 0])
+    b = math.atan2(-R[2, 0], cb)
+    if cb < 1e-12:
+        return np.array([math.atan2(-R[0, 1], R[1, 1]), b, 0.0])
+    return np.array([math.atan2(R[1, 0], R[0, 0]), b, math.atan2(R[2, 1], R[2, 2])])
+
+
+def euler_rate_matrix(angles: ArrayLike) -> Array:
+    """E(alpha, beta, gamma) with w = E (d alpha, d beta, d gamma) for Z-Y-X angles (rad)."""
+    a, b, _ = _validate.vector(angles, 3, "angles")
+    ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+    return np.array([[0.0, -sa, ca * cb], [0.0, ca, sa * cb], [1.0, 0.0, -sb]])
+
+
+def wrap(q: ArrayLike) -> Array:
+    """Wrap angles to (-π, π]."""
+    q = np.asarray(q, dtype=np.float64)
+    return np.pi - np.mod(np.pi - q, 2.0 * np.pi)
+
+
+# --------------------------------------------------------------------------- forward
+def dh_frames(dh: DH, q: ArrayLike) -> list[pin.SE3]:
+    """0T_i for i = 1..6 as the product of the modified-DH link transforms (eq. 1)."""
+    q = _validate.vector(q, 6, "q")
+    T = pin.SE3.Identity()
+    out = []
+    for i, (alpha, a, d) in enumerate(dh.table()):
+        link = pin.SE3(rot_x(alpha), np.array([a, -math.sin(alpha) * d, math.cos(alpha) * d]))
+        T = T * link * pin.SE3(rot_z(q[i]), np.zeros(3))
+        out.append(T)
+    return out
+
+
+def _orientation(q: Array) -> Array:
+    """Eq. (2): the rotation entries r11..r33 of 0T_6 (the paper's closed form)."""
+    s1, c1 = math.sin(q[0]), math.cos(q[0])
+    s4, c4 = math.sin(q[3]), math.cos(q[3])
+    s5, c5 = math.sin(q[4]), math.cos(q[4])
+    s6, c6 = math.sin(q[5]), math.cos(q[5])
+    s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
+    r11 = s1 * (c4 * s6 + s4 * c5 * c6) - c1 * (c6 * s23 * s5 + c23 * (s4 * s6 - c4 * c5 * c6))
+    r12 = s1 * (c4 * c6 - s4 * c5 * s6) + c1 * (s23 * s5 * s6 - c23 * (s4 * c6 + c4 * c5 * s6))
+    r13 = -s1 * s4 * s5 - c1 * (s23 * c5 + c23 * c4 * s5)
+    r21 = s1 * (c23 * (c4 * c5 * c6 - s4 * s6) - s23 * s5 * c6) - c1 * (c4 * s6 + s4 * c5 * c6)
+    r22 = s1 * (s23 * s5 * s6 - c23 * (c4 * c5 * s6 + s4 * c6)) - c1 * (c4 * c6 - s4 * c5 * s6)
+    r23 = -s1 * (s23 * c5 + c23 * c4 * s5) + c1 * s4 * s5
+    r31 = s23 * (s4 * s6 - c4 * c5 * c6) - c23 * s5 * c6
+    r32 = s23 * (s4 * c6 + c4 * c5 * s6) + c23 * s5 * s6
+    r33 = s23 * c4 * s5 - c23 * c5
+    return np.array([[r11, r12, r13], [r21, r22, r23], [r31, r32, r33]])
+
+
+def wrist_position(dh: DH, q: ArrayLike) -> Array:
+    """Eq. (3): wrist-centre position p_w in the base frame (m)."""
+    q = _validate.vector(q, 6, "q")
+    s1, c1 = math.sin(q[0]), math.cos(q[0])
+    s2, c2 = math.sin(q[1]), math.cos(q[1])
+    s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
+    M = dh.a1 + dh.a2 * c2 + dh.a3 * c23 - dh.d4 * s23
+    N = dh.a2 * s2 + dh.a3 * s23 + dh.d4 * c23
+    return np.array([c1 * M - s1 * dh.d3, s1 * M + c1 * dh.d3, -N])
+
+
+def fk(dh: DH, q: ArrayLike) -> pin.SE3:
+    """Eqs. (2)-(3): pose of the tool frame (wrist centre + d6 along z6) in the base frame."""
+    q = _validate.vector(q, 6, "q")
+    R = _orientation(q)
+    return pin.SE3(R, wrist_position(dh, q) + dh.d6 * R[:, 2])
+
+
+# --------------------------------------------------------------------------- jacobian
+def joint_axes(q: ArrayLike) -> Array:
+    """Joint axes z1..z6 in the base frame (eq. 8) as the columns of a (3, 6) array."""
+    q = _validate.vector(q, 6, "q")
+    R = np.eye(3)
+    Z = np.empty((3, 6))
+    for i in range(6):
+        R = R @ rot_x(DH_ALPHA[i]) @ rot_z(q[i])
+        Z[:, i] = R[:, 2]
+    return Z
+
+
+def wrist_blocks(dh: DH, q: ArrayLike) -> tuple[Array, Array, Array]:
+    """Eqs. (10)-(11): blocks (J11, J21, J22) of the wrist-point Jacobian [[J11, 0], [J21, J22]].
+
+    J11 (3x3, m/rad) maps (thd1, thd2, thd3) to the wrist-centre velocity;
+    J21 = [z1 z2 z3], J22 = [z4 z5 z6] map joint rates to the angular velocity (base frame).
+    """
+    q = _validate.vector(q, 6, "q")
+    s1, c1 = math.sin(q[0]), math.cos(q[0])
+    s2, c2 = math.sin(q[1]), math.cos(q[1])
+    s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
+    M = dh.a1 + dh.a2 * c2 + dh.a3 * c23 - dh.d4 * s23
+    N = dh.a2 * s2 + dh.a3 * s23 + dh.d4 * c23
+    G = dh.a3 * s23 + dh.d4 * c23
+    H = dh.a3 * c23 - dh.d4 * s23
+    J11 = np.array(
+        [
+            [-s1 * M - c1 * dh.d3, -c1 * N, -c1 * G],
+            [c1 * M - s1 * dh.d3, -s1 * N, -s1 * G],
+            [0.0, -(dh.a2 * c2 + H), -H],
+        ]
+    )
+    Z = joint_axes(q)
+    return J11, Z[:, :3].copy(), Z[:, 3:].copy()
+
+
+def jacobian(dh: DH, q: ArrayLike) -> Array:
+    """Geometric Jacobian (6x6) of the tool point, rows [v; w] in the base frame.
+
+    Built from the wrist blocks (eq. 10) shifted from the wrist centre to the tool point:
+    J_v = J_v,w + J_w × (p_e - p_w) column-wise, with p_e - p_w = d6 z6.
+    """
+    J11, J21, J22 = wrist_blocks(dh, q)
+    J = np.zeros((6, 6))
+    J[:3, :3] = J11
+    J[3:, :3] = J21
+    J[3:, 3:] = J22
+    if dh.d6 != 0.0:
+        r = dh.d6 * J22[:, 2]
+        J[:3, :] += np.cross(J[3:, :].T, r).T
+    return J
+
+
+def factors(dh: DH, q: ArrayLike) -> Array:
+    """Singular factors [k1, k2, k3] of eq. (14), in (m, m, 1)."""
+    q = _validate.vector(q, 6, "q")
+    return np.array(singular_factors(dh.a1, dh.a2, dh.a3, dh.d4, q[1], q[2], q[4]))
+
+
+# --------------------------------------------------------------------------- inverse
+_DISC_TOL = 1e-12  # relative tolerance under which a negative discriminant is rounding
+
+
+def _sqrt_branch(x: float, scale: float) -> float | None:
+    """sqrt(x) with x slightly below 0 (rounding, |x| ≤ tol·scale) clamped; None if unreachable."""
+    if x >= 0.0:
+        return math.sqrt(x)
+    if x >= -_DISC_TOL * scale:
+        return 0.0
+    return None
+
+
+def _wrist_solutions(R3t_R: Array, q4_free: float) -> list[tuple[float, float, float]]:
+    """Both wrist solutions (th4, th5, th6) of 3R6 = r' (kinematics.md section 7).
+
+    th6 is always recovered from the full rotation given (th4, th5), so that FK is exact even
+    where s5 → 0; at s5 = 0 exactly, th4 = ``q4_free`` (only th4 + th6 is defined).
+    """
+    r = R3t_R
+    out = []
+    rho = math.hypot(r[0, 2], r[2, 2])
+    for sign in (1.0, -1.0):
+        th5 = math.atan2(sign * rho, r[1, 2])
+        if rho < 1e-14:
+            th4 = q4_free
+        else:
+            th4 = math.atan2(sign * r[2, 2], -sign * r[0, 2])
+        # Rz(th6) = (Rx(-90) Rz(th4) Rx(90) Rz(th5) Rx(-90))^T r'
+        A = rot_x(-math.pi / 2) @ rot_z(th4) @ rot_x(math.pi / 2) @ rot_z(th5) @ rot_x(-math.pi / 2)
+        Rz6 = A.T @ r
+        th6 = math.atan2(Rz6[1, 0], Rz6[0, 0])
+        out.append((th4, th5, th6))
+    return out
+
+
+def ik(dh: DH, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
+    """Eq. (5): all real closed-form IK solutions, shape (n, 6), angles in (-π, π].
+
+    n = 0 for an unreachable pose (never NaN); at most 8. Coincident solutions (within 1e-9 rad,
+    at singular poses) are returned once. Where a joint is free — th1 when the wrist centre is on
+    axis 1 and d3 = 0, th4 when s5 = 0 — it takes its value from ``q_ref`` (default 0).
+    The L3 of the seed text has a sign typo; this uses L3 = (a2 c3 + a3) X + (a2 s3 - d4) pz
+    (kinematics.md section 7).
+    """
+    if not isinstance(pose, pin.SE3):
+        raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
+    R = _validate.matrix(pose.rotation, (3, 3), "pose.rotation")
+    p = _validate.vector(pose.translation, 3, "pose.translation")
+    ref = np.zeros(6) if q_ref is None else _validate.vector(q_ref, 6, "q_ref")
+    a1, a2, a3, d3, d4 = dh.a1, dh.a2, dh.a3, dh.d3, dh.d4
+    pw = p - dh.d6 * R[:, 2]
+    px, py, pz = pw
+    L = a2 + math.hypot(a3, d4) + abs(a1) + abs(d3)
+    sols: list[Array] = []
+    r_xy2 = px * px + py * py
+    for s1sign in (1.0, -1.0):
+        rt = _sqrt_branch(r_xy2 - d3 * d3, L * L)
+        if rt is None:
+            return np.zeros((0, 6))
+        if r_xy2 < (1e-14 * L) ** 2 and d3 == 0.0:
+            th1 = ref[0] if s1sign > 0 else ref[0] + math.pi  # wrist centre on axis 1
+        else:
+            th1 = math.atan2(py, px) - math.atan2(d3, s1sign * rt)
+        s1, c1 = math.sin(th1), math.cos(th1)
+        X = c1 * px + s1 * py - a1
+        K = (X * X + pz * pz - a2 * a2 - a3 * a3 - d4 * d4) / (2.0 * a2)
+        for s3sign in (1.0, -1.0):
+            rk = _sqrt_branch(a3 * a3 + d4 * d4 - K * K, L * L)
+            if rk is None:
+                continue
+            th3 = math.atan2(a3, d4) - math.atan2(K, s3sign * rk)
+            s3, c3 = math.sin(th3), math.cos(th3)
+            L2 = (a2 * s3 - d4) * X - (a3 + a2 * c3) * pz
+            L3 = (a2 * c3 + a3) * X + (a2 * s3 - d4) * pz
+            th23 = math.atan2(L2, L3)
+            th2 = th23 - th3
+            R03 = rot_z(th1) @ rot_x(-math.pi / 2) @ rot_z(th23)
+            for th4, th5, th6 in _wrist_solutions(R03.T @ R, ref[3]):
+                sols.append(np.array([th1, th2, th3, th4, th5, th6]))
+    if not sols:
+        return np.zeros((0, 6))
+    Q = wrap(np.array(sols))
+    uniq: list[Array] = []
+    for s in Q:
+        if all(np.max(np.abs(wrap(s - u))) > 1e-9 for u in uniq):
+            uniq.append(s)
+    return np.array(uniq)
