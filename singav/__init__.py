@@ -15,20 +15,27 @@ from .exceptions import (
 )
 from .kinematics import DH, euler_zyx, rotation_zyx
 from .loading import load, robots
+from .params import DampingParams
+from .pattern import from_urdf
+from .separation import SeparationResult, SeparationSolver
 from .solver import VelocitySolver, solver_factories, solvers
 
 __version__ = "0.1.0"
 
 __all__ = [
     "DH",
+    "DampingParams",
     "Arm",
     "PatternError",
+    "SeparationResult",
+    "SeparationSolver",
     "SingavError",
     "SingularConfiguration",
     "SolverFailure",
     "UnreachablePose",
     "VelocitySolver",
     "euler_zyx",
+    "from_urdf",
     "kinematics",
     "load",
     "robots",

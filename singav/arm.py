@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _validate, kinematics
 from .exceptions import UnreachablePose
 from .kinematics import DH
+from .pattern import PumaPattern, axes_and_points
 
 Array = NDArray[np.float64]
 
@@ -44,12 +45,16 @@ class Arm:
         q_max: ArrayLike | None = None,
         qd_max: ArrayLike | None = None,
         joint_ids: tuple[int, ...] | None = None,
+        pattern: PumaPattern | None = None,
     ) -> None:
         self.name = name
         self.model = model
         self.data = model.createData()
         self.urdf_path = Path(urdf_path)
         self.dh = dh
+        self.pattern = pattern
+        if dh is None and pattern is None:
+            raise ValueError(f"{name}: an Arm needs a DH table or a checked PUMA pattern")
         if not model.existFrame(tool_frame):
             raise ValueError(f"{urdf_path}: no frame named {tool_frame!r}")
         self.tool_frame = tool_frame
@@ -138,8 +143,34 @@ class Arm:
         return kinematics.wrist_blocks(self._dh(), q)
 
     def factors(self, q: ArrayLike) -> Array:
-        """Singular factors [k1, k2, k3] (eq. 14) in (m, m, 1)."""
-        return kinematics.factors(self._dh(), q)
+        """Singular factors [k1, k2, k3] (eq. 14) in (m, m, 1).
+
+        For an arm built from a URDF, the coordinate-free factors k1 = z2·(z1 × r1),
+        k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6) (kinematics.md section 6), which equal eq. (14)
+        on a DH arm.
+        """
+        if self.dh is not None:
+            return kinematics.factors(self.dh, q)
+        from ._formulas import EDR
+        from ._kernels import separated_cf
+
+        Z, P, pw, pe = self.geometry(q)
+        diag = np.empty(6)
+        separated_cf(Z, P, pw, pe, self.pattern.a2, np.zeros(6), np.ones(6), EDR, 0,
+                     np.empty(6), diag)
+        return diag[:3].copy()
+
+    def geometry(self, q: ArrayLike) -> tuple[Array, Array, Array, Array]:
+        """(Z, P, p_w, p_e): joint axes (6, 3) and points on them (6, 3), wrist centre and tool
+        point (m), in the base frame, from Pinocchio's joint placements."""
+        if self.pattern is None:
+            raise ValueError(f"{self.name} has no PUMA pattern geometry (built from DH)")
+        qp = self.to_pinocchio(q)
+        Z, P = axes_and_points(self.model, self.data, qp, self.pattern.joint_ids)
+        pin.updateFramePlacement(self.model, self.data, self.tool_frame_id)
+        pw = self.data.oMi[self.pattern.joint_ids[4]].act(self.pattern.wrist_local)
+        pe = self.data.oMf[self.tool_frame_id].translation.copy()
+        return Z, P, pw, pe
 
     @staticmethod
     def euler_zyx(R: ArrayLike) -> Array:
@@ -152,8 +183,24 @@ class Arm:
         return kinematics.rotation_zyx(angles)
 
     def ik(self, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
-        """All closed-form IK solutions (eq. 5), shape (n, 6); n = 0 if unreachable."""
-        return kinematics.ik(self._dh(), pose, q_ref)
+        """All closed-form IK solutions (eq. 5), shape (n, 6); n = 0 if unreachable.
+
+        For an arm built from a URDF (no DH table) the one solution that Newton's method reaches
+        from ``q_ref`` (default 0) to 1e-12, or none.
+        """
+        if self.dh is not None:
+            return kinematics.ik(self.dh, pose, q_ref)
+        if not isinstance(pose, pin.SE3):
+            raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
+        q = np.zeros(6) if q_ref is None else _validate.vector(q_ref, 6, "q_ref").copy()
+        for _ in range(100):
+            err = pin.log6(self.pin_fk(q).actInv(pose)).vector
+            if np.linalg.norm(err) < 1e-12:
+                return kinematics.wrap(q)[None, :]
+            J = pin.computeFrameJacobian(self.model, self.data, self.to_pinocchio(q),
+                                         self.tool_frame_id, pin.LOCAL)
+            q = q + np.linalg.solve(J.T @ J + 1e-12 * np.eye(6), J.T @ err)
+        return np.zeros((0, 6))
 
     def within_limits(self, q: ArrayLike) -> bool:
         """Whether ``q`` lies within [q_min, q_max]."""

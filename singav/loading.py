@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 
 import pinocchio as pin
 
@@ -18,7 +19,26 @@ def _load_dh(name: str) -> Arm:
                qd_max=spec.qd_max)
 
 
+#: example-robot-data's Kinova Jaco2 (j2s6s200): URDF inside the example-robot-data wheel.
+JACO2_URDF = "kinova_description/robots/kinova.urdf"
+JACO2_TOOL = "j2s6s200_end_effector"
+
+
+def jaco2_urdf_path() -> Path:
+    """Path of example-robot-data's Kinova Jaco2 URDF (no download: it ships in the wheel)."""
+    from example_robot_data.robots_loader import getModelPath
+
+    return Path(getModelPath(JACO2_URDF)) / JACO2_URDF
+
+
+def _load_jaco2() -> Arm:
+    from .pattern import from_urdf
+
+    return from_urdf(jaco2_urdf_path(), JACO2_TOOL, name="jaco2")
+
+
 _LOADERS: dict[str, Callable[[], Arm]] = {n: (lambda n=n: _load_dh(n)) for n in DH_ROBOTS}
+_LOADERS["jaco2"] = _load_jaco2
 
 
 def register(name: str, loader: Callable[[], Arm]) -> None:

@@ -47,3 +47,30 @@ def singular_configuration(arm: singav.Arm, which: str, rng: np.random.Generator
     if "k3" in which:
         q[4] = 0.0
     return q
+
+
+def configuration_with_factors(arm: singav.Arm, rng: np.random.Generator, k1=None, k2=None,
+                               k3=None) -> np.ndarray:
+    """A random configuration whose named singular factors take exactly the given values.
+
+    k3 = sin th5; k2 = L cos(th3 - atan2(a3, d4)) with L = hypot(a3, d4);
+    k1 = a1 + hypot(P, Q) cos(th2 + atan2(Q, P)) (see :func:`singular_configuration`).
+    Factors left as None keep their random value.
+    """
+    d = arm.dh
+    L = np.hypot(d.a3, d.d4)
+    for _ in range(1000):
+        q = arm.random_configurations(1, rng)[0]
+        if k3 is not None:
+            q[4] = np.arcsin(k3)
+        if k2 is not None:
+            q[2] = np.arctan2(d.a3, d.d4) - np.arccos(k2 / L)
+        if k1 is not None:
+            P = d.a2 + d.a3 * np.cos(q[2]) - d.d4 * np.sin(q[2])
+            Q = d.a3 * np.sin(q[2]) + d.d4 * np.cos(q[2])
+            c = (k1 - d.a1) / np.hypot(P, Q)
+            if abs(c) > 1.0:
+                continue
+            q[1] = np.arccos(c) - np.arctan2(Q, P)
+        return q
+    raise RuntimeError("could not place the factors")

@@ -1,0 +1,200 @@
+"""Compiled kernels of the separation method (eqs. 15-21, 24), single call and batch.
+
+One formula per form, compiled with numba and shared by the single call and the batch loop:
+
+* :func:`separated_dh` — the closed form in frames {3} and {5} (kinematics.md section 5) for an
+  arm with a DH table g = [a1, a2, a3, d3, d4, d6];
+* :func:`separated_cf` — the coordinate-free form (kinematics.md section 6) from joint axes and
+  points of any PUMA-pattern arm.
+
+Both write the joint rates into ``out`` and the diagnostics [k1, k2, k3, λ1, λ2, λ3] into
+``diag`` and return a status: 0 ok, 1 non-finite input, 2 non-finite output (the exact
+reciprocal at |k| < :data:`SINGULAR_TOL`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ._formulas import EXACT, damping, factors_from_trig, reciprocal
+
+PAPER, DIRECTION = 0, 1  # variants
+#: |k| below which the exact reciprocal reports a singular configuration (m for k1, k2; 1 for
+#: k3): the rates would exceed 1e12 times the command and carry no correct digit.
+SINGULAR_TOL = 1e-12
+
+
+@njit(cache=True, inline="always")
+def _finite6(x) -> bool:
+    return (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])
+            and math.isfinite(x[3]) and math.isfinite(x[4]) and math.isfinite(x[5]))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _rho(kind, k, eps, lam0, diag, i):
+    lam = 0.0 if kind == EXACT else damping(k, eps, lam0)
+    diag[i] = k
+    diag[3 + i] = lam
+    if kind == EXACT and abs(k) < SINGULAR_TOL:
+        return math.inf  # numerically singular: reported as status 2
+    return reciprocal(kind, k, lam)
+
+
+@njit(cache=True, error_model="numpy")
+def separated_dh(q, tw, g, p, kind, variant, out, diag):
+    """Separated joint rates of a DH arm (eqs. 15-21 and 24; kinematics.md section 5).
+
+    q (6,) rad, tw (6,) = [v; w] of the tool point in the base frame, g DH lengths (m),
+    p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], kind EXACT/DR/EDR, variant PAPER/DIRECTION.
+    """
+    if not (_finite6(q) and _finite6(tw)):
+        return 1
+    a1, a2, a3, d3, d4, d6 = g[0], g[1], g[2], g[3], g[4], g[5]
+    s1, c1 = math.sin(q[0]), math.cos(q[0])
+    c2 = math.cos(q[1])
+    s3, c3 = math.sin(q[2]), math.cos(q[2])
+    s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
+    s4, c4 = math.sin(q[3]), math.cos(q[3])
+    s5, c5 = math.sin(q[4]), math.cos(q[4])
+    k1, k2, k3 = factors_from_trig(a1, a2, a3, d4, c2, s3, c3, s23, c23, s5)
+    # eq. (15): the twist in frame {3}, 3v = 0R3^T v, 0R3 = Rz(th1) Rx(-90°) Rz(th23)
+    vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
+    t = c1 * vx + s1 * vy
+    v3x = c23 * t - s23 * vz
+    v3y = -s23 * t - c23 * vz
+    v3z = -s1 * vx + c1 * vy
+    t = c1 * wx + s1 * wy
+    w3x = c23 * t - s23 * wz
+    w3y = -s23 * t - c23 * wz
+    w3z = -s1 * wx + c1 * wy
+    if d6 != 0.0:  # wrist-centre velocity v_w = v_e - d6 (w x z6), 3z6 = (-c4 s5, c5, s4 s5)
+        zx, zy, zz = -c4 * s5, c5, s4 * s5
+        v3x -= d6 * (w3y * zz - w3z * zy)
+        v3y -= d6 * (w3z * zx - w3x * zz)
+        v3z -= d6 * (w3x * zy - w3y * zx)
+    # eqs. (16)-(18), (24): shoulder (k1) then elbow (k2), reciprocals replaced
+    thd1 = _rho(kind, k1, p[0], p[1], diag, 0) * v3z
+    vxp = v3x + d3 * c23 * thd1
+    vyp = v3y - d3 * s23 * thd1
+    r2 = _rho(kind, k2, p[2], p[3], diag, 1) / a2
+    thd2 = r2 * (a3 * vxp + d4 * vyp)
+    if variant == PAPER:
+        thd3 = r2 * (-(a2 * c3 + a3) * vxp + (a2 * s3 - d4) * vyp)
+    else:  # error confined to the forearm direction r3 = (a3, d4, 0)/L in frame {3}
+        L2 = a3 * a3 + d4 * d4
+        thd3 = ((-d4 * vxp + a3 * vyp) - (a2 * (a3 * c3 - d4 * s3) + L2) * thd2) / L2
+    # eqs. (19)-(21), (24): wrist, w_r = w - thd1 z1 - (thd2 + thd3) z2 in frame {3} then {5}
+    wrx = w3x + s23 * thd1
+    wry = w3y + c23 * thd1
+    wrz = w3z - (thd2 + thd3)
+    w5x = c4 * c5 * wrx + s5 * wry - s4 * c5 * wrz
+    w5y = -c4 * s5 * wrx + c5 * wry + s4 * s5 * wrz
+    w5z = s4 * wrx + c4 * wrz
+    thd4 = _rho(kind, k3, p[4], p[5], diag, 2) * w5x
+    out[0] = thd1
+    out[1] = thd2
+    out[2] = thd3
+    out[3] = thd4
+    out[4] = w5z
+    out[5] = w5y - c5 * thd4
+    if not _finite6(out):
+        return 2
+    return 0
+
+
+@njit(cache=True)
+def separated_dh_batch(Q, TW, g, p, kind, variant, OUT, DIAG):
+    """Row-wise :func:`separated_dh`; returns the first failing row's status (or 0)."""
+    status = 0
+    for i in range(Q.shape[0]):
+        s = separated_dh(Q[i], TW[i], g, p, kind, variant, OUT[i], DIAG[i])
+        if s != 0 and status == 0:
+            status = s
+    return status
+
+
+# ----------------------------------------------------------------------------- coordinate-free
+@njit(cache=True, inline="always")
+def _cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True, error_model="numpy")
+def separated_cf(Z, P, pw, pe, a2, tw, p, kind, variant, out, diag):
+    """Coordinate-free separated rates (kinematics.md section 6) of any PUMA-pattern arm.
+
+    Z (6, 3) joint axes and P (6, 3) points on them (base frame), pw wrist centre, pe tool
+    point (m), a2 the distance between axes 2 and 3 (m). Factors: k1 = z2·(z1 × r1),
+    k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6), equal to eq. (14) on a DH arm.
+    """
+    if not _finite6(tw):
+        return 1
+    vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
+    # v_w = v_e - w x (pe - pw)
+    cx, cy, cz = _cross(wx, wy, wz, pe[0] - pw[0], pe[1] - pw[1], pe[2] - pw[2])
+    vx, vy, vz = vx - cx, vy - cy, vz - cz
+    z1x, z1y, z1z = Z[0, 0], Z[0, 1], Z[0, 2]
+    z2x, z2y, z2z = Z[1, 0], Z[1, 1], Z[1, 2]
+    z3x, z3y, z3z = Z[2, 0], Z[2, 1], Z[2, 2]
+    r1x, r1y, r1z = pw[0] - P[0, 0], pw[1] - P[0, 1], pw[2] - P[0, 2]
+    r2x, r2y, r2z = pw[0] - P[1, 0], pw[1] - P[1, 1], pw[2] - P[1, 2]
+    r3x, r3y, r3z = pw[0] - P[2, 0], pw[1] - P[2, 1], pw[2] - P[2, 2]
+    # shoulder: thd1 = z2·v_w / D1, D1 = z2·(z1 × r1) = k1
+    b1x, b1y, b1z = _cross(z1x, z1y, z1z, r1x, r1y, r1z)
+    k1 = z2x * b1x + z2y * b1y + z2z * b1z
+    thd1 = _rho(kind, k1, p[0], p[1], diag, 0) * (z2x * vx + z2y * vy + z2z * vz)
+    vpx, vpy, vpz = vx - thd1 * b1x, vy - thd1 * b1y, vz - thd1 * b1z
+    # elbow: c2 = z2 × r2, c3 = z3 × r3, D2 = z2·(c2 × c3) = z2·(r2 × r3) (z3·z2)
+    c2x, c2y, c2z = _cross(z2x, z2y, z2z, r2x, r2y, r2z)
+    c3x, c3y, c3z = _cross(z3x, z3y, z3z, r3x, r3y, r3z)
+    ux, uy, uz = P[2, 0] - P[1, 0], P[2, 1] - P[1, 1], P[2, 2] - P[1, 2]
+    ex, ey, ez = _cross(ux, uy, uz, r3x, r3y, r3z)
+    k2 = (z2x * ex + z2y * ey + z2z * ez) / a2
+    rho2 = _rho(kind, k2, p[2], p[3], diag, 1)
+    s = z2x * z3x + z2y * z3y + z2z * z3z  # +1 or -1: z3 = s z2
+    if variant == 0:
+        # thd2 = z2·(v' × c3)/D2, thd3 = z2·(c2 × v')/D2 with 1/D2 = s/(a2 k2) -> s rho2/a2
+        tx, ty, tz = _cross(vpx, vpy, vpz, c3x, c3y, c3z)
+        thd2 = s * rho2 / a2 * (z2x * tx + z2y * ty + z2z * tz)
+        tx, ty, tz = _cross(c2x, c2y, c2z, vpx, vpy, vpz)
+        thd3 = s * rho2 / a2 * (z2x * tx + z2y * ty + z2z * tz)
+    else:
+        # along r3: v'·r3 = (c2·r3) thd2 with c2·r3 = a2 k2; across: c3 direction
+        # r3 projected on the plane normal to z2 (v' may keep an axial part when k1 is damped)
+        t = r3x * z2x + r3y * z2y + r3z * z2z
+        qx, qy, qz = r3x - t * z2x, r3y - t * z2y, r3z - t * z2z
+        thd2 = rho2 / a2 * (vpx * qx + vpy * qy + vpz * qz)
+        n2 = c3x * c3x + c3y * c3y + c3z * c3z
+        thd3 = ((vpx * c3x + vpy * c3y + vpz * c3z)
+                - (c2x * c3x + c2y * c3y + c2z * c3z) * thd2) / n2
+    # wrist: w_r = w - thd1 z1 - thd2 z2 - thd3 z3; thd4 = w_r·(z5 × z6)/D3, D3 = z4·(z5 × z6)
+    # = -k3
+    wrx = wx - thd1 * z1x - thd2 * z2x - thd3 * z3x
+    wry = wy - thd1 * z1y - thd2 * z2y - thd3 * z3y
+    wrz = wz - thd1 * z1z - thd2 * z2z - thd3 * z3z
+    z4x, z4y, z4z = Z[3, 0], Z[3, 1], Z[3, 2]
+    z5x, z5y, z5z = Z[4, 0], Z[4, 1], Z[4, 2]
+    z6x, z6y, z6z = Z[5, 0], Z[5, 1], Z[5, 2]
+    fx, fy, fz = _cross(z5x, z5y, z5z, z6x, z6y, z6z)
+    k3 = -(z4x * fx + z4y * fy + z4z * fz)
+    rho3 = -_rho(kind, k3, p[4], p[5], diag, 2)  # 1/D3 = -1/k3
+    thd4 = rho3 * (wrx * fx + wry * fy + wrz * fz)
+    # z5 ⊥ z4 and z5 ⊥ z6 (checked by the pattern): thd5 = z5·w_r and thd6 compensates the
+    # z6 component, so a damped thd4 loses only the direction z4 - (z4·z6) z6 (= x5)
+    out[0] = thd1
+    out[1] = thd2
+    out[2] = thd3
+    out[3] = thd4
+    out[4] = z5x * wrx + z5y * wry + z5z * wrz
+    out[5] = (z6x * wrx + z6y * wry + z6z * wrz) - (z4x * z6x + z4y * z6y + z4z * z6z) * thd4
+    if not _finite6(out):
+        return 2
+    return 0
+
+
+def empty_diag(n: int | None = None) -> np.ndarray:
+    """Scratch array for the diagnostics [k1, k2, k3, λ1, λ2, λ3]."""
+    return np.empty(6) if n is None else np.empty((n, 6))

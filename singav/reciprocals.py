@@ -1,0 +1,97 @@
+"""Damped reciprocals (eq. 22), the damping schedule (eq. 23) and the error coefficient (eq. 25).
+
+**Reconstructed.** The seed text of the paper lost its display equations; these are the forms
+singav uses (reconstruction.md sections 1-2), chosen to satisfy every property the text states:
+
+* DR (the paper's ref. [8]):  ρ_DR(k)  = k / (k² + λ²)
+* EDR (this paper):           ρ_EDR(k) = (1 - exp(-k²/λ²)) / k,  ρ_EDR(0) = 0
+* schedule:                   λ(k) = λ0 (1 - (k/ε)²) for |k| ≤ ε, else 0
+* error coefficient:          η = 1 - k ρ, so a damped joint rate is (1 - η) × the exact one;
+  η_DR = λ²/(k² + λ²) (algebraic decay), η_EDR = exp(-k²/λ²) (exponential decay).
+
+All functions are numpy ufuncs compiled from the scalar formulas in :mod:`singav._formulas` (the
+same code the separation kernels run) and broadcast over arrays. k and λ share a unit (m for k1,
+k2; 1 for k3); ρ has the inverse unit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import vectorize
+from numpy.typing import ArrayLike, NDArray
+
+from . import _formulas as F
+
+_sig = ["float64(float64, float64)"]
+
+
+@vectorize(_sig, cache=True)
+def _dr(k, lam):
+    return F.reciprocal(F.DR, k, lam)
+
+
+@vectorize(_sig, cache=True)
+def _edr(k, lam):
+    return F.reciprocal(F.EDR, k, lam)
+
+
+@vectorize(["float64(float64, float64, float64)"], cache=True)
+def _schedule(k, eps, lam0):
+    return F.damping(k, eps, lam0)
+
+
+def dr(k: ArrayLike, lam: ArrayLike) -> NDArray[np.float64]:
+    """Damped reciprocal ρ_DR = k/(k² + λ²) (eq. 22, reconstructed); 1/k at λ = 0."""
+    return _dr(np.asarray(k, dtype=float), np.asarray(lam, dtype=float))
+
+
+def edr(k: ArrayLike, lam: ArrayLike) -> NDArray[np.float64]:
+    """Exponential damped reciprocal ρ_EDR = (1 - exp(-k²/λ²))/k (eq. 22, reconstructed).
+
+    Evaluated as -expm1(-k²/λ²)/k; ρ_EDR(0) = 0 for λ > 0; exactly 1/k when λ = 0.
+    """
+    return _edr(np.asarray(k, dtype=float), np.asarray(lam, dtype=float))
+
+
+def schedule(k: ArrayLike, eps: ArrayLike, lam0: ArrayLike) -> NDArray[np.float64]:
+    """Damping λ(k) = λ0 (1 - (k/ε)²) inside |k| ≤ ε, 0 outside (eq. 23, reconstructed)."""
+    return _schedule(np.asarray(k, dtype=float), np.asarray(eps, dtype=float),
+                     np.asarray(lam0, dtype=float))
+
+
+def error_coefficient(k: ArrayLike, lam: ArrayLike, kind: str = "edr") -> NDArray[np.float64]:
+    """Error coefficient η = 1 - k ρ(k) (eq. 25) for ``kind`` in {"dr", "edr"}.
+
+    Closed forms: η_DR = λ²/(k² + λ²), η_EDR = exp(-k²/λ²) (η = 1 at k = 0, 0 at λ = 0).
+    """
+    k = np.asarray(k, dtype=float)
+    lam = np.asarray(lam, dtype=float)
+    if kind == "dr":
+        return 1.0 - k * dr(k, lam)
+    if kind == "edr":
+        return 1.0 - k * edr(k, lam)
+    raise ValueError(f"kind must be 'dr' or 'edr', got {kind!r}")
+
+
+#: max over x > 0 of (1 - exp(-x²))/x, the peak of |ρ_EDR|·λ (at x ≈ 1.1209), rounded up.
+EDR_PEAK = 0.638172686339  # rounded up from 0.63817268633895...
+#: max over k of |ρ_DR|·λ = 1/2 (at |k| = λ).
+DR_PEAK = 0.5
+
+
+def peak_reciprocal(kind: str, eps: float, lam0: float) -> float:
+    """A bound B with |ρ(k)| ≤ B for every k when λ follows the schedule (eq. 23).
+
+    Derivation: at fixed λ, |ρ| ≤ c/λ with c = 1/2 (DR, AM-GM) or c = EDR_PEAK (EDR), and
+    |ρ| ≤ 1/|k| always (since 0 ≤ 1 - η ≤ 1). With λ(k) = λ0 (1 - k²/ε²), the first bound
+    grows and the second falls with |k|; they cross at the root k* of
+    (λ0/ε²) k² + c k - λ0 = 0, so |ρ(k)| ≤ 1/k* for |k| ≤ ε, and |ρ| = 1/|k| < 1/ε ≤ 1/k*
+    outside. Returns 1/k* (inf if λ0 = 0: no damping).
+    """
+    if lam0 == 0.0:
+        return math.inf
+    c = {"dr": DR_PEAK, "edr": EDR_PEAK}[kind]
+    kstar = (-c + math.sqrt(c * c + 4.0 * lam0 * lam0 / (eps * eps))) * eps * eps / (2.0 * lam0)
+    return 1.0 / kstar

@@ -1,0 +1,219 @@
+"""The paper's method: singularity separation + (exponential) damped reciprocal.
+
+For a PUMA-pattern arm the wrist-point Jacobian is block lower-triangular (eq. 10), so the
+6x6 velocity inverse splits into the arm problem (joints 1-3, frame {3}, eqs. 15-18) and the
+wrist problem (joints 4-6, frame {5}, eqs. 19-21). Their only divisions are by the singular
+factors k1 (shoulder), k2 (elbow) and k3 = sin θ5 (wrist), eq. (14). Inside a singular region
+|k_i| ≤ ε_i each 1/k_i is replaced by a damped reciprocal ρ_i (eqs. 22-24, reconstructed):
+
+    thd1 = ρ1 v3z
+    [thd2, thd3] = ρ2/a2 [[a3, d4], [-(a2 c3 + a3), a2 s3 - d4]] [v3x', v3y']
+    thd4 = ρ3 w5x,  thd5 = w5z,  thd6 = w5y - c5 thd4
+
+Where the error lands (kinematics.md section 5), with η_i = 1 - k_i ρ_i (eq. 25):
+
+* shoulder: only the z3 component of the linear velocity is lost (× η1);
+* elbow, ``variant="paper"``: the whole in-plane (x3, y3) wrist velocity is scaled by (1 - η2);
+* elbow, ``variant="direction"`` (singav's improvement): only the component along the forearm
+  r3 = p_w - p3 (the one singular direction) is scaled; thd3 keeps the normal component exact;
+* wrist: only the x5 component of the angular velocity is lost (× η3); thd6 compensates y5.
+
+Joint-rate bound (derived in docs/derivations.md): with B_i = :func:`~singav.reciprocals.
+peak_reciprocal` (|ρ_i| ≤ B_i for every k_i), and |v_w|, |w| the wrist-centre linear and the
+angular speed, and |v'| ≤ |v_w| + |d3| |thd1|: |thd1| ≤ B1 |v_w|; |thd2| ≤ (B2/a2) L |v'|
+with L = hypot(a3, d4); |thd3| ≤ (B2/a2) hypot(a2 + |a3|, a2 + d4) |v'| ("paper") or
+|v'|/L + (1 + a2/L) |thd2| ("direction"); |thd4| ≤ B3 |w_r|, |thd5| ≤ |w_r|,
+|thd6| ≤ (1 + B3) |w_r| with |w_r| ≤ |w| + |thd1| + |thd2| + |thd3|.
+:meth:`SeparationSolver.rate_bound` evaluates it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate
+from ._formulas import DR, EDR, EXACT
+from ._kernels import DIRECTION, PAPER, separated_cf, separated_dh, separated_dh_batch
+from .arm import Arm
+from .exceptions import SingularConfiguration
+from .params import DampingParams, resolve
+from .reciprocals import peak_reciprocal
+
+Array = NDArray[np.float64]
+
+_KINDS = {"exact": EXACT, "dr": DR, "edr": EDR}
+_VARIANTS = {"paper": PAPER, "direction": DIRECTION}
+_REGIONS = ("shoulder", "elbow", "wrist")
+
+
+class SeparationResult(NamedTuple):
+    """Result of :meth:`SeparationSolver.solve`.
+
+    qd: joint rates (rad/s). factors: [k1 (m), k2 (m), k3]. damping: λ used per factor (unit of
+    k_i; 0 outside the region). active: whether |k_i| ≤ ε_i (shoulder, elbow, wrist).
+    eta: error coefficient η_i = 1 - k_i ρ_i (eq. 25; 0 outside the region).
+    """
+
+    qd: Array
+    factors: Array
+    damping: Array
+    active: NDArray[np.bool_]
+    eta: Array
+
+
+class SeparationSolver:
+    """Singularity separation with exact, damped (DR) or exponential damped (EDR) reciprocals.
+
+    Args:
+        arm: a DH arm (closed form in frames {3}/{5}) or a PUMA-pattern arm from a URDF
+            (coordinate-free form from Pinocchio's joint placements).
+        reciprocal: "exact" (1/k: the paper's direct inverse), "dr" or "edr" (eq. 22).
+        params: damping preset name ("paper", "default") or :class:`DampingParams`.
+        variant: "paper" (the paper's frame-{3} elbow formula) or "direction" (elbow error
+            confined to the forearm direction).
+
+    ``joint_velocity(q, twist)`` takes q (6,) rad and twist = [v; w] (6,) (m/s, rad/s; tool
+    point, base frame) and returns joint rates (6,) rad/s; with q, twist of shape (N, 6) it
+    returns (N, 6) from one compiled loop. The single call is compiled too (numba), so its cost
+    is the arithmetic plus one dispatch. With ``reciprocal="exact"`` an exactly singular
+    configuration raises :class:`~singav.SingularConfiguration`.
+    """
+
+    def __init__(self, arm: Arm, reciprocal: str = "edr", params: str | DampingParams = "paper",
+                 variant: str = "paper") -> None:
+        if not isinstance(arm, Arm):
+            raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
+        if reciprocal not in _KINDS:
+            raise ValueError(f"reciprocal must be one of {list(_KINDS)}, got {reciprocal!r}")
+        if variant not in _VARIANTS:
+            raise ValueError(f"variant must be one of {list(_VARIANTS)}, got {variant!r}")
+        self.arm = arm
+        self.reciprocal = reciprocal
+        self.variant = variant
+        self.params = resolve(params, arm)
+        self.name = f"sep-{reciprocal}" + ("-dir" if variant == "direction" else "")
+        self._kind = _KINDS[reciprocal]
+        self._var = _VARIANTS[variant]
+        self._p = self.params.as_array()
+        self._diag = np.empty(6)
+        if arm.dh is not None:
+            d = arm.dh
+            self._g = np.array([d.a1, d.a2, d.a3, d.d3, d.d4, d.d6])
+        else:
+            self._g = None
+
+    def __repr__(self) -> str:
+        return (f"SeparationSolver({self.arm.name!r}, reciprocal={self.reciprocal!r}, "
+                f"params={self.params.name!r}, variant={self.variant!r})")
+
+    # ------------------------------------------------------------------ calls
+    def _raise(self, status: int, q: Array) -> None:
+        if status == 1:
+            raise ValueError("q and twist must be finite")
+        raise SingularConfiguration(
+            f"{self.arm.name}: exact reciprocal at a singular configuration q = {q}")
+
+    def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
+        """Joint rates (rad/s) for a tool twist [v; w] at q; (6,) or batched (N, 6)."""
+        if (type(q) is np.ndarray and type(twist) is np.ndarray and q.shape == (6,)
+                and twist.shape == (6,) and q.dtype == np.float64
+                and twist.dtype == np.float64):
+            out = np.empty(6)
+            if self._g is not None:
+                st = separated_dh(q, twist, self._g, self._p, self._kind, self._var, out,
+                                  self._diag)
+            else:
+                st = self._cf(q, twist, out, self._diag)
+            if st:
+                self._raise(st, q)
+            return out
+        q = _validate.vector_or_batch(q, 6, "q")
+        twist = _validate.vector_or_batch(twist, 6, "twist")
+        if q.ndim == 1 and twist.ndim == 1:
+            return self.joint_velocity(np.ascontiguousarray(q), np.ascontiguousarray(twist))
+        if q.shape != twist.shape:
+            raise ValueError(f"q {q.shape} and twist {twist.shape} must have the same shape")
+        return self._batch(q, twist)[0]
+
+    def _cf(self, q: Array, twist: Array, out: Array, diag: Array) -> int:
+        if not np.all(np.isfinite(q)):
+            return 1
+        Z, P, pw, pe = self.arm.geometry(q)
+        return separated_cf(Z, P, pw, pe, self.arm.pattern.a2, twist, self._p, self._kind,
+                            self._var, out, diag)
+
+    def _batch(self, Q: Array, TW: Array) -> tuple[Array, Array]:
+        n = Q.shape[0]
+        out = np.empty((n, 6))
+        diag = np.empty((n, 6))
+        if self._g is not None:
+            st = separated_dh_batch(np.ascontiguousarray(Q), np.ascontiguousarray(TW), self._g,
+                                    self._p, self._kind, self._var, out, diag)
+            if st:
+                bad = np.flatnonzero(~np.all(np.isfinite(out), axis=1))
+                self._raise(st, Q[bad[0]] if len(bad) else Q[0])
+        else:
+            for i in range(n):
+                st = self._cf(Q[i], TW[i], out[i], diag[i])
+                if st:
+                    self._raise(st, Q[i])
+        return out, diag
+
+    def solve(self, q: ArrayLike, twist: ArrayLike) -> SeparationResult:
+        """Joint rates with diagnostics: factors, damping used, active regions, η (eq. 25).
+
+        Accepts (6,) or (N, 6) like :meth:`joint_velocity`; fields then gain a leading N axis.
+        """
+        q = _validate.vector_or_batch(q, 6, "q")
+        twist = _validate.vector_or_batch(twist, 6, "twist")
+        single = q.ndim == 1
+        if q.ndim != twist.ndim or (not single and q.shape != twist.shape):
+            raise ValueError(f"q {q.shape} and twist {twist.shape} must have the same shape")
+        qd, diag = self._batch(np.atleast_2d(q), np.atleast_2d(twist))
+        k, lam = diag[:, :3], diag[:, 3:]
+        eps = np.array(self.params.eps)
+        active = np.abs(k) <= eps if self._kind != EXACT else np.zeros_like(k, dtype=bool)
+        from .reciprocals import dr, edr
+
+        rho = {EXACT: lambda k, lam: 1.0 / k, DR: dr, EDR: edr}[self._kind]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            eta = np.where(lam > 0, 1.0 - k * rho(k, lam), 0.0)
+        res = SeparationResult(qd, k, lam, active, eta)
+        if single:
+            return SeparationResult(*(f[0] for f in res))
+        return res
+
+    # ------------------------------------------------------------------ bounds
+    def reciprocal_bounds(self) -> Array:
+        """B_i with |ρ_i(k)| ≤ B_i for every k (1/m, 1/m, 1); inf for ``"exact"``."""
+        if self._kind == EXACT:
+            return np.full(3, math.inf)
+        kind = self.reciprocal
+        return np.array([peak_reciprocal(kind, e, lam0)
+                         for e, lam0 in zip(self.params.eps, self.params.lam0, strict=True)])
+
+    def rate_bound(self, twist: ArrayLike) -> Array:
+        """Per-joint bound (rad/s) on |thd_i| for the twist [v; w], any configuration.
+
+        The formulas of the module docstring (DH arms with d6 = 0: v_w = v).
+        """
+        twist = _validate.vector(twist, 6, "twist")
+        d = self.arm._dh()
+        if d.d6 != 0.0:
+            raise ValueError("rate_bound assumes d6 = 0 (tool point at the wrist centre)")
+        B1, B2, B3 = self.reciprocal_bounds()
+        v, w = math.hypot(*twist[:3]), math.hypot(*twist[3:])  # no underflow of squares
+        t1 = B1 * v
+        vp = v + abs(d.d3) * t1  # |(v3x', v3y')|
+        L = math.hypot(d.a3, d.d4)
+        t2 = B2 / d.a2 * L * vp  # row (a3, d4) of A
+        if self.variant == "paper":
+            t3 = B2 / d.a2 * math.hypot(d.a2 + abs(d.a3), d.a2 + d.d4) * vp
+        else:  # thd3 = [(-d4, a3)·v' - (a2 (a3 c3 - d4 s3) + L²) thd2] / L²
+            t3 = vp / L + (1.0 + d.a2 / L) * t2
+        wr = w + t1 + t2 + t3
+        return np.array([t1, t2, t3, B3 * wr, wr, (1.0 + B3) * wr])

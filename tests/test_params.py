@@ -1,0 +1,64 @@
+"""Damping parameters and presets."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from singav.params import DampingParams, preset, presets, resolve
+
+
+def test_paper_preset_in_metres():
+    p = preset("paper")
+    assert p.eps == (1.5e-3, 1.5e-3, 0.05)
+    assert p.lam0 == (0.5e-3, 0.5e-3, 0.5)
+
+
+def test_presets_listed_and_valid(arm):
+    assert {"paper", "default"} <= set(presets())
+    for name in presets():
+        assert isinstance(preset(name, arm), DampingParams)
+
+
+def test_default_needs_arm():
+    with pytest.raises(ValueError, match="arm"):
+        preset("default")
+
+
+def test_default_rule_meets_its_rate_targets(arm):
+    """The per-robot default keeps B_i x nominal speed at the velocity limits (its definition)."""
+    from singav.separation import SeparationSolver
+
+    p = preset("default", arm)
+    assert p.lam0 == pytest.approx(tuple(e / 2 for e in p.eps))
+    B = SeparationSolver(arm, "edr", params=p).reciprocal_bounds()
+    L = np.hypot(arm.a3, arm.d4)
+    assert B[0] * 0.1 == pytest.approx(arm.qd_max[0], rel=1e-9)
+    assert B[1] * L / arm.a2 * 0.1 == pytest.approx(min(arm.qd_max[1:3]), rel=1e-9)
+    assert B[2] * 0.5 == pytest.approx(min(arm.qd_max[3], arm.qd_max[5]), rel=1e-9)
+
+
+def test_unknown_preset():
+    with pytest.raises(ValueError, match="paper"):
+        preset("nope")
+
+
+@pytest.mark.parametrize(
+    "eps,lam0",
+    [((0.0, 1, 1), (1, 1, 1)), ((-1, 1, 1), (1, 1, 1)), ((1, 1, 1), (1, -0.1, 1)),
+     ((1, math.nan, 1), (1, 1, 1)), ((1, 1, 1), (1, 1, math.inf)), ((1, 1), (1, 1, 1))],
+)
+def test_invalid_params(eps, lam0):
+    with pytest.raises(ValueError):
+        DampingParams(eps, lam0)
+
+
+def test_frozen_and_resolve():
+    p = DampingParams((1e-3, 1e-3, 0.1), (0.0, 1e-4, 0.1))
+    with pytest.raises(AttributeError):
+        p.eps = (1, 1, 1)
+    assert resolve(p) is p and resolve("paper") == preset("paper")
+    with pytest.raises(ValueError):
+        resolve(3)

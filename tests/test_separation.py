@@ -1,0 +1,358 @@
+"""The separation method (eqs. 15-24): exactness, damping regions, bounds, error directions."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import configuration_with_factors, singular_configuration
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import singav
+from singav import SeparationSolver, kinematics
+from singav.params import DampingParams, preset
+
+PAPER = preset("paper")
+#: "non-singular" for the exactness tests: |k1|, |k2| > 2 cm and |sin θ5| > 0.1
+NONSINGULAR = DampingParams((0.02, 0.02, 0.1), (0.0, 0.0, 0.0))
+KINDS = ("dr", "edr")
+VARIANTS = ("paper", "direction")
+
+
+def _outside(arm, q, params=PAPER, margin=1.0):
+    return np.all(np.abs(arm.factors(q)) > margin * np.array(params.eps))
+
+
+def test_exact_equals_linear_solve(arm):
+    rng = np.random.default_rng(0)
+    for variant in VARIANTS:
+        s = SeparationSolver(arm, "exact", variant=variant)
+        n = 0
+        for q in arm.random_configurations(1500, rng):
+            if not _outside(arm, q, NONSINGULAR):
+                continue  # non-singular: outside the (wide) default regions
+            tw = rng.normal(size=6)
+            ref = np.linalg.solve(arm.jacobian(q), tw)
+            assert np.linalg.norm(s.joint_velocity(q, tw) - ref) <= 1e-10 * np.linalg.norm(ref)
+            n += 1
+        assert n >= 1000
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_outside_regions_identical_to_exact(arm, kind, variant):
+    rng = np.random.default_rng(1)
+    exact = SeparationSolver(arm, "exact", variant=variant)
+    damped = SeparationSolver(arm, kind, variant=variant)
+    for q in arm.random_configurations(500, rng):
+        if _outside(arm, q):
+            tw = rng.normal(size=6)
+            assert np.array_equal(damped.joint_velocity(q, tw), exact.joint_velocity(q, tw))
+
+
+WHICH = [c for r in (1, 2, 3) for c in itertools.combinations(("k1", "k2", "k3"), r)]
+
+
+@pytest.mark.parametrize("which", ["".join(w) for w in WHICH])
+def test_finite_at_exact_singularities(arm, which):
+    rng = np.random.default_rng(2)
+    solvers = [SeparationSolver(arm, k, params=p, variant=v)
+               for k in KINDS for v in VARIANTS for p in ("paper", "default")]
+    exact = SeparationSolver(arm, "exact")
+    for _ in range(50):
+        q = singular_configuration(arm, which, rng)
+        tw = rng.normal(size=6)
+        for s in solvers:
+            qd = s.joint_velocity(q, tw)
+            assert np.all(np.isfinite(qd))
+            assert np.all(np.abs(qd) <= s.rate_bound(tw) * (1 + 1e-9))
+        with pytest.raises(singav.SingularConfiguration):
+            exact.joint_velocity(q, tw)
+
+
+def _edge_configuration(arm, rng, i, eps, side):
+    """Configuration with k_i = side·ε_i·(1 ± 1e-9) and the other factors far outside."""
+    while True:
+        kw = {f"k{i + 1}": eps * side}
+        q = configuration_with_factors(arm, rng, **kw)
+        k = arm.factors(q)
+        if all(abs(k[j]) > 3 * PAPER.eps[j] for j in range(3) if j != i):
+            return q
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("i", [0, 1, 2])
+def test_continuous_across_region_edge(arm, kind, i):
+    rng = np.random.default_rng(3)
+    s = SeparationSolver(arm, kind)
+    eps = PAPER.eps[i]
+    for _ in range(20):
+        tw = rng.normal(size=6)
+        q_at = _edge_configuration(arm, rng, i, eps, 1.0)
+        qs = [q_at.copy(), q_at.copy()]
+        for q, f in zip(qs, (1 - 1e-9, 1 + 1e-9), strict=True):
+            fixed = {f"k{i + 1}": eps * f}
+            d = arm.dh
+            if i == 2:
+                q[4] = np.arcsin(fixed["k3"])
+            elif i == 1:
+                q[2] = np.arctan2(d.a3, d.d4) - np.arccos(fixed["k2"] / np.hypot(d.a3, d.d4))
+            else:
+                P = d.a2 + d.a3 * np.cos(q[2]) - d.d4 * np.sin(q[2])
+                Q = d.a3 * np.sin(q[2]) + d.d4 * np.cos(q[2])
+                q[1] = np.arccos((fixed["k1"] - d.a1) / np.hypot(P, Q)) - np.arctan2(Q, P)
+        inside, outside = (s.joint_velocity(q, tw) for q in qs)
+        assert abs(arm.factors(qs[0])[i]) < eps < abs(arm.factors(qs[1])[i])
+        # a jump of the damping would show as an O(|qd|) difference; C¹ gives O(1e-9 |qd| / ε)
+        assert np.abs(inside - outside).max() <= 1e-6 * (1 + np.abs(outside).max())
+
+
+@st.composite
+def near_singular(draw):
+    name = draw(st.sampled_from(["paper6r", "puma560"]))
+    arm = _ARMS[name]
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    kw = {}
+    for i, key in enumerate(("k1", "k2", "k3")):
+        if draw(st.booleans()):
+            kw[key] = draw(st.floats(-1.5, 1.5)) * PAPER.eps[i]
+    q = configuration_with_factors(arm, rng, **kw)
+    tw = np.array(draw(st.lists(st.floats(-1, 1, allow_subnormal=False), min_size=6,
+                                max_size=6)))
+    return arm, q, tw
+
+
+_ARMS = {n: singav.load(n) for n in ("paper6r", "puma560")}
+
+
+@settings(max_examples=400, deadline=None)
+@given(case=near_singular(), kind=st.sampled_from(KINDS), variant=st.sampled_from(VARIANTS))
+def test_rates_within_derived_bound(case, kind, variant):
+    arm, q, tw = case
+    s = SeparationSolver(arm, kind, variant=variant)
+    qd = s.joint_velocity(q, tw)
+    assert np.all(np.abs(qd) <= s.rate_bound(tw) * (1 + 1e-12) + 1e-300)
+
+
+def _frames(arm, q):
+    return kinematics.dh_frames(arm.dh, q)
+
+
+def _only_inside(arm, rng, i, params=PAPER):
+    while True:
+        kw = {f"k{i + 1}": rng.uniform(0.2, 0.9) * params.eps[i] * rng.choice([-1, 1])}
+        q = configuration_with_factors(arm, rng, **kw)
+        k = arm.factors(q)
+        if all(abs(k[j]) > params.eps[j] for j in range(3) if j != i):
+            return q
+
+
+def _error(arm, s, q, tw):
+    qd = s.joint_velocity(q, tw)
+    e = arm.jacobian(q) @ qd - tw
+    scale = np.linalg.norm(tw) + np.linalg.norm(arm.jacobian(q), 2) * np.linalg.norm(qd)
+    return e, scale
+
+
+def _off(e, *dirs):
+    """e minus its projection on the orthonormalised span of ``dirs``."""
+    if not dirs:
+        return e
+    Qm, _ = np.linalg.qr(np.array(dirs).T)
+    return e - Qm @ (Qm.T @ e)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_wrist_error_only_along_x5(arm, kind):
+    rng = np.random.default_rng(4)
+    s = SeparationSolver(arm, kind)
+    for _ in range(200):
+        q = _only_inside(arm, rng, 2)
+        tw = rng.normal(size=6)
+        e, scale = _error(arm, s, q, tw)
+        x5 = _frames(arm, q)[4].rotation[:, 0]
+        assert np.linalg.norm(e[:3]) <= 1e-12 * scale
+        assert np.linalg.norm(_off(e[3:], x5)) <= 1e-12 * scale
+        assert np.linalg.norm(e) > 1e-9 * np.linalg.norm(tw) or abs(tw[3:] @ x5) < 1e-6
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_shoulder_error_only_along_z3(arm, kind):
+    rng = np.random.default_rng(5)
+    s = SeparationSolver(arm, kind)
+    for _ in range(200):
+        q = _only_inside(arm, rng, 0)
+        tw = rng.normal(size=6)
+        e, scale = _error(arm, s, q, tw)
+        z3 = _frames(arm, q)[2].rotation[:, 2]
+        assert np.linalg.norm(e[3:]) <= 1e-12 * scale
+        assert np.linalg.norm(_off(e[:3], z3)) <= 1e-12 * scale
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_elbow_error_in_plane_paper_and_along_forearm_direction(arm, kind):
+    rng = np.random.default_rng(6)
+    paper = SeparationSolver(arm, kind, variant="paper")
+    direction = SeparationSolver(arm, kind, variant="direction")
+    differs = 0
+    for _ in range(200):
+        q = _only_inside(arm, rng, 1)
+        tw = rng.normal(size=6)
+        F = _frames(arm, q)
+        x3, y3 = F[2].rotation[:, 0], F[2].rotation[:, 1]
+        r3 = F[3].translation - F[2].translation
+        r3 /= np.linalg.norm(r3)
+        e, scale = _error(arm, paper, q, tw)
+        assert np.linalg.norm(e[3:]) <= 1e-12 * scale
+        assert np.linalg.norm(_off(e[:3], x3, y3)) <= 1e-12 * scale
+        off_r3 = np.linalg.norm(_off(e[:3], r3))
+        differs += off_r3 > 1e-6 * np.linalg.norm(e[:3])  # paper's error leaves the r3 line
+        e, scale = _error(arm, direction, q, tw)
+        assert np.linalg.norm(e[3:]) <= 1e-12 * scale
+        assert np.linalg.norm(_off(e[:3], r3)) <= 1e-12 * scale
+    assert differs > 150
+
+
+def test_direction_variant_loses_less_speed(arm):
+    """Confining the elbow error to one direction never enlarges it (same damping)."""
+    rng = np.random.default_rng(7)
+    for kind in KINDS:
+        paper = SeparationSolver(arm, kind, variant="paper")
+        direction = SeparationSolver(arm, kind, variant="direction")
+        for _ in range(200):
+            q = _only_inside(arm, rng, 1)
+            tw = rng.normal(size=6)
+            ep, _ = _error(arm, paper, q, tw)
+            ed, scale = _error(arm, direction, q, tw)
+            assert np.linalg.norm(ed) <= np.linalg.norm(ep) + 1e-12 * scale
+
+
+def test_solve_diagnostics(paper6r):
+    rng = np.random.default_rng(8)
+    s = SeparationSolver(paper6r, "edr")
+    q = _only_inside(paper6r, rng, 2)
+    tw = rng.normal(size=6)
+    r = s.solve(q, tw)
+    assert np.array_equal(r.qd, s.joint_velocity(q, tw))
+    assert np.allclose(r.factors, paper6r.factors(q), atol=1e-15)
+    assert list(r.active) == [False, False, True]
+    assert r.damping[0] == r.damping[1] == 0.0 and r.damping[2] > 0
+    assert r.eta[2] == pytest.approx(np.exp(-(r.factors[2] / r.damping[2]) ** 2), abs=1e-15)
+
+
+def test_batch_equals_single(arm):
+    rng = np.random.default_rng(9)
+    Q = np.vstack([arm.random_configurations(300, rng),
+                   [singular_configuration(arm, "k1k2k3", rng) for _ in range(20)]])
+    TW = rng.normal(size=Q.shape)
+    for kind in KINDS:
+        for variant in VARIANTS:
+            s = SeparationSolver(arm, kind, variant=variant)
+            B = s.joint_velocity(Q, TW)
+            assert B.shape == Q.shape
+            for i in range(len(Q)):
+                assert np.array_equal(B[i], s.joint_velocity(Q[i], TW[i]))
+            res = s.solve(Q, TW)
+            assert np.array_equal(res.qd, B) and res.factors.shape == (len(Q), 3)
+
+
+def test_accepts_lists(paper6r):
+    s = SeparationSolver(paper6r, "edr")
+    q = [0.3, -0.8, 0.6, 0.4, 0.7, -0.2]
+    tw = [0.1, 0, 0, 0, 0, 0.1]
+    assert np.array_equal(s.joint_velocity(q, tw), s.joint_velocity(np.array(q), np.array(tw)))
+
+
+@pytest.mark.parametrize("bad", [np.zeros(5), np.zeros((6, 2)), np.full(6, np.nan),
+                                 np.array([0, 0, 0, np.inf, 0, 0]), np.zeros((3, 6))])
+def test_bad_input(paper6r, bad):
+    s = SeparationSolver(paper6r, "edr")
+    with pytest.raises(ValueError):
+        s.joint_velocity(bad, np.zeros(6))
+    with pytest.raises(ValueError):
+        s.joint_velocity(np.zeros(6), bad)
+
+
+def test_bad_constructor(paper6r):
+    with pytest.raises(ValueError, match="reciprocal"):
+        SeparationSolver(paper6r, "svd")
+    with pytest.raises(ValueError, match="variant"):
+        SeparationSolver(paper6r, "edr", variant="other")
+    with pytest.raises(ValueError):
+        SeparationSolver(paper6r, "edr", params="nope")
+    with pytest.raises(ValueError):
+        SeparationSolver("paper6r")
+
+
+def test_satisfies_protocol(paper6r):
+    assert isinstance(SeparationSolver(paper6r), singav.VelocitySolver)
+
+
+# ------------------------------------------------------------------------ coordinate-free form
+@pytest.mark.parametrize("name", ["paper6r", "puma560"])
+def test_coordinate_free_form_agrees_with_closed_form(name):
+    dh_arm = singav.load(name)
+    cf_arm = singav.from_urdf(dh_arm.urdf_path, "tool", name=f"{name}-cf")
+    assert cf_arm.dh is None and cf_arm.pattern.a2 == pytest.approx(dh_arm.a2, abs=1e-12)
+    rng = np.random.default_rng(10)
+    Q = np.vstack([dh_arm.random_configurations(300, rng),
+                   [singular_configuration(dh_arm, w, rng) for w in ("k1", "k2", "k3")]])
+    for q in Q:
+        assert np.allclose(cf_arm.factors(q), dh_arm.factors(q), atol=1e-12)
+    for kind in ("exact", "dr", "edr"):
+        for variant in VARIANTS:
+            a = SeparationSolver(dh_arm, kind, variant=variant)
+            b = SeparationSolver(cf_arm, kind, variant=variant)
+            for j, q in enumerate(Q[:300] if kind == "exact" else Q):
+                tw = rng.normal(size=6)
+                ra, rb = a.joint_velocity(q, tw), b.joint_velocity(q, tw)
+                # at an exact singularity the two forms see k = 0 and k ~ 1e-17 (rounding);
+                # dρ/dk = 1/λ² there (4e6 /m² for the paper preset), hence the 1e-8
+                tol = 1e-10 if j < 300 else 1e-8
+                assert np.linalg.norm(ra - rb) <= tol * (1 + np.linalg.norm(ra))
+
+
+def test_jaco2_exact_matches_example_robot_data_model():
+    import example_robot_data as erd
+
+    arm = singav.load("jaco2")
+    robot = erd.load("kinova")
+    model, data = robot.model, robot.model.createData()
+    fid = model.getFrameId("j2s6s200_end_effector")
+    s = SeparationSolver(arm, "exact")
+    rng = np.random.default_rng(11)
+    n = 0
+    for q in arm.random_configurations(1600, rng):
+        if not _outside(arm, q, NONSINGULAR):
+            continue
+        tw = rng.normal(size=6)
+        J = pin.computeFrameJacobian(model, data, arm.to_pinocchio(q), fid,
+                                     pin.LOCAL_WORLD_ALIGNED)
+        ref = np.linalg.solve(J, tw)
+        assert np.linalg.norm(s.joint_velocity(q, tw) - ref) <= 1e-8 * np.linalg.norm(ref)
+        n += 1
+    assert n >= 1000
+
+
+def test_jaco2_damped_finite_at_wrist_singularity():
+    arm = singav.load("jaco2")
+    rng = np.random.default_rng(12)
+    q = arm.random_configurations(1, rng)[0]
+    # bisection on th5 for k3 = 0 (the Jaco2's joint 5 zero differs from the DH table's)
+    lo, hi = arm.q_min[4] + 1e-3, arm.q_max[4] - 1e-3
+    f = lambda t: arm.factors(np.r_[q[:4], t, q[5]])[2]  # noqa: E731
+    ts = np.linspace(lo, hi, 200)
+    vals = np.array([f(t) for t in ts])
+    j = int(np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))[0])
+    a, b = ts[j], ts[j + 1]
+    for _ in range(60):
+        m = 0.5 * (a + b)
+        a, b = (m, b) if np.sign(f(m)) == np.sign(f(a)) else (a, m)
+    q[4] = 0.5 * (a + b)
+    assert abs(arm.factors(q)[2]) < 1e-12
+    for kind in KINDS:
+        qd = SeparationSolver(arm, kind).joint_velocity(q, rng.normal(size=6))
+        assert np.all(np.isfinite(qd))
