@@ -54,9 +54,9 @@ def separated_dh(q, tw, g, p, kind, variant, out, diag):
         return 1
     a1, a2, a3, d3, d4, d6 = g[0], g[1], g[2], g[3], g[4], g[5]
     s1, c1 = math.sin(q[0]), math.cos(q[0])
-    c2 = math.cos(q[1])
+    s2, c2 = math.sin(q[1]), math.cos(q[1])
     s3, c3 = math.sin(q[2]), math.cos(q[2])
-    s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
+    s23, c23 = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3  # angle addition: two trig calls fewer
     s4, c4 = math.sin(q[3]), math.cos(q[3])
     s5, c5 = math.sin(q[4]), math.cos(q[4])
     k1, k2, k3 = factors_from_trig(a1, a2, a3, d4, c2, s3, c3, s23, c23, s5)
