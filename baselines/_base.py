@@ -1,0 +1,137 @@
+"""Shared pieces of the baselines: the Pinocchio-backed solver base class and the SVD helpers.
+
+Every baseline maps a configuration ``q`` (rad, (6,)) and a desired tool twist ``[v; w]``
+(m/s, rad/s; tool point, base frame, Pinocchio ``LOCAL_WORLD_ALIGNED``) to joint rates
+(rad/s, (6,)). The Jacobian ``J`` is the 6x6 Pinocchio tool-frame Jacobian
+(:meth:`singav.Arm.pin_jacobian`), rows ``[v; w]``: its first three rows are in m/rad, the last
+three are dimensionless (rad/rad). Its singular values ``σ_1 ≥ … ≥ σ_6`` therefore carry no
+single unit; the baselines treat them as plain numbers of this SI Jacobian (as every cited
+method does for its own robot), so thresholds such as ``ε`` or ``λ_max`` are in the same mixed
+units — for a position-dominated singular direction σ is in m/rad, for an orientation one it
+is dimensionless.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from singav import _validate
+from singav.solver import check_inputs
+
+if TYPE_CHECKING:
+    from singav.arm import Arm
+
+Array = NDArray[np.float64]
+
+
+def svd(J: ArrayLike) -> tuple[Array, Array, Array]:
+    """Full SVD ``J = U diag(s) Vᵀ`` of a finite 6x6 Jacobian, ``s`` sorted descending.
+
+    Returns:
+        ``(U, s, Vt)`` with ``U``, ``Vt`` orthogonal 6x6 and ``s`` (6,) ≥ 0 (units of J).
+
+    Raises:
+        ValueError: if ``J`` is not a finite 6x6 array.
+    """
+    J = _validate.matrix(J, (6, 6), "J")
+    U, s, Vt = np.linalg.svd(J)
+    return U, s, Vt
+
+
+def damping_schedule(sigma: ArrayLike, epsilon: float, lambda_max: float) -> Array:
+    """Squared damping ``λ² = (1 - (σ/ε)²) λ_max²`` for ``σ < ε``, else ``0``.
+
+    The variable-damping schedule of Nakamura & Hanafusa (1986) and Chiaverini, Siciliano &
+    Egeland (1994), applied elementwise. ``epsilon = inf`` gives the constant ``λ_max²``.
+
+    Args:
+        sigma: singular value(s), units of J.
+        epsilon: width of the singular region, units of J (> 0, may be ``inf``).
+        lambda_max: damping at σ = 0, units of J (≥ 0).
+
+    Returns:
+        ``λ²`` with the shape of ``sigma`` (units of J squared).
+    """
+    s = np.asarray(sigma, dtype=np.float64)
+    ratio = s / epsilon  # 0 for epsilon = inf
+    return np.where(s < epsilon, (1.0 - ratio * ratio) * lambda_max**2, 0.0)
+
+
+def damped_gains(s: ArrayLike, lam2: ArrayLike) -> Array:
+    """Per-direction gains ``σ_i / (σ_i² + λ_i²)`` (0 where both vanish, i.e. σ_i = λ_i = 0)."""
+    s = np.asarray(s, dtype=np.float64)
+    den = s * s + np.asarray(lam2, dtype=np.float64)
+    out = np.zeros_like(s)
+    np.divide(s, den, out=out, where=den > 0.0)
+    return out
+
+
+def apply_gains(U: Array, gains: Array, Vt: Array, twist: Array) -> Array:
+    """``Σ_i gains_i v_i (u_iᵀ twist)``: joint rates (rad/s) of a filtered SVD inverse."""
+    return Vt.T @ (gains * (U.T @ twist))
+
+
+def check_twist(twist: ArrayLike) -> Array:
+    """Validate a twist as a finite (6,) array (``ValueError`` otherwise)."""
+    return _validate.vector(twist, 6, "twist")
+
+
+def check_nonnegative(x: float, name: str) -> float:
+    """``x`` as float if finite and ≥ 0, else ``ValueError``."""
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number ≥ 0, got {x!r}") from None
+    return _validate.positive(v, name, allow_zero=True)
+
+
+def check_positive(x: float, name: str, *, allow_inf: bool = False) -> float:
+    """``x`` as float if > 0 (finite unless ``allow_inf``), else ``ValueError``."""
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number > 0, got {x!r}") from None
+    if allow_inf and v == np.inf:
+        return v
+    return _validate.positive(v, name)
+
+
+class PinocchioSolver:
+    """Base class of the baselines: validation, Pinocchio Jacobian, then :meth:`_solve`.
+
+    Subclasses set :attr:`name` and implement ``_solve(J, twist, q) -> qd``; ``J`` is
+    :meth:`singav.Arm.pin_jacobian` at ``q`` (6x6, rows [v; w], m/rad and rad/rad).
+
+    Attributes:
+        arm: the :class:`singav.Arm` whose Pinocchio model gives the Jacobian.
+        name: registry-style name of the solver.
+    """
+
+    name: str = "pinocchio"
+
+    def __init__(self, arm: Arm, *, name: str | None = None) -> None:
+        self.arm = arm
+        if name is not None:
+            self.name = str(name)
+
+    def jacobian(self, q: ArrayLike) -> Array:
+        """Pinocchio tool Jacobian (6x6, rows [v; w], LOCAL_WORLD_ALIGNED) at ``q`` (rad)."""
+        return self.arm.pin_jacobian(q)
+
+    def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
+        """Joint rates (rad/s, (6,)) for the tool twist ``[v; w]`` (m/s, rad/s) at ``q`` (rad).
+
+        Raises:
+            ValueError: if ``q`` or ``twist`` is not a finite (6,) array.
+        """
+        q, twist = check_inputs(q, twist)
+        return self._solve(self.jacobian(q), twist, q)
+
+    def _solve(self, J: Array, twist: Array, q: Array) -> Array:  # pragma: no cover
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.arm.name!r})"

@@ -1,0 +1,165 @@
+"""Damped least squares as a QP with joint limits, solved by a CasADi ``conic`` built once."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike
+
+from singav import _validate
+from singav.exceptions import SolverFailure
+
+from ._base import Array, PinocchioSolver, check_nonnegative, check_positive, check_twist
+
+if TYPE_CHECKING:
+    from singav.arm import Arm
+
+#: Default damping λ (units of J): small, so that the QP tracks like J⁻¹ away from singularities.
+LAMBDA = 1e-3
+#: Largest accepted bound violation (rad/s) of a solution the plugin reports as successful.
+FEAS_TOL = 1e-6
+#: Default QP plugin (see :class:`CasadiQP` for the measurement behind the choice).
+PLUGIN = "daqp"
+
+_QUIET = {"print_iter": False, "print_header": False, "print_info": False}
+
+#: Per-plugin options: quiet, and tolerances tight enough for 1e-6 agreement with DLS.
+PLUGIN_OPTIONS: dict[str, dict[str, Any]] = {
+    "daqp": {},
+    "qpoases": {"printLevel": "none", "sparse": False},
+    "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-10, "eps_rel": 1e-10,
+                      "max_iter": 100000, "polishing": False}},
+    "proxqp": {"proxqp": {"eps_abs": 1e-9}},
+    "qrqp": dict(_QUIET),
+    "ipqp": {"print_iter": False, "print_header": False, "print_info": False},
+    "highs": {"highs": {"output_flag": False}},
+    "piqp": {"piqp": {"verbose": False}},
+}
+PLUGINS = tuple(PLUGIN_OPTIONS)
+
+
+def qp_matrices(J: ArrayLike, twist: ArrayLike, lambda_: float) -> tuple[Array, Array]:
+    """``(H, g)`` of ``½ q̇ᵀ H q̇ + gᵀ q̇`` equal to ``‖J q̇ - ẋ‖² + λ² ‖q̇‖²`` up to a constant.
+
+    ``H = 2 (JᵀJ + λ² I)``, ``g = -2 Jᵀ ẋ``.
+    """
+    J = _validate.matrix(J, (6, 6), "J")
+    twist = check_twist(twist)
+    H = 2.0 * (J.T @ J + lambda_**2 * np.eye(6))
+    return H, -2.0 * (J.T @ twist)
+
+
+class CasadiQP(PinocchioSolver):
+    """Damped least squares with joint-velocity (and position) limits as a QP.
+
+    ``min_q̇ ‖J q̇ - ẋ‖² + λ² ‖q̇‖²`` subject to ``|q̇_i| ≤ arm.qd_max[i]`` (simple bounds) and,
+    if ``dt`` is given, ``q_min ≤ q + q̇ dt ≤ q_max`` (linear constraint ``A = I``, bounds
+    ``(q_min - q)/dt ≤ q̇ ≤ (q_max - q)/dt``). With inactive limits this is constant-λ DLS.
+
+    The solver is built once (``casadi.conic`` with fixed dense sparsity: H 6x6, A 6x6 identity
+    or empty without ``dt``) and called per step with ``casadi.DM`` arguments. Its status is
+    checked on every call (``stats()["success"]``); a failure or infeasibility raises
+    :class:`singav.SolverFailure` — no stale or partial result is returned.
+
+    Reference: the DLS objective of Nakamura & Hanafusa (1986) / Wampler (1986) with the bound
+    constraints of QP-based resolved-rate control (e.g. Kanoun, Lamiraux & Wieber, IEEE T-RO
+    27(4), 2011); solvers from CasADi (Andersson et al., Math. Prog. Comp. 11, 2019).
+
+    Plugin: default ``"daqp"`` (dual active-set, Arnström, Bemporad & Axehill, IEEE TAC 2022).
+    Measured with ``python -m baselines.bench_qp -n 1000`` (1000 random configurations per arm,
+    2-core AMD EPYC): the bare conic call takes ≈ 25 µs median and a full
+    :meth:`joint_velocity` ≈ 150 µs (most of it casadi's DM conversion of H and g); it agrees
+    with constant-λ DLS to 1e-13 (σ_6 ≥ 0.08) and 3e-10 (all configurations) with inactive
+    limits, and never failed. ``qrqp`` and ``ipqp`` are as fast but ``qrqp`` reported success on
+    points violating the bounds (caught by the feasibility check below, ~10 % of calls with
+    active limits) and ``ipqp`` loses accuracy on ill-conditioned J (3e-1); ``qpoases``,
+    ``osqp``, ``piqp`` take ≈ 40-50 µs and are accurate only to 1e-6-1e-5; ``proxqp`` fails on
+    ill-conditioned J (err 0.5) and ``highs`` is inaccurate throughout with these options. The
+    table is in ``docs/baselines.md``. ``hpipm`` segfaults on this problem (project design
+    notes) and is not offered.
+
+    Every returned solution is also checked independently: a point violating the bounds by more
+    than ``feas_tol`` raises :class:`singav.SolverFailure` even if the plugin reports success.
+
+    Args:
+        arm: the arm (its ``qd_max`` (rad/s), ``q_min``, ``q_max`` (rad) are the limits).
+        lambda_: damping λ (units of J, ≥ 0); default 1e-3. With λ = 0 the Hessian is singular
+            at a singularity; keep λ > 0 there.
+        dt: time step (s, > 0) for the position limits; ``None`` (default) imposes none.
+        plugin: one of :data:`PLUGINS`; default ``"daqp"``.
+        options: extra plugin options merged over :data:`PLUGIN_OPTIONS` [plugin].
+        feas_tol: accepted bound violation (rad/s, > 0) of a reported success; default 1e-6.
+            A larger violation raises :class:`singav.SolverFailure`.
+    """
+
+    name = "qp"
+
+    def __init__(self, arm: Arm, *, lambda_: float = LAMBDA, dt: float | None = None,
+                 plugin: str = PLUGIN, options: dict[str, Any] | None = None,
+                 feas_tol: float = FEAS_TOL) -> None:
+        super().__init__(arm)
+        self.feas_tol = check_positive(feas_tol, "feas_tol")
+        self.lambda_ = check_nonnegative(lambda_, "lambda_")
+        self.dt = None if dt is None else check_positive(dt, "dt")
+        if plugin not in PLUGIN_OPTIONS:
+            raise ValueError(f"unknown QP plugin {plugin!r}; known: {', '.join(PLUGINS)}")
+        if not ca.has_conic(plugin):  # pragma: no cover - all ship with the casadi wheels
+            raise ValueError(f"QP plugin {plugin!r} is not available in this casadi build")
+        self.plugin = plugin
+        opts: dict[str, Any] = {"error_on_fail": False, **PLUGIN_OPTIONS[plugin],
+                                **(options or {})}
+        a_sp = ca.Sparsity.diag(6) if self.dt is not None else ca.Sparsity(0, 6)
+        self._solver = ca.conic("singav_qp", plugin, {"h": ca.Sparsity.dense(6, 6), "a": a_sp},
+                                opts)
+        self._lbx = ca.DM(-np.asarray(arm.qd_max, dtype=float))
+        self._ubx = ca.DM(np.asarray(arm.qd_max, dtype=float))
+        self._a = ca.DM.eye(6) if self.dt is not None else ca.DM(0, 6)
+
+    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike, q: ArrayLike | None = None,
+                       ) -> Array:
+        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian.
+
+        ``q`` (rad) is needed only when the solver has a ``dt`` (position limits).
+        """
+        H, g = qp_matrices(J, twist, self.lambda_)
+        if self.dt is None:
+            return self._call(H, g, ca.DM(0, 1), ca.DM(0, 1))
+        if q is None:
+            raise ValueError("q is required when the QP has position limits (dt given)")
+        q = _validate.vector(q, 6, "q")
+        lba = (self.arm.q_min - q) / self.dt
+        uba = (self.arm.q_max - q) / self.dt
+        return self._call(H, g, ca.DM(lba), ca.DM(uba))
+
+    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+        return self.solve_jacobian(J, twist, q)
+
+    def _call(self, H: Array, g: Array, lba: ca.DM, uba: ca.DM) -> Array:
+        try:
+            res = self._solver(h=ca.DM(H), g=ca.DM(g), a=self._a, lbx=self._lbx, ubx=self._ubx,
+                               lba=lba, uba=uba)
+        except RuntimeError as exc:  # casadi raises on ill-posed input (e.g. lba > uba)
+            raise SolverFailure(f"QP ({self.plugin}) failed: {exc}") from None
+        stats = self._solver.stats()
+        if not stats.get("success", False):
+            raise SolverFailure(
+                f"QP ({self.plugin}) failed: {stats.get('return_status', 'unknown status')}")
+        x = np.asarray(res["x"], dtype=np.float64).reshape(6)
+        if not np.all(np.isfinite(x)):
+            raise SolverFailure(f"QP ({self.plugin}) returned non-finite rates {x}")
+        # independent feasibility check (some plugins report success on a violating point)
+        lo = np.maximum(-self.arm.qd_max, np.asarray(lba).reshape(-1)) if lba.numel() else \
+            -self.arm.qd_max
+        hi = np.minimum(self.arm.qd_max, np.asarray(uba).reshape(-1)) if uba.numel() else \
+            self.arm.qd_max
+        worst = float(np.max(np.maximum(lo - x, x - hi)))
+        if worst > self.feas_tol:
+            raise SolverFailure(f"QP ({self.plugin}) reported success but violates the bounds "
+                                f"by {worst:.3g} rad/s")
+        return x
+
+    def __repr__(self) -> str:
+        return (f"CasadiQP({self.arm.name!r}, lambda_={self.lambda_}, dt={self.dt}, "
+                f"plugin={self.plugin!r})")

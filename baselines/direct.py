@@ -1,0 +1,82 @@
+"""Direct inverse ``q̇ = J⁻¹ ẋ``: the undamped reference (the paper's direct inversion)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from singav import _validate
+from singav.exceptions import SingularConfiguration
+
+from ._base import Array, PinocchioSolver, check_positive, check_twist
+
+if TYPE_CHECKING:
+    from singav.arm import Arm
+
+#: Default singularity threshold: J counts as singular when σ_6 < RCOND · σ_1.
+RCOND = 1e-12
+
+
+def direct_rates(J: ArrayLike, twist: ArrayLike, rcond: float = RCOND) -> Array:
+    """``J⁻¹ twist`` (rad/s) by ``np.linalg.solve``, refusing (numerically) singular ``J``.
+
+    Args:
+        J: 6x6 Jacobian, rows [v; w] (m/rad, rad/rad).
+        twist: ``[v; w]`` (m/s, rad/s).
+        rcond: relative threshold (dimensionless): ``J`` is declared singular when its smallest
+            singular value is below ``rcond · σ_1`` (condition number above ``1/rcond``).
+
+    Raises:
+        SingularConfiguration: if ``σ_6 < rcond · σ_1`` (or ``J = 0``), or if LAPACK reports an
+            exactly singular matrix.
+        ValueError: if ``J`` is not a finite 6x6 array or ``twist`` not a finite (6,) array.
+    """
+    J = _validate.matrix(J, (6, 6), "J")
+    twist = check_twist(twist)
+    s = np.linalg.svd(J, compute_uv=False)
+    if not s[-1] >= rcond * s[0] or s[0] == 0.0:
+        raise SingularConfiguration(
+            f"Jacobian is singular: σ_min/σ_max = {s[-1] / s[0] if s[0] else 0.0:.3g} "
+            f"< {rcond:g}")
+    try:
+        return np.linalg.solve(J, twist)
+    except np.linalg.LinAlgError as exc:  # pragma: no cover - caught by the σ test first
+        raise SingularConfiguration(f"Jacobian is singular: {exc}") from None
+
+
+class DirectInverse(PinocchioSolver):
+    """Direct inverse ``q̇ = J⁻¹ ẋ`` of the Pinocchio Jacobian (no damping).
+
+    Reference: the undamped resolved-rate scheme (Whitney 1969), the "direct inversion"
+    baseline of Cui et al. (2017). Solved with ``np.linalg.solve``.
+
+    At a singularity it does not return garbage: it raises
+    :class:`singav.SingularConfiguration` when ``σ_6 < rcond · σ_1``, i.e. when the condition
+    number exceeds ``1/rcond`` (default ``rcond = 1e-12``, so κ > 10¹²). This threshold only
+    catches configurations that are singular to rounding (at exactly singular configurations
+    built from the closed forms σ_6/σ_1 is about 1e-16 here); near — but not at — a singularity
+    the rates are returned, large as they are, because showing them is the point of this
+    baseline.
+
+    Args:
+        arm: the arm.
+        rcond: relative singularity threshold (dimensionless, in (0, 1)); default 1e-12.
+    """
+
+    name = "direct"
+
+    def __init__(self, arm: Arm, *, rcond: float = RCOND) -> None:
+        super().__init__(arm)
+        rcond = check_positive(rcond, "rcond")
+        if rcond >= 1.0:
+            raise ValueError(f"rcond must be in (0, 1), got {rcond!r}")
+        self.rcond = rcond
+
+    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
+        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian."""
+        return direct_rates(J, twist, self.rcond)
+
+    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+        return direct_rates(J, twist, self.rcond)

@@ -1,0 +1,103 @@
+"""Damped least squares with SVD and variable damping (Nakamura & Hanafusa; Chiaverini et al.)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._base import (
+    Array,
+    PinocchioSolver,
+    apply_gains,
+    check_nonnegative,
+    check_positive,
+    check_twist,
+    damped_gains,
+    damping_schedule,
+    svd,
+)
+
+if TYPE_CHECKING:
+    from singav.arm import Arm
+
+#: Default maximum damping λ_max (units of J, see :mod:`baselines._base`).
+LAMBDA_MAX = 0.05
+#: Default width ε of the singular region in σ_6 (units of J).
+EPSILON = 0.05
+
+
+def dls_rates(J: ArrayLike, twist: ArrayLike, lambda_max: float = LAMBDA_MAX,
+              epsilon: float = EPSILON) -> Array:
+    """DLS joint rates ``Σ σ_i/(σ_i² + λ²) v_i u_iᵀ ẋ`` with one λ from σ_6 (rad/s).
+
+    ``λ² = (1 - (σ_6/ε)²) λ_max²`` if ``σ_6 < ε`` else 0 (:func:`baselines._base.damping_schedule`).
+
+    Args:
+        J: 6x6 Jacobian, rows [v; w] (m/rad, rad/rad).
+        twist: ``[v; w]`` (m/s, rad/s).
+        lambda_max: maximum damping (units of J, ≥ 0).
+        epsilon: singular-region width in σ_6 (units of J, > 0; ``inf`` = constant λ_max).
+    """
+    U, s, Vt = svd(J)
+    twist = check_twist(twist)
+    lam2 = damping_schedule(s[-1], epsilon, lambda_max)
+    return apply_gains(U, damped_gains(s, lam2), Vt, twist)
+
+
+class DLS(PinocchioSolver):
+    """Damped least squares via the SVD with variable damping on the smallest singular value.
+
+    ``q̇ = Σ_i σ_i/(σ_i² + λ²) v_i u_iᵀ ẋ`` with ``J = U Σ Vᵀ`` (Pinocchio Jacobian) and
+    ``λ² = (1 - (σ_6/ε)²) λ_max²`` if ``σ_6 < ε``, else ``λ = 0`` (the exact inverse).
+
+    References: Y. Nakamura, H. Hanafusa, "Inverse kinematic solutions with singularity
+    robustness for robot manipulator control", ASME J. Dyn. Syst. Meas. Control 108 (1986);
+    S. Chiaverini, B. Siciliano, O. Egeland, "Review of the damped least-squares inverse
+    kinematics with experiments on an industrial robot manipulator", IEEE Trans. Control Syst.
+    Technol. 2(2), 1994 (the schedule above).
+
+    Units: σ_i are the singular values of the SI Jacobian, which mixes m/rad (position rows)
+    and rad/rad (orientation rows); ``λ_max`` and ``ε`` are in the same units. The cited papers
+    tune ``ε`` and ``λ_max`` to their robots; the defaults here, ``λ_max = 0.05`` and
+    ``ε = 0.05``, are chosen for the two arms of this package (σ_1 ≈ 1.5-1.9; random
+    configurations have σ_6 ≈ 0.01-0.3): damping acts only in the last few percent of σ_1,
+    and the largest gain ``1/(2 λ_max) = 10`` bounds |q̇| by 10 |ẋ| in every direction.
+
+    Constant-λ DLS is the special case ``epsilon = inf`` (:meth:`constant_lambda`).
+
+    Args:
+        arm: the arm.
+        lambda_max: maximum damping λ_max (units of J, ≥ 0); default 0.05.
+        epsilon: singular-region width ε on σ_6 (units of J, > 0 or ``inf``); default 0.05.
+    """
+
+    name = "dls"
+
+    def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX,
+                 epsilon: float = EPSILON) -> None:
+        super().__init__(arm)
+        self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
+        self.epsilon = check_positive(epsilon, "epsilon", allow_inf=True)
+        if self.epsilon == np.inf:
+            self.name = "dls-const"
+
+    @classmethod
+    def constant_lambda(cls, arm: Arm, lambda_: float = LAMBDA_MAX) -> DLS:
+        """Constant-damping DLS ``q̇ = (JᵀJ + λ² I)⁻¹ Jᵀ ẋ`` (``epsilon = inf``), λ in units of J."""
+        return cls(arm, lambda_max=lambda_, epsilon=np.inf)
+
+    def damping(self, sigma_min: float) -> float:
+        """Squared damping λ² (units of J²) for the smallest singular value ``sigma_min``."""
+        return float(damping_schedule(sigma_min, self.epsilon, self.lambda_max))
+
+    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
+        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian."""
+        return dls_rates(J, twist, self.lambda_max, self.epsilon)
+
+    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+        return dls_rates(J, twist, self.lambda_max, self.epsilon)
+
+    def __repr__(self) -> str:
+        return f"DLS({self.arm.name!r}, lambda_max={self.lambda_max}, epsilon={self.epsilon})"

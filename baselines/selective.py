@@ -1,0 +1,108 @@
+"""Selective (per-singular-value) damping (Chiaverini 1997)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._base import (
+    Array,
+    PinocchioSolver,
+    apply_gains,
+    check_nonnegative,
+    check_positive,
+    check_twist,
+    damped_gains,
+    damping_schedule,
+    svd,
+)
+from .dls import EPSILON, LAMBDA_MAX
+
+if TYPE_CHECKING:
+    from singav.arm import Arm
+
+VARIANTS = ("per_value", "smallest")
+
+
+def selective_damping(s: ArrayLike, lambda_max: float = LAMBDA_MAX, epsilon: float = EPSILON,
+                      variant: str = "per_value") -> Array:
+    """Squared damping λ_i² (units of J²) of each singular value ``s`` (sorted descending).
+
+    ``per_value``: ``λ_i² = (1 - (σ_i/ε)²) λ_max²`` for ``σ_i < ε``, else 0.
+    ``smallest``: every ``σ_i < ε`` gets the σ_6-based ``λ² = (1 - (σ_6/ε)²) λ_max²``; the
+    others 0.
+    """
+    s = np.asarray(s, dtype=np.float64)
+    if variant == "per_value":
+        return damping_schedule(s, epsilon, lambda_max)
+    if variant == "smallest":
+        return np.where(s < epsilon, damping_schedule(s[-1], epsilon, lambda_max), 0.0)
+    raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
+
+
+def selective_rates(J: ArrayLike, twist: ArrayLike, lambda_max: float = LAMBDA_MAX,
+                    epsilon: float = EPSILON, variant: str = "per_value") -> Array:
+    """``Σ_{σ_i ≥ ε} v_i u_iᵀ ẋ/σ_i + Σ_{σ_i < ε} σ_i/(σ_i² + λ_i²) v_i u_iᵀ ẋ`` (rad/s).
+
+    Args:
+        J: 6x6 Jacobian, rows [v; w] (m/rad, rad/rad).
+        twist: ``[v; w]`` (m/s, rad/s).
+        lambda_max: maximum damping (units of J, ≥ 0).
+        epsilon: threshold below which a singular value is damped (units of J, > 0).
+        variant: ``"per_value"`` or ``"smallest"`` (see :func:`selective_damping`).
+    """
+    U, s, Vt = svd(J)
+    twist = check_twist(twist)
+    lam2 = selective_damping(s, lambda_max, epsilon, variant)
+    return apply_gains(U, damped_gains(s, lam2), Vt, twist)
+
+
+class SelectiveDamping(PinocchioSolver):
+    """Selective damping: damp only the singular values below ε, each with its own λ_i.
+
+    ``q̇ = Σ_{σ_i ≥ ε} v_i u_iᵀ ẋ / σ_i + Σ_{σ_i < ε} σ_i/(σ_i² + λ_i²) v_i u_iᵀ ẋ``.
+
+    Variant (default ``"per_value"``): ``λ_i² = (1 - (σ_i/ε)²) λ_max²`` — each small singular
+    value is damped by the schedule of its own size, so a direction that is only mildly
+    ill-conditioned is damped only mildly, and directions with ``σ_i ≥ ε`` are inverted exactly.
+    ``variant="smallest"`` instead applies the σ_6-based λ of DLS to every ``σ_i < ε``:
+    this is what orocos KDL's ``ChainIkSolverVel_wdls::CartToJnt`` does (there with weighting
+    matrices, identity here).
+
+    Reference: S. Chiaverini, "Singularity-robust task-priority redundancy resolution for
+    real-time kinematic control of robot manipulators", IEEE Trans. Robot. Autom. 13(3), 1997
+    (damping confined to the singular subspace, the paper's ref. [4]).
+
+    Defaults ``λ_max = 0.05``, ``ε = 0.05`` (units of J, the same as :class:`baselines.DLS`, so
+    that the two differ only in which directions are damped).
+
+    Args:
+        arm: the arm.
+        lambda_max: maximum damping (units of J, ≥ 0); default 0.05.
+        epsilon: damping threshold on each σ_i (units of J, > 0, finite); default 0.05.
+        variant: ``"per_value"`` (default) or ``"smallest"``.
+    """
+
+    name = "selective"
+
+    def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, epsilon: float = EPSILON,
+                 variant: str = "per_value") -> None:
+        super().__init__(arm)
+        self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
+        self.epsilon = check_positive(epsilon, "epsilon")
+        if variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
+        self.variant = variant
+
+    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
+        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian."""
+        return selective_rates(J, twist, self.lambda_max, self.epsilon, self.variant)
+
+    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+        return selective_rates(J, twist, self.lambda_max, self.epsilon, self.variant)
+
+    def __repr__(self) -> str:
+        return (f"SelectiveDamping({self.arm.name!r}, lambda_max={self.lambda_max}, "
+                f"epsilon={self.epsilon}, variant={self.variant!r})")

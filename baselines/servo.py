@@ -1,0 +1,159 @@
+"""MoveIt 2 Servo-style singularity scaling of the undamped pseudo-inverse."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._base import Array, PinocchioSolver, check_positive, check_twist, svd
+
+if TYPE_CHECKING:
+    from singav.arm import Arm
+
+#: MoveIt Servo defaults (``servo_parameters.yaml``): condition numbers and step.
+KAPPA_LOW = 17.0
+KAPPA_HARD = 30.0
+LEAVING_MULTIPLIER = 2.0
+STEP_SCALE = 0.01
+
+
+def condition_number(s: ArrayLike) -> float:
+    """``κ = σ_1/σ_6`` of descending singular values (``inf`` if σ_6 = 0)."""
+    s = np.asarray(s, dtype=np.float64)
+    return float(s[0] / s[-1]) if s[-1] > 0.0 else np.inf
+
+
+def servo_scale(kappa: float, towards: bool, kappa_low: float = KAPPA_LOW,
+                kappa_hard: float = KAPPA_HARD,
+                leaving_multiplier: float = LEAVING_MULTIPLIER) -> float:
+    """MoveIt's velocity scale (dimensionless, in [0, 1]) for condition number ``kappa``.
+
+    ``κ ≤ κ_low``: 1. ``κ_low < κ < κ_hard``: ``1 - (κ - κ_low)/(κ_up - κ_low)`` with
+    ``κ_up = κ_hard`` when moving towards the singularity, and
+    ``κ_up = κ_low + (κ_hard - κ_low) · leaving_multiplier`` when moving away (so the factor
+    falls more slowly). ``κ ≥ κ_hard``: 0 (halt) in either direction, as in MoveIt.
+    """
+    if kappa <= kappa_low:
+        return 1.0
+    if kappa >= kappa_hard:
+        return 0.0
+    upper = kappa_hard if towards else kappa_low + (kappa_hard - kappa_low) * leaving_multiplier
+    return 1.0 - (kappa - kappa_low) / (upper - kappa_low)
+
+
+def pinv_rates(U: Array, s: Array, Vt: Array, twist: Array) -> Array:
+    """Undamped pseudo-inverse ``V Σ⁺ Uᵀ twist`` (zero singular values dropped)."""
+    inv = np.zeros_like(s)
+    np.divide(1.0, s, out=inv, where=s > 0.0)
+    return Vt.T @ (inv * (U.T @ twist))
+
+
+def servo_rates(J: ArrayLike, twist: ArrayLike, towards: bool, kappa_low: float = KAPPA_LOW,
+                kappa_hard: float = KAPPA_HARD,
+                leaving_multiplier: float = LEAVING_MULTIPLIER) -> Array:
+    """``scale · J⁺ ẋ`` (rad/s) with the direction (``towards``) given; see :func:`servo_scale`."""
+    U, s, Vt = svd(J)
+    twist = check_twist(twist)
+    scale = servo_scale(condition_number(s), towards, kappa_low, kappa_hard, leaving_multiplier)
+    if scale == 0.0:
+        return np.zeros(6)
+    return scale * pinv_rates(U, s, Vt, twist)
+
+
+class ServoScaling(PinocchioSolver):
+    """Undamped pseudo-inverse scaled down near singularities, as MoveIt 2 Servo does.
+
+    Reference: MoveIt 2, ``moveit_servo`` ``velocityScalingFactorForSingularity``
+    (``moveit_ros/moveit_servo/src/utils/common.cpp``; BSD-3) and its parameters
+    ``lower_singularity_threshold = 17``, ``hard_stop_singularity_threshold = 30``,
+    ``leaving_singularity_threshold_multiplier = 2``, ``singularity_step_scale = 0.01``
+    (the defaults here). Reimplemented from its documented behaviour:
+
+    1. ``q̇₀ = J⁺ ẋ = V Σ⁻¹ Uᵀ ẋ`` (undamped, via the SVD) and ``κ = σ_1/σ_6``.
+    2. Direction: ``u_6`` (last column of U) has an arbitrary sign. Take the small task step
+       ``δx = step_scale · u_6`` (step_scale in m or rad, the units of the twist rows), move
+       to ``q + J⁺ δx``, evaluate the Jacobian there (the arm's Pinocchio Jacobian, the same
+       one the solver inverts) and its κ; if κ did not grow, flip ``u_6``. The command moves
+       towards the singularity when ``u_6 · ẋ > 0``. (Only computed for κ_low < κ < κ_hard,
+       the only band where the direction changes the result.)
+    3. Scale (:func:`servo_scale`): 1 up to κ_low; linear to 0 at κ_hard when approaching;
+       when leaving, the line ends at ``κ_low + 2 (κ_hard - κ_low) = 43`` instead, so the arm
+       leaves faster than it came. At ``κ ≥ κ_hard`` the command is zero in either direction
+       (MoveIt halts there; an arm driven past κ_hard stays halted).
+
+    Units: κ and all thresholds are dimensionless condition numbers of the SI Jacobian.
+
+    Args:
+        arm: the arm.
+        kappa_low: condition number where the slowdown starts (≥ 1); default 17.
+        kappa_hard: condition number of the hard stop (> kappa_low); default 30.
+        leaving_multiplier: stretch of the slowdown band when leaving (≥ 1); default 2.
+        step_scale: length of the direction probe step (m or rad, > 0); default 0.01.
+    """
+
+    name = "servo"
+
+    def __init__(self, arm: Arm, *, kappa_low: float = KAPPA_LOW,
+                 kappa_hard: float = KAPPA_HARD, leaving_multiplier: float = LEAVING_MULTIPLIER,
+                 step_scale: float = STEP_SCALE) -> None:
+        super().__init__(arm)
+        self.kappa_low = check_positive(kappa_low, "kappa_low")
+        self.kappa_hard = check_positive(kappa_hard, "kappa_hard")
+        if self.kappa_low < 1.0:
+            raise ValueError(f"kappa_low must be ≥ 1 (a condition number), got {kappa_low!r}")
+        if self.kappa_low >= self.kappa_hard:
+            raise ValueError(f"kappa_low ({kappa_low!r}) must be < kappa_hard ({kappa_hard!r})")
+        self.leaving_multiplier = check_positive(leaving_multiplier, "leaving_multiplier")
+        if self.leaving_multiplier < 1.0:
+            raise ValueError("leaving_multiplier must be ≥ 1 (else the scale turns negative "
+                             f"before kappa_hard), got {leaving_multiplier!r}")
+        self.step_scale = check_positive(step_scale, "step_scale")
+
+    def moving_towards(self, q: ArrayLike, twist: ArrayLike, J: ArrayLike | None = None) -> bool:
+        """Whether ``twist`` (m/s, rad/s) at ``q`` (rad) moves towards the nearest singularity.
+
+        MoveIt's probe: step ``step_scale · u_6`` through ``J⁺``, compare κ, fix the sign of
+        u_6, then test ``u_6 · twist > 0``. ``J`` defaults to the Pinocchio Jacobian at ``q``.
+        """
+        J = self.jacobian(q) if J is None else J
+        return self._towards(np.asarray(q, dtype=np.float64), *svd(J),
+                             np.asarray(twist, dtype=np.float64))
+
+    def _towards(self, q: Array, U: Array, s: Array, Vt: Array, twist: Array) -> bool:
+        u6 = U[:, -1].copy()
+        q_next = q + pinv_rates(U, s, Vt, self.step_scale * u6)
+        if condition_number(svd(self.jacobian(q_next))[1]) <= condition_number(s):
+            u6 = -u6
+        return bool(u6 @ twist > 0.0)
+
+    def _scale(self, q: Array, U: Array, s: Array, Vt: Array, twist: Array) -> float:
+        kappa = condition_number(s)
+        # the direction only matters strictly inside the band (κ_low, κ_hard)
+        towards = (True if kappa <= self.kappa_low or kappa >= self.kappa_hard
+                   else self._towards(q, U, s, Vt, twist))
+        return servo_scale(kappa, towards, self.kappa_low, self.kappa_hard,
+                           self.leaving_multiplier)
+
+    def scale_factor(self, q: ArrayLike, twist: ArrayLike, J: ArrayLike | None = None) -> float:
+        """The velocity scale (dimensionless, [0, 1]) applied at ``q`` (rad) for ``twist``."""
+        J = self.jacobian(q) if J is None else J
+        return self._scale(np.asarray(q, dtype=np.float64), *svd(J),
+                           np.asarray(twist, dtype=np.float64))
+
+    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike, towards: bool = True) -> Array:
+        """Joint rates (rad/s) for the twist with the given Jacobian and direction flag."""
+        return servo_rates(J, twist, towards, self.kappa_low, self.kappa_hard,
+                           self.leaving_multiplier)
+
+    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+        U, s, Vt = svd(J)
+        scale = self._scale(q, U, s, Vt, twist)
+        if scale == 0.0:
+            return np.zeros(6)
+        return scale * pinv_rates(U, s, Vt, twist)
+
+    def __repr__(self) -> str:
+        return (f"ServoScaling({self.arm.name!r}, kappa_low={self.kappa_low}, "
+                f"kappa_hard={self.kappa_hard}, leaving_multiplier={self.leaving_multiplier})")
