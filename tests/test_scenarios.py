@@ -1,0 +1,161 @@
+"""Stored scenarios (singav.scenarios): the reconstructed paper path and the extra ones.
+
+Everything is checked from the STORED poses (singav/data/scenarios.json), not recomputed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import singav
+from singav import scenarios
+from singav import trajectory as tr
+
+EPS1 = 1.5e-3  # m, the internal singular region's threshold (reconstruction.md section 3)
+
+
+def _tracked(name):
+    sc = scenarios.get(name)
+    arm = sc.arm()
+    traj = sc.trajectory()
+    Q = tr.track_ik(arm, traj, sc.q0)
+    return sc, arm, traj, Q
+
+
+@pytest.fixture(scope="module")
+def paper():
+    sc, arm, traj, Q = _tracked("paper")
+    return sc, arm, traj, Q, tr.events(arm, traj, Q)
+
+
+def _fk_error(arm, traj, Q, stride=1):
+    return max(np.max(np.abs(arm.fk(Q[i]).homogeneous - traj.pose(i).homogeneous))
+               for i in range(0, len(Q), stride))
+
+
+def _check_common(sc, arm, traj, Q, max_step):
+    assert np.allclose(Q[0], sc.q0, atol=1e-9)
+    assert np.all(Q >= arm.q_min) and np.all(Q <= arm.q_max)
+    assert _fk_error(arm, traj, Q, stride=3) < 1e-10
+    assert np.abs(np.diff(Q, axis=0)).max() < max_step
+
+
+def test_registry():
+    assert {"paper", "shoulder", "puma-wrist-elbow", "jaco2"} <= set(scenarios.names())
+    with pytest.raises(ValueError, match="known scenarios: paper"):
+        scenarios.get("nope")
+    with pytest.raises(ValueError):
+        scenarios.get("_doc")
+    for n in scenarios.names():
+        sc = scenarios.get(n)
+        assert sc.name == n and sc.x0.shape == (6,) and sc.q0.shape == (6,)
+        assert sc.provenance.startswith("reconstructed")
+        assert 0 < 2 * sc.ts <= sc.tf
+
+
+def test_paper_scenario_settings(paper):
+    sc, arm, traj, Q, ev = paper
+    assert (sc.robot, sc.tf, sc.ts, sc.dt) == ("paper6r", 20.0, 2.0, 1e-3)
+    assert len(traj) == 20001
+    assert np.allclose(arm.fk(sc.q0).translation, sc.x0[3:], atol=1e-12)
+
+
+def test_paper_boundary_touch(paper):
+    *_, ev = paper
+    assert abs(ev.boundary_time - 3.30) <= 0.05
+    assert abs(ev.boundary_k2) <= 1e-5
+    assert len(ev.elbow_crossings) == 0  # a touch: k2 keeps its sign (tangent from inside)
+
+
+def test_paper_single_wrist_crossing(paper):
+    *_, ev = paper
+    assert len(ev.wrist_crossings) == 1
+    assert abs(ev.wrist_crossings[0] - 15.40) <= 0.05
+
+
+def test_paper_never_internal(paper):
+    *_, ev = paper
+    assert ev.k1_min > EPS1
+    assert ev.k1_min > 0.015  # comfortably far: ~2 cm by construction
+    assert len(ev.shoulder_crossings) == 0
+
+
+def test_paper_limits_fk_continuity(paper):
+    sc, arm, traj, Q, _ = paper
+    # joint rates stay below 0.3 rad/s (a few tenths, by construction), so a 1 ms step is
+    # below 3e-4 rad; 1e-3 leaves room and still catches any branch or family jump (≥ 0.1 rad)
+    _check_common(sc, arm, traj, Q, max_step=1e-3)
+    rates = np.abs(np.diff(Q, axis=0)) / sc.dt
+    assert rates.max() < 0.3
+
+
+def test_paper_rates_kink_at_the_boundary(paper):
+    """Joints 2 and 3 reverse at the touch (the branch is kept): the direct inverse jumps."""
+    sc, arm, traj, Q, ev = paper
+    i = int(round(ev.boundary_time / sc.dt))
+    qd = np.diff(Q, axis=0) / sc.dt
+    for j in (1, 2):
+        assert np.sign(qd[i - 20, j]) == -np.sign(qd[i + 20, j])
+
+
+def test_shoulder_scenario():
+    sc, arm, traj, Q = _tracked("shoulder")
+    _check_common(sc, arm, traj, Q, max_step=1e-3)
+    ev = tr.events(arm, traj, Q)
+    assert len(ev.shoulder_crossings) == 1
+    assert abs(ev.shoulder_crossings[0] - sc.expected["shoulder_crossings_t"][0]) < 1e-3
+    assert ev.k1_min < 1e-9
+    assert len(ev.wrist_crossings) == 0
+    assert np.abs(ev.factors[:, 1]).min() > sc.expected["k2_min_gt"]
+
+
+def test_puma_wrist_elbow_scenario():
+    sc, arm, traj, Q = _tracked("puma-wrist-elbow")
+    assert sc.robot == "puma560"
+    _check_common(sc, arm, traj, Q, max_step=2e-3)
+    ev = tr.events(arm, traj, Q)
+    assert len(ev.wrist_crossings) == 1
+    assert abs(ev.wrist_crossings[0] - 5.0) < 1e-3
+    assert abs(ev.factors[-1, 1]) == pytest.approx(sc.expected["k2_end"],
+                                                   abs=sc.expected["k2_end_tol"])
+    assert abs(ev.factors[-1, 1]) < 1.5e-3  # ends inside the elbow's singular region
+    assert ev.k1_min > 0.1
+
+
+@pytest.mark.skipif("jaco2" not in singav.robots(), reason="singav.load('jaco2') not available")
+def test_jaco2_scenario():
+    sc = scenarios.get("jaco2")
+    arm = sc.arm()
+    traj = sc.trajectory(dt=5e-3)
+    Q = tr.track_ik(arm, traj, sc.q0)
+    assert np.all(Q >= arm.q_min) and np.all(Q <= arm.q_max)
+    assert _fk_error(arm, traj, Q, stride=5) < 1e-10
+    k3 = np.abs([scenarios._wrist_factor(arm, q) for q in Q])
+    assert np.allclose(np.abs(tr.events(arm, traj, Q).factors[:, 2]), k3, atol=1e-12)
+    assert sc.expected["k3_min_gt"] < k3.min() < sc.expected["k3_min_lt"]
+    assert k3[int(round(5.0 / 5e-3))] == pytest.approx(sc.expected["k3_at_5s"], rel=1e-6)
+
+
+@pytest.mark.parametrize("name", ["paper6r", "puma560"])
+def test_random_lines(name):
+    arm = singav.load(name)
+    lines = scenarios.random_lines(arm, 3, seed=1)
+    again = scenarios.random_lines(arm, 3, seed=1)
+    for a, b in zip(lines, again, strict=True):  # seeded: reproducible
+        assert np.array_equal(a.x0, b.x0) and np.array_equal(a.xe, b.xe)
+    for sc in lines:
+        traj = sc.trajectory(dt=1e-2)
+        Q = tr.track_ik(arm, traj, sc.q0)
+        assert _fk_error(arm, traj, Q, stride=10) < 1e-10
+        ev = tr.events(arm, traj, Q)
+        kind, ts = sc.expected["kind"], sc.expected["t_singular"]
+        if kind == "wrist":
+            assert np.min(np.abs(ev.wrist_crossings - ts)) < 1e-6
+        elif kind == "shoulder" and arm.dh.d3 == 0.0:  # through axis 1: k1 changes sign
+            assert np.min(np.abs(ev.shoulder_crossings - ts)) < 1e-6
+        elif kind == "shoulder":  # tangent to the cylinder r = |d3|: k1 touches 0
+            assert len(ev.shoulder_crossings) == 0 and ev.k1_min < 1e-3
+            assert abs(ev.k1_min_time - ts) < 0.02
+        else:
+            assert abs(ev.factors[-1, 1]) < 1e-6
