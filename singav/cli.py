@@ -6,9 +6,14 @@ import argparse
 import importlib
 import sys
 
-#: (subcommand, module, help). The module provides ``add_arguments(parser)`` and ``run(args)``.
-COMMANDS: list[tuple[str, str, str]] = [
+#: (subcommand, module, help[, add_arguments name, run name]). The module provides
+#: ``add_arguments(parser)`` and ``run(args)`` unless other names are given.
+COMMANDS: list[tuple[str, ...]] = [
     ("robots", "singav.cli_robots", "list the known robots and their singular factors at a pose"),
+    ("reproduce", "singav.cli_reproduce",
+     "run the paper's scenario for every solver: summary.json, figures, comparison table"),
+    ("compare", "singav.cli_reproduce", "run any scenario for every (or some) solver(s)",
+     "add_compare_arguments", "run_compare"),
 ]
 
 
@@ -19,10 +24,11 @@ def build_parser() -> argparse.ArgumentParser:
         "(Cui et al., China Mechanical Engineering 28(11), 2017).",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name, module, help_ in COMMANDS:
+    for name, module, help_, *fns in COMMANDS:
+        add, runner = fns if fns else ("add_arguments", "run")
         p = sub.add_parser(name, help=help_, description=help_)
-        p.set_defaults(_module=module)
-        importlib.import_module(module).add_arguments(p)
+        p.set_defaults(_module=module, _run=runner)
+        getattr(importlib.import_module(module), add)(p)
     return parser
 
 
@@ -32,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
-    return int(importlib.import_module(args._module).run(args) or 0)
+    return int(getattr(importlib.import_module(args._module), args._run)(args) or 0)
 
 
 if __name__ == "__main__":

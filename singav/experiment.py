@@ -1,0 +1,317 @@
+"""Run a scenario for every solver in both simulation modes; write summary, figures, table.
+
+This is what ``singav reproduce`` (the paper scenario) and ``singav compare`` (any scenario)
+run. Outputs in ``out``: ``summary.json`` (finite numbers only), ``comparison.md`` / ``.csv``,
+the figures ``fig2_error_coefficient.png`` … ``fig7_tracking_errors.png`` and the same panels
+for the baselines.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import metrics, plots, scenarios
+from .params import preset
+from .simulate import LoopRun, PathRun, along_path, closed_loop
+from .solver import solvers as build_solvers
+from .trajectory import events as path_events
+
+Array = NDArray[np.float64]
+
+#: The paper's three methods (Fig. 4): direct inversion, DR, EDR (separated forms).
+PAPER_TRIO = ("sep-exact", "sep-dr", "sep-edr")
+
+#: Closed-loop settings used for every solver (section 4.2, simulated).
+LOOP = {"gain": (10.0, 10.0), "noise": (0.0, 0.0), "seed": 0, "limit": True,
+        "diverge": (0.05, 0.5)}
+
+
+class Results(NamedTuple):
+    """Everything a run produced: the summary dict and the raw runs (for plots and viz)."""
+
+    summary: dict[str, Any]
+    t: Array
+    Q_ref: Array
+    K_ref: Array
+    path_runs: dict[str, PathRun]
+    loop_runs: dict[str, LoopRun]
+
+
+def _path_metrics(run: PathRun, J: Array, u6: Array, TW: Array, K: Array, eps,
+                  ) -> dict[str, Any]:
+    m: dict[str, Any] = {}
+    if run.failed.any():
+        m["failed_samples"] = int(run.failed.sum())
+        m["failed_at_s"] = [float(x) for x in run.failed_times[:20]]
+        m["failure"] = run.error
+    ok = ~run.failed
+    if ok.sum() < 2:
+        return m
+    m.update(metrics.rate_metrics(run.t, run.QD))
+    split = metrics.twist_error_split(J[ok], run.QD[ok], TW[ok], u6[ok])
+    lin, ang = split["linear"], split["angular"]
+    m["twist_err_lin_peak_mm_s"] = float(lin.max() * 1e3)
+    m["twist_err_lin_rms_mm_s"] = float(np.sqrt(np.mean(lin**2)) * 1e3)
+    m["twist_err_ang_peak_deg_s"] = float(np.degrees(ang.max()))
+    m["twist_err_ang_rms_deg_s"] = float(np.degrees(np.sqrt(np.mean(ang**2))))
+    m["twist_err_singular_dir_rms"] = float(np.sqrt(np.mean(split["singular"] ** 2)))
+    m["twist_err_other_rms"] = float(np.sqrt(np.mean(split["other"] ** 2)))
+    inside = np.abs(K[ok]) <= np.asarray(eps)
+    for i, name in enumerate(plots.REGIONS):
+        if inside[:, i].any():
+            m[f"{name}_region_twist_err_lin_rms_mm_s"] = float(
+                np.sqrt(np.mean(lin[inside[:, i]] ** 2)) * 1e3)
+            m[f"{name}_region_twist_err_ang_rms_deg_s"] = float(
+                np.degrees(np.sqrt(np.mean(ang[inside[:, i]] ** 2))))
+    m.update(metrics.timing_metrics(run.step_ns))
+    return m
+
+
+def _loop_metrics(run: LoopRun, arm, eps) -> dict[str, Any]:
+    s = slice(0, run.n_ok)
+    m: dict[str, Any] = {}
+    if run.failed_at is not None:
+        m["failed_at_s"] = run.failed_at
+        m["failure"] = run.error
+    if run.n_ok < 2:
+        return m
+    m.update(metrics.rate_metrics(run.t[s], run.QD[s]))
+    m.update(metrics.error_metrics(run.pos_err[s], run.ori_err[s]))
+    K = np.array([arm.factors(q) for q in run.Q[s][::10]])  # actual factors, every 10 ms
+    inside = np.abs(K) <= np.asarray(eps)
+    sub = slice(0, run.n_ok, 10)
+    for i, name in enumerate(plots.REGIONS):
+        if inside[:, i].any():
+            e = metrics.error_metrics(run.pos_err[sub], run.ori_err[sub], inside[:, i])
+            m.update({f"{name}_region_{k}": v for k, v in e.items()})
+    m.update(metrics.region_times(run.t[s][::10], K, eps))
+    m["limited_fraction"] = float(run.limited[s].mean())
+    m.update(metrics.timing_metrics(run.step_ns))
+    return m
+
+
+def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
+        progress: bool = True, loop: dict[str, Any] | None = None,
+        log=sys.stderr) -> Results:
+    """Run ``scenario`` for the named solvers (default: all) along the path and in closed loop."""
+    stages: dict[str, float] = {}
+    t0 = time.perf_counter()
+    sc = scenarios.get(scenario)
+    if not sc.available():
+        raise ValueError(f"scenario {scenario!r} needs robot {sc.robot!r}, which is not available")
+    arm = sc.arm()
+    traj, Q = sc.track(arm)
+    ev = path_events(arm, traj, Q)
+    J = np.array([arm.jacobian(q) for q in Q])
+    u6, sigma6 = metrics.least_singular_directions(J)
+    stages["reference_path_s"] = time.perf_counter() - t0
+    params = preset("paper")
+    eps = params.eps
+    solvers = build_solvers(arm, solver_names)
+    loop_kw = {**LOOP, **(loop or {})}
+    tasks = [(n, mode) for n in solvers for mode in ("along_path", "closed_loop")]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), desc=f"{scenario}: solvers x modes", file=log,
+                   unit="run", leave=True)
+    path_runs: dict[str, PathRun] = {}
+    loop_runs: dict[str, LoopRun] = {}
+    t1 = time.perf_counter()
+    for name, s in solvers.items():
+        path_runs[name] = along_path(s, traj, Q)
+        if bar:
+            bar.set_postfix_str(f"{name} along path")
+            bar.update()
+    stages["along_path_s"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    for name, s in solvers.items():
+        loop_runs[name] = closed_loop(s, sc.line(), sc.q0, dt=sc.dt, **loop_kw)
+        if bar:
+            bar.set_postfix_str(f"{name} closed loop")
+            bar.update()
+    if bar:
+        bar.close()
+    stages["closed_loop_s"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    methods = {name: {"along_path": _path_metrics(path_runs[name], J, u6, traj.twist,
+                                                  ev.factors, eps),
+                      "closed_loop": _loop_metrics(loop_runs[name], arm, eps)}
+               for name in solvers}
+    for name, s in solvers.items():
+        methods[name]["parameters"] = _describe(s)
+    stages["metrics_s"] = time.perf_counter() - t1
+    wrist = [float(x) for x in ev.wrist_crossings]
+    summary = {
+        "robot": arm.name,
+        "scenario": {"name": sc.name, "x0": [float(v) for v in sc.x0],
+                     "xe": [float(v) for v in sc.xe], "units": "x = (alpha, beta, gamma) rad, "
+                     "(Px, Py, Pz) m", "tf": sc.tf, "ts": sc.ts, "dt": sc.dt,
+                     "provenance": sc.provenance},
+        "q0": [float(v) for v in sc.q0],
+        "events": {"boundary_touch_s": ev.boundary_time, "boundary_k2_m": ev.boundary_k2,
+                   "wrist_cross_s": wrist[0] if wrist else -1.0, "wrist_crossings_s": wrist,
+                   "k1_min_m": ev.k1_min, "shoulder_crossings_s":
+                   [float(x) for x in ev.shoulder_crossings]},
+        "damping": {"preset": params.name, "eps": list(params.eps), "lam0": list(params.lam0)},
+        "closed_loop_settings": {k: (list(v) if isinstance(v, tuple) else v)
+                                 for k, v in loop_kw.items()},
+        "region_times_s": metrics.region_times(traj.t, ev.factors, eps),
+        "min_sigma6": float(sigma6.min()),
+        "min_manipulability": float(np.abs(np.linalg.det(J)).min()),
+        "methods": methods,
+        "stages_s": stages,
+    }
+    return Results(summary, traj.t, Q, ev.factors, path_runs, loop_runs)
+
+
+def _describe(s) -> dict[str, Any]:
+    out: dict[str, Any] = {"class": type(s).__name__}
+    for k in ("reciprocal", "variant", "lambda_max", "epsilon", "gamma", "gamma_max",
+              "kappa_low", "kappa_hard", "lambda_", "plugin", "rcond"):
+        v = getattr(s, k, None)
+        if isinstance(v, (int, float, str)) and not isinstance(v, bool):
+            if isinstance(v, float) and not math.isfinite(v):
+                v = str(v)
+            out[k] = v
+    if hasattr(s, "params") and hasattr(s.params, "eps"):
+        out["damping"] = {"eps": list(s.params.eps), "lam0": list(s.params.lam0)}
+    return out
+
+
+# ----------------------------------------------------------------------------- outputs
+COLUMNS = [
+    ("method", None),
+    ("path: peak |q̇| (rad/s)", ("along_path", "max_peak_rate")),
+    ("path: max jump (rad/s)", ("along_path", "max_jump_all")),
+    ("path: wrist-region ang. err RMS (deg/s)",
+     ("along_path", "wrist_region_twist_err_ang_rms_deg_s")),
+    ("path: elbow-region lin. err RMS (mm/s)",
+     ("along_path", "elbow_region_twist_err_lin_rms_mm_s")),
+    ("loop: peak |q̇| (rad/s)", ("closed_loop", "max_peak_rate")),
+    ("loop: pos err peak (mm)", ("closed_loop", "pos_err_peak_mm")),
+    ("loop: pos err RMS (mm)", ("closed_loop", "pos_err_rms_mm")),
+    ("loop: ori err peak (deg)", ("closed_loop", "ori_err_peak_deg")),
+    ("loop: ori err RMS (deg)", ("closed_loop", "ori_err_rms_deg")),
+    ("loop: failed at (s)", ("closed_loop", "failed_at_s")),
+    ("step median (µs)", ("along_path", "step_us_median")),
+    ("step p95 (µs)", ("along_path", "step_us_p95")),
+]
+
+
+def _cell(m: dict, key) -> str:
+    v = m.get(key[0], {}).get(key[1])
+    if v is None:
+        return "—"
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def table_rows(summary: dict[str, Any]) -> list[list[str]]:
+    """The comparison table: one row per solver."""
+    rows = []
+    for name, m in summary["methods"].items():
+        rows.append([name] + [_cell(m, key) for _, key in COLUMNS[1:]])
+    return rows
+
+
+def write_outputs(res: Results, out: Path, *, animation: bool = True, log=sys.stderr) -> dict:
+    """Write summary.json, comparison.md/.csv, the figures (and animation.html) into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t1 = time.perf_counter()
+    s = res.summary
+    params = preset("paper")
+    eps = params.eps
+    t, K = res.t, res.K_ref
+    plots.fig2_error_coefficient(params, out / "fig2_error_coefficient.png")
+    plots.fig3_singular_factors(t, K, params, out / "fig3_singular_factors.png", s["events"])
+    trio = [n for n in PAPER_TRIO if n in res.path_runs]
+    others = [n for n in res.path_runs if n not in trio]
+    clip = _clip(res, trio)
+    if trio:
+        plots.joint_rate_panels(t, {n: res.path_runs[n].QD for n in trio}, K, eps,
+                                out / "fig4_joint_rates.png",
+                                "Fig. 4 — joint rates along the reference path", offset=0.1,
+                                clip=clip)
+        plots.joint_rate_panels(t, {n: res.loop_runs[n].QD for n in trio}, K, eps,
+                                out / "fig6_closed_loop_rates.png",
+                                "Fig. 6 — closed-loop joint rates", clip=clip)
+        plots.tracking_error_panels(t, {n: (res.loop_runs[n].pos_err, res.loop_runs[n].ori_err)
+                                        for n in trio}, K, eps, out / "fig7_tracking_errors.png",
+                                    "Fig. 7 — closed-loop tracking errors")
+    if others:
+        plots.joint_rate_panels(t, {n: res.path_runs[n].QD for n in others}, K, eps,
+                                out / "fig4_baselines_joint_rates.png",
+                                "Joint rates along the reference path — other methods",
+                                clip=clip)
+        plots.joint_rate_panels(t, {n: res.loop_runs[n].QD for n in others}, K, eps,
+                                out / "fig6_baselines_closed_loop_rates.png",
+                                "Closed-loop joint rates — other methods", clip=clip)
+        plots.tracking_error_panels(t, {n: (res.loop_runs[n].pos_err, res.loop_runs[n].ori_err)
+                                        for n in others}, K, eps,
+                                    out / "fig7_baselines_tracking_errors.png",
+                                    "Closed-loop tracking errors — other methods")
+    s["stages_s"]["figures_s"] = time.perf_counter() - t1
+    header = [c for c, _ in COLUMNS]
+    rows = table_rows(s)
+    with open(out / "comparison.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+    md = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    md += ["| " + " | ".join(r) + " |" for r in rows]
+    (out / "comparison.md").write_text(
+        f"Scenario `{s['scenario']['name']}` on `{s['robot']}`; damping preset "
+        f"`{s['damping']['preset']}`; closed loop at {1 / s['scenario']['dt']:.0f} Hz with "
+        f"gains {s['closed_loop_settings']['gain']} 1/s and velocity limits.\n\n"
+        + "\n".join(md) + "\n")
+    if animation:
+        t1 = time.perf_counter()
+        try:
+            write_animation(res, out / "animation.html")
+        except ImportError as exc:  # viz is optional at run time
+            print(f"animation skipped: {exc}", file=log)
+        s["stages_s"]["animation_s"] = time.perf_counter() - t1
+    if not metrics.finite_tree(s):
+        raise AssertionError("summary.json would contain a non-finite number")
+    (out / "summary.json").write_text(json.dumps(s, indent=2, ensure_ascii=False) + "\n")
+    return s
+
+
+def _clip(res: Results, trio) -> float:
+    """Plot range (rad/s): 3x the largest rate of the damped methods, so that the direct
+    inverse's spikes leave the frame visibly instead of flattening the other curves."""
+    damped = [res.path_runs[n].QD for n in res.path_runs if n != "sep-exact"
+              and n != "direct"]
+    vals = [np.nanmax(np.abs(Q)) for Q in damped if np.isfinite(Q).any()]
+    return 3.0 * max(vals) if vals else 10.0
+
+
+def write_animation(res: Results, path: Path, names=PAPER_TRIO) -> Path:
+    """The closed-loop runs of ``names`` as a self-contained Meshcat page (``viz.animate``)."""
+    import viz
+
+    from .loading import load
+
+    arm = load(res.summary["robot"])
+    runs = {}
+    for n in names:
+        if n in res.loop_runs:
+            r = res.loop_runs[n]
+            Q = r.Q.copy()
+            if r.n_ok < len(Q):  # hold the last valid pose after a failure
+                Q[r.n_ok:] = Q[max(r.n_ok - 1, 0)]
+            runs[n] = Q
+    sc = scenarios.get(res.summary["scenario"]["name"])
+    desired = sc.line().at(res.t).position
+    return viz.animate(arm, res.t, runs, desired=desired, epsilon=preset("paper").eps, out=path)

@@ -1,0 +1,126 @@
+"""Metrics of a run along a path — the one place every comparison takes them from.
+
+Units: joint rates rad/s, accelerations rad/s², position errors mm, orientation errors deg,
+twist errors m/s and rad/s, times s, compute times µs. Every value is a finite float (a
+quantity that cannot be computed is left out rather than written as NaN).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+
+def _f(x: float) -> float:
+    return float(x)
+
+
+def rate_metrics(t: ArrayLike, QD: ArrayLike) -> dict[str, Any]:
+    """Peak |q̇_i| (rad/s) and when (s), largest jump between consecutive samples (rad/s) and
+    peak |q̈| (rad/s², finite differences) per joint, plus their maxima over the joints.
+
+    Rows with NaN (failed samples) are ignored, and so are the differences that touch them.
+    """
+    t = np.asarray(t, dtype=float)
+    QD = np.asarray(QD, dtype=float)
+    ok = np.all(np.isfinite(QD), axis=1)
+    if ok.sum() < 2:
+        return {}
+    a = np.where(ok[:, None], np.abs(QD), -1.0)
+    ipk = np.argmax(a, axis=0)
+    pair = ok[1:] & ok[:-1]
+    jumps = np.abs(np.diff(QD, axis=0))[pair]
+    qdd = jumps / np.diff(t)[pair][:, None]
+    return {
+        "peak_rate": [_f(v) for v in a[ipk, range(QD.shape[1])]],
+        "peak_rate_time_s": [_f(t[i]) for i in ipk],
+        "max_peak_rate": _f(a.max()),
+        "max_jump": [_f(v) for v in jumps.max(axis=0)],
+        "max_jump_all": _f(jumps.max()),
+        "peak_acc": [_f(v) for v in qdd.max(axis=0)],
+        "max_peak_acc": _f(qdd.max()),
+    }
+
+
+def pose_errors(R_des: ArrayLike, p_des: ArrayLike, R: ArrayLike, p: ArrayLike,
+                ) -> tuple[Array, Array]:
+    """Position error (m) and orientation error (rad, angle of R_des Rᵀ), each (N,)."""
+    R_des, R = np.asarray(R_des, float), np.asarray(R, float)
+    ep = np.linalg.norm(np.asarray(p_des, float) - np.asarray(p, float), axis=1)
+    tr = np.einsum("nij,nij->n", R_des, R)  # trace(R_des Rᵀ)
+    eo = np.arccos(np.clip((tr - 1.0) / 2.0, -1.0, 1.0))
+    return ep, eo
+
+
+def error_metrics(pos_m: ArrayLike, ori_rad: ArrayLike, mask: ArrayLike | None = None,
+                  ) -> dict[str, float]:
+    """Peak and RMS of position (mm) and orientation (deg) errors, optionally on a mask."""
+    pos = np.asarray(pos_m, float) * 1e3
+    ori = np.degrees(np.asarray(ori_rad, float))
+    if mask is not None:
+        m = np.asarray(mask, bool)
+        pos, ori = pos[m], ori[m]
+    if pos.size == 0:
+        return {}
+    return {
+        "pos_err_peak_mm": _f(pos.max()),
+        "pos_err_rms_mm": _f(np.sqrt(np.mean(pos**2))),
+        "ori_err_peak_deg": _f(ori.max()),
+        "ori_err_rms_deg": _f(np.sqrt(np.mean(ori**2))),
+    }
+
+
+def least_singular_directions(J: ArrayLike) -> tuple[Array, Array]:
+    """(u6, σ6): left singular vector of the smallest singular value of each J (N, 6, 6)."""
+    U, S, _ = np.linalg.svd(np.asarray(J, float))
+    return U[:, :, -1], S[:, -1]
+
+
+def twist_error_split(J: ArrayLike, QD: ArrayLike, TW: ArrayLike,
+                      u6: ArrayLike | None = None) -> dict[str, Array]:
+    """Achieved-twist error e = J q̇ - ẋ, split on the least-singular direction of J.
+
+    ``singular``: |u6ᵀ e| with u6 the left singular vector of the smallest singular value at
+    that sample; ``other``: the norm of the rest. Both in the mixed twist units (m/s, rad/s).
+    Also the linear (m/s) and angular (rad/s) error norms. ``u6`` may be passed precomputed
+    (:func:`least_singular_directions`).
+    """
+    J, QD, TW = np.asarray(J, float), np.asarray(QD, float), np.asarray(TW, float)
+    e = np.einsum("nij,nj->ni", J, QD) - TW
+    u6 = least_singular_directions(J)[0] if u6 is None else np.asarray(u6, float)
+    along = np.abs(np.einsum("ni,ni->n", u6, e))
+    other = np.sqrt(np.maximum(np.einsum("ni,ni->n", e, e) - along**2, 0.0))
+    return {"singular": along, "other": other, "linear": np.linalg.norm(e[:, :3], axis=1),
+            "angular": np.linalg.norm(e[:, 3:], axis=1)}
+
+
+def region_times(t: ArrayLike, K: ArrayLike, eps: ArrayLike) -> dict[str, float]:
+    """Time (s) spent with |k_i| ≤ ε_i in the shoulder, elbow and wrist regions."""
+    t = np.asarray(t, float)
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    inside = np.abs(np.asarray(K, float)) <= np.asarray(eps, float)
+    return {f"time_in_{n}_s": _f(inside[:, i].sum() * dt)
+            for i, n in enumerate(("shoulder", "elbow", "wrist"))}
+
+
+def timing_metrics(step_ns: ArrayLike) -> dict[str, float]:
+    """Median and 95th percentile of per-step compute time (µs)."""
+    us = np.asarray(step_ns, float) / 1e3
+    if us.size == 0:
+        return {}
+    return {"step_us_median": _f(np.median(us)), "step_us_p95": _f(np.percentile(us, 95))}
+
+
+def finite_tree(x: Any) -> bool:
+    """Whether every number in a nested dict/list is finite (what summary.json requires)."""
+    if isinstance(x, dict):
+        return all(finite_tree(v) for v in x.values())
+    if isinstance(x, (list, tuple)):
+        return all(finite_tree(v) for v in x)
+    if isinstance(x, (float, int, np.floating, np.integer)) and not isinstance(x, bool):
+        return bool(np.isfinite(x))
+    return True
