@@ -101,8 +101,9 @@ def _loop_metrics(run: LoopRun, arm, eps) -> dict[str, Any]:
 
 def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
         progress: bool = True, loop: dict[str, Any] | None = None,
-        log=sys.stderr) -> Results:
-    """Run ``scenario`` for the named solvers (default: all) along the path and in closed loop."""
+        modes: tuple[str, ...] = ("along_path", "closed_loop"), log=sys.stderr) -> Results:
+    """Run ``scenario`` for the named solvers (default: all) along the path and in closed loop
+    (``modes`` may drop one of the two)."""
     stages: dict[str, float] = {}
     t0 = time.perf_counter()
     sc = scenarios.get(scenario)
@@ -118,7 +119,7 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
     eps = params.eps
     solvers = build_solvers(arm, solver_names)
     loop_kw = {**LOOP, **(loop or {})}
-    tasks = [(n, mode) for n in solvers for mode in ("along_path", "closed_loop")]
+    tasks = [(n, mode) for n in solvers for mode in modes]
     bar = None
     if progress:
         from tqdm import tqdm
@@ -129,6 +130,8 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
     loop_runs: dict[str, LoopRun] = {}
     t1 = time.perf_counter()
     for name, s in solvers.items():
+        if "along_path" not in modes:
+            break
         path_runs[name] = along_path(s, traj, Q)
         if bar:
             bar.set_postfix_str(f"{name} along path")
@@ -136,6 +139,8 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
     stages["along_path_s"] = time.perf_counter() - t1
     t1 = time.perf_counter()
     for name, s in solvers.items():
+        if "closed_loop" not in modes:
+            break
         loop_runs[name] = closed_loop(s, sc.line(), sc.q0, dt=sc.dt, **loop_kw)
         if bar:
             bar.set_postfix_str(f"{name} closed loop")
@@ -144,10 +149,12 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
         bar.close()
     stages["closed_loop_s"] = time.perf_counter() - t1
     t1 = time.perf_counter()
-    methods = {name: {"along_path": _path_metrics(path_runs[name], J, u6, traj.twist,
-                                                  ev.factors, eps),
-                      "closed_loop": _loop_metrics(loop_runs[name], arm, eps)}
-               for name in solvers}
+    methods: dict[str, dict[str, Any]] = {name: {} for name in solvers}
+    for name in path_runs:
+        methods[name]["along_path"] = _path_metrics(path_runs[name], J, u6, traj.twist,
+                                                    ev.factors, eps)
+    for name in loop_runs:
+        methods[name]["closed_loop"] = _loop_metrics(loop_runs[name], arm, eps)
     for name, s in solvers.items():
         methods[name]["parameters"] = _describe(s)
     stages["metrics_s"] = time.perf_counter() - t1
@@ -297,10 +304,9 @@ def _clip(res: Results, trio) -> float:
     return 3.0 * max(vals) if vals else 10.0
 
 
-def write_animation(res: Results, path: Path, names=PAPER_TRIO) -> Path:
-    """The closed-loop runs of ``names`` as a self-contained Meshcat page (``viz.animate``)."""
-    import viz
-
+def animation_inputs(res: Results, names=PAPER_TRIO):
+    """(arm, t, runs, desired) of the closed-loop runs of ``names`` for :func:`viz.animate`;
+    after a failure a run holds its last valid pose."""
     from .loading import load
 
     arm = load(res.summary["robot"])
@@ -309,9 +315,16 @@ def write_animation(res: Results, path: Path, names=PAPER_TRIO) -> Path:
         if n in res.loop_runs:
             r = res.loop_runs[n]
             Q = r.Q.copy()
-            if r.n_ok < len(Q):  # hold the last valid pose after a failure
+            if r.n_ok < len(Q):
                 Q[r.n_ok:] = Q[max(r.n_ok - 1, 0)]
             runs[n] = Q
     sc = scenarios.get(res.summary["scenario"]["name"])
-    desired = sc.line().at(res.t).position
-    return viz.animate(arm, res.t, runs, desired=desired, epsilon=preset("paper").eps, out=path)
+    return arm, res.t, runs, sc.line().at(res.t).position
+
+
+def write_animation(res: Results, path: Path, names=PAPER_TRIO) -> Path:
+    """The closed-loop runs of ``names`` as a self-contained Meshcat page (``viz.animate``)."""
+    import viz
+
+    arm, t, runs, desired = animation_inputs(res, names)
+    return viz.animate(arm, t, runs, desired=desired, epsilon=preset("paper").eps, out=path)

@@ -11,11 +11,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from singav.params import preset
+
 from . import _data
 from ._scene import OfflineWindow, SceneRun, build_scene
 
-#: Paper thresholds (k1 [m], k2 [m], k3 = sin(theta5) [1]).
-PAPER_EPSILON = (1.5e-3, 1.5e-3, 0.05)
+#: Paper thresholds (k1 [m], k2 [m], k3 = sin(theta5) [1]), from the "paper" damping preset.
+PAPER_EPSILON = preset("paper").eps
 #: Upper bound on the page size (bytes); the frame rate is lowered to stay below it.
 MAX_HTML_BYTES = 19_000_000
 
