@@ -17,7 +17,7 @@ $(BIN)/.installed: pyproject.toml
 install: $(BIN)/.installed
 
 demo: $(BIN)/.installed
-	$(BIN)/singav robots
+	$(BIN)/singav reproduce --out $(OUT)
 
 test: $(BIN)/.installed
 	$(BIN)/ruff check .

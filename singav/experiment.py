@@ -11,6 +11,8 @@ from __future__ import annotations
 import csv
 import json
 import math
+import multiprocessing as mp
+import os
 import sys
 import time
 from pathlib import Path
@@ -99,11 +101,31 @@ def _loop_metrics(run: LoopRun, arm, eps) -> dict[str, Any]:
     return m
 
 
+_JOB: Any = None  # (solvers, traj, Q, scenario, loop settings) of the running job
+
+
+def _do(task: tuple[str, str]):
+    solvers, traj, Q, sc, loop_kw = _JOB
+    name, mode = task
+    if mode == "along_path":
+        return along_path(solvers[name], traj, Q)
+    return closed_loop(solvers[name], sc.line(), sc.q0, dt=sc.dt, **loop_kw)
+
+
+def _do_keyed(task: tuple[str, str]):
+    return task, _do(task)
+
+
 def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
         progress: bool = True, loop: dict[str, Any] | None = None,
-        modes: tuple[str, ...] = ("along_path", "closed_loop"), log=sys.stderr) -> Results:
+        modes: tuple[str, ...] = ("along_path", "closed_loop"), workers: int | None = None,
+        log=sys.stderr) -> Results:
     """Run ``scenario`` for the named solvers (default: all) along the path and in closed loop
-    (``modes`` may drop one of the two)."""
+    (``modes`` may drop one of the two), in ``workers`` processes (default: one per core).
+
+    With several workers the per-step compute times are measured while the other cores run
+    solvers too; ``singav bench`` measures them alone.
+    """
     stages: dict[str, float] = {}
     t0 = time.perf_counter()
     sc = scenarios.get(scenario)
@@ -119,35 +141,43 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
     eps = params.eps
     solvers = build_solvers(arm, solver_names)
     loop_kw = {**LOOP, **(loop or {})}
-    tasks = [(n, mode) for n in solvers for mode in modes]
+    slow = ("qp", "sdls", "selective", "dls", "jparse", "direct", "servo")
+    tasks = sorted(((n, mode) for n in solvers for mode in modes),
+                   key=lambda t: (-(slow[::-1].index(t[0]) + 1) if t[0] in slow else 0,
+                                  t[1] != "closed_loop"))
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(tasks), desc=f"{scenario}: solvers x modes", file=log,
                    unit="run", leave=True)
-    path_runs: dict[str, PathRun] = {}
-    loop_runs: dict[str, LoopRun] = {}
+    global _JOB
+    _JOB = (solvers, traj, Q, sc, loop_kw)
     t1 = time.perf_counter()
-    for name, s in solvers.items():
-        if "along_path" not in modes:
-            break
-        path_runs[name] = along_path(s, traj, Q)
-        if bar:
-            bar.set_postfix_str(f"{name} along path")
-            bar.update()
-    stages["along_path_s"] = time.perf_counter() - t1
-    t1 = time.perf_counter()
-    for name, s in solvers.items():
-        if "closed_loop" not in modes:
-            break
-        loop_runs[name] = closed_loop(s, sc.line(), sc.q0, dt=sc.dt, **loop_kw)
-        if bar:
-            bar.set_postfix_str(f"{name} closed loop")
-            bar.update()
+    n_workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
+    results: dict[tuple[str, str], Any] = {}
+    if n_workers == 1:
+        for task in tasks:
+            results[task] = _do(task)
+            if bar:
+                bar.set_postfix_str(" ".join(task))
+                bar.update()
+    else:  # fork: the workers inherit the solvers, the path and the compiled kernels
+        ctx = mp.get_context("fork")
+        with ctx.Pool(n_workers) as pool:
+            for task, r in pool.imap_unordered(_do_keyed, tasks):
+                results[task] = r
+                if bar:
+                    bar.set_postfix_str(" ".join(task))
+                    bar.update()
+    _JOB = None
     if bar:
         bar.close()
-    stages["closed_loop_s"] = time.perf_counter() - t1
+    stages["simulation_s"] = time.perf_counter() - t1
+    path_runs: dict[str, PathRun] = {n: results[(n, "along_path")] for n in solvers
+                                     if (n, "along_path") in results}
+    loop_runs: dict[str, LoopRun] = {n: results[(n, "closed_loop")] for n in solvers
+                                     if (n, "closed_loop") in results}
     t1 = time.perf_counter()
     methods: dict[str, dict[str, Any]] = {name: {} for name in solvers}
     for name in path_runs:
@@ -178,6 +208,7 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
         "min_manipulability": float(np.abs(np.linalg.det(J)).min()),
         "methods": methods,
         "stages_s": stages,
+        "workers": n_workers,
     }
     return Results(summary, traj.t, Q, ev.factors, path_runs, loop_runs)
 
@@ -199,13 +230,13 @@ def _describe(s) -> dict[str, Any]:
 # ----------------------------------------------------------------------------- outputs
 COLUMNS = [
     ("method", None),
-    ("path: peak |q̇| (rad/s)", ("along_path", "max_peak_rate")),
+    ("path: peak rate (rad/s)", ("along_path", "max_peak_rate")),
     ("path: max jump (rad/s)", ("along_path", "max_jump_all")),
     ("path: wrist-region ang. err RMS (deg/s)",
      ("along_path", "wrist_region_twist_err_ang_rms_deg_s")),
     ("path: elbow-region lin. err RMS (mm/s)",
      ("along_path", "elbow_region_twist_err_lin_rms_mm_s")),
-    ("loop: peak |q̇| (rad/s)", ("closed_loop", "max_peak_rate")),
+    ("loop: peak rate (rad/s)", ("closed_loop", "max_peak_rate")),
     ("loop: pos err peak (mm)", ("closed_loop", "pos_err_peak_mm")),
     ("loop: pos err RMS (mm)", ("closed_loop", "pos_err_rms_mm")),
     ("loop: ori err peak (deg)", ("closed_loop", "ori_err_peak_deg")),
