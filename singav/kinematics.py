@@ -223,36 +223,74 @@ def factors(dh: DH, q: ArrayLike) -> Array:
 _DISC_TOL = 1e-12  # relative tolerance under which a negative discriminant is rounding
 
 
-def _sqrt_branch(x: float, scale: float) -> float | None:
-    """sqrt(x) with x slightly below 0 (rounding, |x| ≤ tol·scale) clamped; None if unreachable."""
-    if x >= 0.0:
-        return math.sqrt(x)
-    if x >= -_DISC_TOL * scale:
-        return 0.0
-    return None
+def _sqrt_clamped(x: Array, scale: float) -> Array:
+    """sqrt(x), rounding-negative x (≥ -tol·scale) clamped to 0, NaN where unreachable."""
+    return np.sqrt(np.where(x >= -_DISC_TOL * scale, np.maximum(x, 0.0), np.nan))
 
 
-def _wrist_solutions(R3t_R: Array, q4_free: float) -> list[tuple[float, float, float]]:
-    """Both wrist solutions (th4, th5, th6) of 3R6 = r' (kinematics.md section 7).
+def ik_candidates(dh: DH, R: ArrayLike, p: ArrayLike, q_ref: ArrayLike | None = None,
+                  ) -> tuple[Array, Array]:
+    """Eq. (5) for N poses at once: every closed-form IK candidate, (Q, free).
 
-    th6 is always recovered from the full rotation given (th4, th5), so that FK is exact even
-    where s5 → 0; at s5 = 0 exactly, th4 = ``q4_free`` (only th4 + th6 is defined).
+    R (N, 3, 3), p (N, 3) tool poses; q_ref (N, 6) or None (zeros) gives the free angles.
+    Q: (N, 8, 6), candidate 4 a + 2 b + c for the th1 sign a, th3 sign b and th5 sign c, angles
+    wrapped to (-π, π]; rows of NaN where a branch does not reach. free: (N,) bool, where a
+    joint is free — th1 when the wrist centre is on axis 1 and d3 = 0 (then th1 = q_ref[0] or
+    q_ref[0] + π), th4 where s5 = 0 (then th4 = q_ref[3]; only th4 + th6 is defined).
+    th6 is always recovered from the full rotation given (th4, th5), so FK is exact even where
+    s5 → 0. The L3 of the seed text has a sign typo; this uses
+    L3 = (a2 c3 + a3) X + (a2 s3 - d4) pz (kinematics.md section 7).
     """
-    r = R3t_R
-    out = []
-    rho = math.hypot(r[0, 2], r[2, 2])
-    for sign in (1.0, -1.0):
-        th5 = math.atan2(sign * rho, r[1, 2])
-        if rho < 1e-14:
-            th4 = q4_free
-        else:
-            th4 = math.atan2(sign * r[2, 2], -sign * r[0, 2])
-        # Rz(th6) = (Rx(-90) Rz(th4) Rx(90) Rz(th5) Rx(-90))^T r'
-        A = rot_x(-math.pi / 2) @ rot_z(th4) @ rot_x(math.pi / 2) @ rot_z(th5) @ rot_x(-math.pi / 2)
-        Rz6 = A.T @ r
-        th6 = math.atan2(Rz6[1, 0], Rz6[0, 0])
-        out.append((th4, th5, th6))
-    return out
+    R = np.asarray(R, dtype=np.float64).reshape(-1, 3, 3)
+    p = _validate.batch(p, 3, "p")
+    n = len(p)
+    ref = np.zeros((n, 6)) if q_ref is None else _validate.batch(q_ref, 6, "q_ref")
+    a1, a2, a3, d3, d4 = dh.a1, dh.a2, dh.a3, dh.d3, dh.d4
+    pw = p - dh.d6 * R[:, :, 2]
+    px, py, pz = pw[:, 0], pw[:, 1], pw[:, 2]
+    L = a2 + math.hypot(a3, d4) + abs(a1) + abs(d3)
+    r_xy2 = px * px + py * py
+    on_axis = (r_xy2 < (1e-14 * L) ** 2) & (d3 == 0.0)
+    free = on_axis.copy()
+    rt = _sqrt_clamped(r_xy2 - d3 * d3, L * L)
+    Q = np.full((n, 8, 6), np.nan)
+    for ia, s1sign in enumerate((1.0, -1.0)):
+        th1 = np.where(on_axis, ref[:, 0] + (0.0 if ia == 0 else math.pi),
+                       np.arctan2(py, px) - np.arctan2(d3, s1sign * rt))
+        s1, c1 = np.sin(th1), np.cos(th1)
+        X = c1 * px + s1 * py - a1
+        K = (X * X + pz * pz - a2 * a2 - a3 * a3 - d4 * d4) / (2.0 * a2)
+        rk = _sqrt_clamped(a3 * a3 + d4 * d4 - K * K, L * L)
+        for ib, s3sign in enumerate((1.0, -1.0)):
+            th3 = math.atan2(a3, d4) - np.arctan2(K, s3sign * rk)
+            s3, c3 = np.sin(th3), np.cos(th3)
+            L2 = (a2 * s3 - d4) * X - (a3 + a2 * c3) * pz
+            L3 = (a2 * c3 + a3) * X + (a2 * s3 - d4) * pz
+            th23 = np.arctan2(L2, L3)
+            th2 = th23 - th3
+            # r' = 0R3^T R with 0R3 = Rz(th1) Rx(-90°) Rz(th23)
+            c23, s23 = np.cos(th23), np.sin(th23)
+            R03 = np.empty((n, 3, 3))
+            R03[:, 0] = np.stack([c1 * c23, -c1 * s23, -s1], axis=1)
+            R03[:, 1] = np.stack([s1 * c23, -s1 * s23, c1], axis=1)
+            R03[:, 2] = np.stack([-s23, -c23, np.zeros(n)], axis=1)
+            r = np.einsum("nji,njk->nik", R03, R)
+            rho = np.hypot(r[:, 0, 2], r[:, 2, 2])
+            wrist_free = rho < 1e-14
+            free |= wrist_free
+            for ic, sign in enumerate((1.0, -1.0)):
+                th5 = np.arctan2(sign * rho, r[:, 1, 2])
+                th4 = np.where(wrist_free, ref[:, 3],
+                               np.arctan2(sign * r[:, 2, 2], -sign * r[:, 0, 2]))
+                c4, s4 = np.cos(th4), np.sin(th4)
+                # Rz(th6) = Ry(th5) Rz(-th4) Rx(90°) r'  (column 0)
+                m00 = c4 * r[:, 0, 0] - s4 * r[:, 2, 0]
+                m10 = -s4 * r[:, 0, 0] - c4 * r[:, 2, 0]
+                th6 = np.arctan2(m10, np.cos(th5) * m00 + np.sin(th5) * r[:, 1, 0])
+                Q[:, 4 * ia + 2 * ib + ic] = np.stack([th1, th2, th3, th4, th5, th6], axis=1)
+    Q = wrap(Q)
+    Q[np.isnan(Q).any(axis=2)] = np.nan  # a branch that does not reach is NaN throughout
+    return Q, free
 
 
 def ik(dh: DH, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
@@ -261,49 +299,17 @@ def ik(dh: DH, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
     n = 0 for an unreachable pose (never NaN); at most 8. Coincident solutions (within 1e-9 rad,
     at singular poses) are returned once. Where a joint is free — th1 when the wrist centre is on
     axis 1 and d3 = 0, th4 when s5 = 0 — it takes its value from ``q_ref`` (default 0).
-    The L3 of the seed text has a sign typo; this uses L3 = (a2 c3 + a3) X + (a2 s3 - d4) pz
-    (kinematics.md section 7).
+    :func:`ik_candidates` is the same computation for many poses at once.
     """
     if not isinstance(pose, pin.SE3):
         raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
     R = _validate.matrix(pose.rotation, (3, 3), "pose.rotation")
     p = _validate.vector(pose.translation, 3, "pose.translation")
-    ref = np.zeros(6) if q_ref is None else _validate.vector(q_ref, 6, "q_ref")
-    a1, a2, a3, d3, d4 = dh.a1, dh.a2, dh.a3, dh.d3, dh.d4
-    pw = p - dh.d6 * R[:, 2]
-    px, py, pz = pw
-    L = a2 + math.hypot(a3, d4) + abs(a1) + abs(d3)
-    sols: list[Array] = []
-    r_xy2 = px * px + py * py
-    for s1sign in (1.0, -1.0):
-        rt = _sqrt_branch(r_xy2 - d3 * d3, L * L)
-        if rt is None:
-            return np.zeros((0, 6))
-        if r_xy2 < (1e-14 * L) ** 2 and d3 == 0.0:
-            th1 = ref[0] if s1sign > 0 else ref[0] + math.pi  # wrist centre on axis 1
-        else:
-            th1 = math.atan2(py, px) - math.atan2(d3, s1sign * rt)
-        s1, c1 = math.sin(th1), math.cos(th1)
-        X = c1 * px + s1 * py - a1
-        K = (X * X + pz * pz - a2 * a2 - a3 * a3 - d4 * d4) / (2.0 * a2)
-        for s3sign in (1.0, -1.0):
-            rk = _sqrt_branch(a3 * a3 + d4 * d4 - K * K, L * L)
-            if rk is None:
-                continue
-            th3 = math.atan2(a3, d4) - math.atan2(K, s3sign * rk)
-            s3, c3 = math.sin(th3), math.cos(th3)
-            L2 = (a2 * s3 - d4) * X - (a3 + a2 * c3) * pz
-            L3 = (a2 * c3 + a3) * X + (a2 * s3 - d4) * pz
-            th23 = math.atan2(L2, L3)
-            th2 = th23 - th3
-            R03 = rot_z(th1) @ rot_x(-math.pi / 2) @ rot_z(th23)
-            for th4, th5, th6 in _wrist_solutions(R03.T @ R, ref[3]):
-                sols.append(np.array([th1, th2, th3, th4, th5, th6]))
-    if not sols:
-        return np.zeros((0, 6))
-    Q = wrap(np.array(sols))
+    ref = None if q_ref is None else _validate.vector(q_ref, 6, "q_ref")[None, :]
+    C, _ = ik_candidates(dh, R[None], p[None], ref)
+    sols = C[0][~np.isnan(C[0, :, 0])]
     uniq: list[Array] = []
-    for s in Q:
+    for s in sols:
         if all(np.max(np.abs(wrap(s - u))) > 1e-9 for u in uniq):
             uniq.append(s)
-    return np.array(uniq)
+    return np.array(uniq) if uniq else np.zeros((0, 6))

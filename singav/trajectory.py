@@ -214,71 +214,6 @@ def pose_coordinates(pose: pin.SE3) -> Array:
 # --------------------------------------------------------------------------- IK tracking
 _SIGN_TOL = 1e-7  # |k| (m) above which a factor's sign is remembered for branch tie-breaks
 _WRIST_FREE = 1e-8  # |s5| under which th4 is taken from the prediction (only th4 + th6 defined)
-_DISC_TOL = 1e-12  # as kinematics.ik: relative tolerance of a rounding-negative discriminant
-
-
-def _sqrt_clamped(x: Array, scale: float) -> Array:
-    """sqrt(x), rounding-negative x (≥ -tol·scale) clamped to 0, NaN where unreachable."""
-    out = np.sqrt(np.where(x >= -_DISC_TOL * scale, np.maximum(x, 0.0), np.nan))
-    return out
-
-
-def ik_batch(dh: kinematics.DH, R: ArrayLike, p: ArrayLike) -> tuple[Array, Array]:
-    """Every closed-form IK candidate (eq. 5) of N poses at once: (Q, free).
-
-    Q: (N, 8, 6), candidate 4 a + 2 b + c for th1 sign a, th3 sign b, th5 sign c as in
-    :func:`singav.kinematics.ik` (angles wrapped to (-π, π]); rows of NaN where a branch does
-    not reach. free: (N,) bool, where a joint angle is free (wrist centre on axis 1 with d3 = 0,
-    or s5 = 0 exactly): those samples need :func:`singav.kinematics.ik` with a reference.
-    The same formulas as :func:`singav.kinematics.ik`, vectorised (tests hold them equal).
-    """
-    R = np.asarray(R, dtype=np.float64).reshape(-1, 3, 3)
-    p = _validate.batch(p, 3, "p")
-    a1, a2, a3, d3, d4 = dh.a1, dh.a2, dh.a3, dh.d3, dh.d4
-    n = len(p)
-    pw = p - dh.d6 * R[:, :, 2]
-    px, py, pz = pw[:, 0], pw[:, 1], pw[:, 2]
-    L = a2 + math.hypot(a3, d4) + abs(a1) + abs(d3)
-    r_xy2 = px * px + py * py
-    free = (r_xy2 < (1e-14 * L) ** 2) & (d3 == 0.0)
-    rt = _sqrt_clamped(r_xy2 - d3 * d3, L * L)
-    Q = np.full((n, 8, 6), np.nan)
-    for ia, s1sign in enumerate((1.0, -1.0)):
-        th1 = np.arctan2(py, px) - np.arctan2(d3, s1sign * rt)
-        s1, c1 = np.sin(th1), np.cos(th1)
-        X = c1 * px + s1 * py - a1
-        K = (X * X + pz * pz - a2 * a2 - a3 * a3 - d4 * d4) / (2.0 * a2)
-        rk = _sqrt_clamped(a3 * a3 + d4 * d4 - K * K, L * L)
-        for ib, s3sign in enumerate((1.0, -1.0)):
-            th3 = math.atan2(a3, d4) - np.arctan2(K, s3sign * rk)
-            s3, c3 = np.sin(th3), np.cos(th3)
-            L2 = (a2 * s3 - d4) * X - (a3 + a2 * c3) * pz
-            L3 = (a2 * c3 + a3) * X + (a2 * s3 - d4) * pz
-            th23 = np.arctan2(L2, L3)
-            th2 = th23 - th3
-            # r' = 0R3^T R with 0R3 = Rz(th1) Rx(-90°) Rz(th23)
-            c23, s23 = np.cos(th23), np.sin(th23)
-            R03 = np.empty((n, 3, 3))
-            R03[:, 0] = np.stack([c1 * c23, -c1 * s23, -s1], axis=1)
-            R03[:, 1] = np.stack([s1 * c23, -s1 * s23, c1], axis=1)
-            R03[:, 2] = np.stack([-s23, -c23, np.zeros(n)], axis=1)
-            r = np.einsum("nji,njk->nik", R03, R)
-            rho = np.hypot(r[:, 0, 2], r[:, 2, 2])
-            free |= rho < 1e-14
-            for ic, sign in enumerate((1.0, -1.0)):
-                th5 = np.arctan2(sign * rho, r[:, 1, 2])
-                th4 = np.arctan2(sign * r[:, 2, 2], -sign * r[:, 0, 2])
-                c4, s4 = np.cos(th4), np.sin(th4)
-                # Rz(th6) = Ry(th5) Rz(-th4) Rx(90°) r'  (column 0)
-                m00 = c4 * r[:, 0, 0] - s4 * r[:, 2, 0]
-                m10 = -s4 * r[:, 0, 0] - c4 * r[:, 2, 0]
-                th6 = np.arctan2(m10, np.cos(th5) * m00 + np.sin(th5) * r[:, 1, 0])
-                Q[:, 4 * ia + 2 * ib + ic] = np.stack([th1, th2, th3, th4, th5, th6], axis=1)
-    Q = wrap(Q)
-    Q[np.isnan(Q).any(axis=2)] = np.nan  # a branch that does not reach is NaN throughout
-    return Q, free
-
-
 def _wrist_given_th4(R3t_R: Array, th4: float) -> tuple[float, float]:
     """(th5, th6) that best realise 3R6 = ``R3t_R`` with th4 fixed (exact where s5 → 0).
 
@@ -377,7 +312,7 @@ def track_ik(arm: Arm, traj: Trajectory, q0: ArrayLike) -> Array:
     dh = arm.dh
     signs = [0.0, 0.0]
     if dh is not None:
-        C, free = ik_batch(dh, traj.rotation, traj.position)
+        C, free = kinematics.ik_candidates(dh, traj.rotation, traj.position)
         k = singular_factors(dh.a1, dh.a2, dh.a3, dh.d4, q0[1], q0[2], q0[4])
         signs = [math.copysign(1.0, k[j]) if abs(k[j]) > _SIGN_TOL else 0.0 for j in (0, 1)]
     for i in range(n):

@@ -110,11 +110,11 @@ def test_sampling_validation():
 
 # --------------------------------------------------------------------------- batch IK
 @pytest.mark.parametrize("name", ["paper6r", "puma560"])
-def test_ik_batch_equals_closed_form(name):
+def test_ik_candidates_equal_closed_form(name):
     arm = singav.load(name)
     Qr = arm.random_configurations(40, 3)
     poses = [arm.fk(q) for q in Qr]
-    C, free = tr.ik_batch(arm.dh, np.array([p.rotation for p in poses]),
+    C, free = kinematics.ik_candidates(arm.dh, np.array([p.rotation for p in poses]),
                           np.array([p.translation for p in poses]))
     assert not free.any()
     for i, p in enumerate(poses):
