@@ -61,9 +61,10 @@ def test_direct_jumps_at_the_boundary_in_joints_2_3_5_and_4_6(res):
 
 
 def test_direct_wrist_crossing_of_the_reconstructed_path_is_smooth(res):
-    """Recorded as it is: the reconstructed line crosses θ5 = 0 with ẋ in the range of J (θ4,
-    θ6 continuous on the branch), so J⁻¹ẋ shows no jump there; only the sample at θ5 = 0
-    exactly is singular (the direct inverse raises). docs/reproduction.md discusses this."""
+    """Recorded as it is (unlike the paper's Fig. 4): on a smooth pose path through θ5 = 0 the
+    exact joint path is smooth (θ4 follows the path's tangent), so J⁻¹ẋ shows no jump there;
+    only the sample at θ5 = 0 exactly is singular (the direct inverse raises).
+    docs/reproduction.md discusses this."""
     run = res.path_runs["sep-exact"]
     ins = _inside(res)
     out = ~ins.any(axis=1)
