@@ -59,7 +59,7 @@ class CasadiQP(PinocchioSolver):
     ``(q_min - q)/dt ≤ q̇ ≤ (q_max - q)/dt``). With inactive limits this is constant-λ DLS.
 
     The solver is built once (``casadi.conic`` with fixed dense sparsity: H 6x6, A 6x6 identity
-    or empty without ``dt``) and called per step with ``casadi.DM`` arguments. Its status is
+    or empty without ``dt``) and called per step through a buffer (:meth:`_buffer`). Its status is
     checked on every call (``stats()["success"]``); a failure or infeasibility raises
     :class:`singav.SolverFailure` — no stale or partial result is returned.
 
@@ -70,7 +70,8 @@ class CasadiQP(PinocchioSolver):
     Plugin: default ``"daqp"`` (dual active-set, Arnström, Bemporad & Axehill, IEEE TAC 2022).
     Measured with ``python -m baselines.bench_qp -n 1000`` (1000 random configurations per arm,
     2-core AMD EPYC): the bare conic call takes ≈ 25 µs median and a full
-    :meth:`joint_velocity` ≈ 150 µs (most of it casadi's DM conversion of H and g); it agrees
+    :meth:`joint_velocity` ≈ 150 µs with ``casadi.DM`` arguments (most of it their conversion;
+    less through the buffer now used, see ``singav bench``); it agrees
     with constant-λ DLS to 1e-13 (σ_6 ≥ 0.08) and 3e-10 (all configurations) with inactive
     limits, and never failed. ``qrqp`` and ``ipqp`` are as fast but ``qrqp`` reported success on
     points violating the bounds (caught by the feasibility check below, ~10 % of calls with
@@ -116,6 +117,30 @@ class CasadiQP(PinocchioSolver):
         self._lbx = ca.DM(-np.asarray(arm.qd_max, dtype=float))
         self._ubx = ca.DM(np.asarray(arm.qd_max, dtype=float))
         self._a = ca.DM.eye(6) if self.dt is not None else ca.DM(0, 6)
+        self._fast = self._buffer(self._solver)
+
+    def _buffer(self, solver: ca.Function) -> tuple[Any, ...]:
+        """Zero-copy call of ``solver`` (``Function.buffer``): numpy arrays bound once.
+
+        Converting H and g to ``casadi.DM`` on every call cost ≈ 30 µs of the ≈ 85 µs of a
+        keyword call; through the buffer casadi reads the arguments in place from arrays that
+        each call overwrites (the column-major nonzeros of the dense H: the same numbers), so
+        the solver sees bit-identical input. Returns (solver, buffer, eval, inputs by name,
+        outputs, x).
+        """
+        buf, ev = solver.buffer()
+        fixed = {"a": np.asarray(self._a.nonzeros(), dtype=float),
+                 "lbx": np.asarray(self._lbx.nonzeros(), dtype=float),
+                 "ubx": np.asarray(self._ubx.nonzeros(), dtype=float)}
+        args = {}
+        for i in range(solver.n_in()):
+            name = solver.name_in(i)
+            args[name] = fixed.get(name, np.zeros(solver.nnz_in(i)))
+            buf.set_arg(i, memoryview(args[name]))
+        res = [np.zeros(solver.nnz_out(i)) for i in range(solver.n_out())]
+        for i, r in enumerate(res):
+            buf.set_res(i, memoryview(r))
+        return solver, buf, ev, args, res, res[solver.index_out("x")]
 
     def solve_jacobian(self, J: ArrayLike, twist: ArrayLike, q: ArrayLike | None = None,
                        ) -> Array:
@@ -125,35 +150,51 @@ class CasadiQP(PinocchioSolver):
         """
         H, g = qp_matrices(J, twist, self.lambda_)
         if self.dt is None:
-            return self._call(H, g, ca.DM(0, 1), ca.DM(0, 1))
+            return self._call(H, g, None, None)
         if q is None:
             raise ValueError("q is required when the QP has position limits (dt given)")
         q = _validate.vector(q, 6, "q")
         lba = (self.arm.q_min - q) / self.dt
         uba = (self.arm.q_max - q) / self.dt
-        return self._call(H, g, ca.DM(lba), ca.DM(uba))
+        return self._call(H, g, lba, uba)
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
         return self.solve_jacobian(J, twist, q)
 
-    def _call(self, H: Array, g: Array, lba: ca.DM, uba: ca.DM) -> Array:
+    def _call(self, H: Array, g: Array, lba: Array | None, uba: Array | None) -> Array:
+        """Solve with H, g (and the position bounds lba, uba if ``dt``); checked result.
+
+        Calls the conic through its buffer (:meth:`_buffer`), or with ``casadi.DM`` keyword
+        arguments if :attr:`_solver` was replaced. Not thread-safe (one buffer per solver).
+        """
+        solver, buf, ev, args, _, xbuf = self._fast
         try:
-            res = self._solver(h=ca.DM(H), g=ca.DM(g), a=self._a, lbx=self._lbx, ubx=self._ubx,
-                               lba=lba, uba=uba)
+            if solver is self._solver:
+                args["h"][:] = H.ravel(order="F")
+                args["g"][:] = g
+                if lba is not None:
+                    args["lba"][:] = lba
+                    args["uba"][:] = uba
+                ev()
+                stats = buf.stats()
+                x = xbuf.copy()
+            else:
+                empty = ca.DM(0, 1)
+                res = self._solver(h=ca.DM(H), g=ca.DM(g), a=self._a, lbx=self._lbx,
+                                   ubx=self._ubx, lba=empty if lba is None else ca.DM(lba),
+                                   uba=empty if uba is None else ca.DM(uba))
+                stats = self._solver.stats()
+                x = np.asarray(res["x"], dtype=np.float64).reshape(6)
         except RuntimeError as exc:  # casadi raises on ill-posed input (e.g. lba > uba)
             raise SolverFailure(f"QP ({self.plugin}) failed: {exc}") from None
-        stats = self._solver.stats()
         if not stats.get("success", False):
             raise SolverFailure(
                 f"QP ({self.plugin}) failed: {stats.get('return_status', 'unknown status')}")
-        x = np.asarray(res["x"], dtype=np.float64).reshape(6)
         if not np.all(np.isfinite(x)):
             raise SolverFailure(f"QP ({self.plugin}) returned non-finite rates {x}")
         # independent feasibility check (some plugins report success on a violating point)
-        lo = np.maximum(-self.arm.qd_max, np.asarray(lba).reshape(-1)) if lba.numel() else \
-            -self.arm.qd_max
-        hi = np.minimum(self.arm.qd_max, np.asarray(uba).reshape(-1)) if uba.numel() else \
-            self.arm.qd_max
+        lo = -self.arm.qd_max if lba is None else np.maximum(-self.arm.qd_max, lba)
+        hi = self.arm.qd_max if uba is None else np.minimum(self.arm.qd_max, uba)
         worst = float(np.max(np.maximum(lo - x, x - hi)))
         if worst > self.feas_tol:
             raise SolverFailure(f"QP ({self.plugin}) reported success but violates the bounds "

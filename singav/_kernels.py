@@ -2,14 +2,19 @@
 
 One formula per form, compiled with numba and shared by the single call and the batch loop:
 
-* :func:`separated_dh` — the closed form in frames {3} and {5} (kinematics.md section 5) for an
-  arm with a DH table g = [a1, a2, a3, d3, d4, d6];
+* :func:`_dh_rates` — the closed form in frames {3} and {5} (kinematics.md section 5) for an
+  arm with a DH table g = [a1, a2, a3, d3, d4, d6], inlined into the single call
+  :func:`separated_dh` and the batch loop :func:`separated_dh_batch`;
 * :func:`separated_cf` — the coordinate-free form (kinematics.md section 6) from joint axes and
   points of any PUMA-pattern arm.
 
-Both write the joint rates into ``out`` and the diagnostics [k1, k2, k3, λ1, λ2, λ3] into
+They write the joint rates into ``out`` and the diagnostics [k1, k2, k3, λ1, λ2, λ3] into
 ``diag`` and return a status: 0 ok, 1 non-finite input, 2 non-finite output (the exact
 reciprocal at |k| < :data:`SINGULAR_TOL`).
+
+Speed (``singav bench``): a single call from Python costs mostly the numba dispatch, which
+looks up the type of every argument; the DH kernels therefore take their constants (DH lengths,
+damping parameters, reciprocal kind, variant, diagnostics scratch) as one array ``c``.
 """
 
 from __future__ import annotations
@@ -43,16 +48,37 @@ def _rho(kind, k, eps, lam0, diag, i):
     return reciprocal(kind, k, lam)
 
 
-@njit(cache=True, error_model="numpy")
-def separated_dh(q, tw, g, p, kind, variant, out, diag):
+#: Layout of the constant array ``c`` of the DH kernels (:func:`dh_constants`):
+#: c[0:6] = g = [a1, a2, a3, d3, d4, d6] (m), c[6:12] = p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3],
+#: c[12] = kind, c[13] = variant (small integers stored exactly as floats), c[14:20] = scratch
+#: for the diagnostics of a single call. One array instead of four arguments: every argument of
+#: a compiled function costs its dispatcher a type lookup on each call from Python.
+C_SIZE = 20
+
+
+def dh_constants(g, p, kind: int, variant: int) -> np.ndarray:
+    """The constant array ``c`` of :func:`separated_dh` / :func:`separated_dh_batch`."""
+    c = np.zeros(C_SIZE)
+    c[0:6] = g
+    c[6:12] = p
+    c[12] = kind
+    c[13] = variant
+    return c
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _dh_rates(q, tw, c, out, diag):
     """Separated joint rates of a DH arm (eqs. 15-21 and 24; kinematics.md section 5).
 
-    q (6,) rad, tw (6,) = [v; w] of the tool point in the base frame, g DH lengths (m),
-    p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], kind EXACT/DR/EDR, variant PAPER/DIRECTION.
+    The one formula of the closed form, inlined into the single call and the batch loop.
+    q (6,) rad, tw (6,) = [v; w] of the tool point in the base frame, c the constants
+    (:data:`C_SIZE`: DH lengths (m), p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], kind EXACT/DR/EDR,
+    variant PAPER/DIRECTION).
     """
     if not (_finite6(q) and _finite6(tw)):
         return 1
-    a1, a2, a3, d3, d4, d6 = g[0], g[1], g[2], g[3], g[4], g[5]
+    a1, a2, a3, d3, d4, d6 = c[0], c[1], c[2], c[3], c[4], c[5]
+    kind, variant = int(c[12]), int(c[13])
     s1, c1 = math.sin(q[0]), math.cos(q[0])
     s2, c2 = math.sin(q[1]), math.cos(q[1])
     s3, c3 = math.sin(q[2]), math.cos(q[2])
@@ -76,10 +102,10 @@ def separated_dh(q, tw, g, p, kind, variant, out, diag):
         v3y -= d6 * (w3z * zx - w3x * zz)
         v3z -= d6 * (w3x * zy - w3y * zx)
     # eqs. (16)-(18), (24): shoulder (k1) then elbow (k2), reciprocals replaced
-    thd1 = _rho(kind, k1, p[0], p[1], diag, 0) * v3z
+    thd1 = _rho(kind, k1, c[6], c[7], diag, 0) * v3z
     vxp = v3x + d3 * c23 * thd1
     vyp = v3y - d3 * s23 * thd1
-    r2 = _rho(kind, k2, p[2], p[3], diag, 1) / a2
+    r2 = _rho(kind, k2, c[8], c[9], diag, 1) / a2
     thd2 = r2 * (a3 * vxp + d4 * vyp)
     if variant == PAPER:
         thd3 = r2 * (-(a2 * c3 + a3) * vxp + (a2 * s3 - d4) * vyp)
@@ -93,7 +119,7 @@ def separated_dh(q, tw, g, p, kind, variant, out, diag):
     w5x = c4 * c5 * wrx + s5 * wry - s4 * c5 * wrz
     w5y = -c4 * s5 * wrx + c5 * wry + s4 * s5 * wrz
     w5z = s4 * wrx + c4 * wrz
-    thd4 = _rho(kind, k3, p[4], p[5], diag, 2) * w5x
+    thd4 = _rho(kind, k3, c[10], c[11], diag, 2) * w5x
     out[0] = thd1
     out[1] = thd2
     out[2] = thd3
@@ -105,12 +131,32 @@ def separated_dh(q, tw, g, p, kind, variant, out, diag):
     return 0
 
 
-@njit(cache=True)
-def separated_dh_batch(Q, TW, g, p, kind, variant, OUT, DIAG):
-    """Row-wise :func:`separated_dh`; returns the first failing row's status (or 0)."""
+@njit(cache=True, error_model="numpy")
+def separated_dh(q, tw, c, out):
+    """Separated joint rates of a DH arm at one configuration (:func:`_dh_rates`).
+
+    q (6,) rad, tw (6,) [v; w], c from :func:`dh_constants` (its scratch receives the
+    diagnostics), out (6,) the joint rates. Status 3: q or tw is not a vector of 6 entries
+    (the ndim test is resolved at compile time, so a 2-D argument compiles to ``return 3``).
+    """
+    if q.ndim != 1 or tw.ndim != 1:
+        return 3
+    if q.shape[0] != 6 or tw.shape[0] != 6:
+        return 3
+    return _dh_rates(q, tw, c, out, c[14:20])
+
+
+@njit(cache=True, error_model="numpy")
+def separated_dh_batch(Q, TW, c, OUT, DIAG):
+    """Row-wise :func:`_dh_rates`; returns the first failing row's status (or 0).
+
+    Q, TW, OUT (N, 6); DIAG (N, 6) receives the diagnostics per row, or (1, 6) as scratch
+    when they are not wanted (no N-row array to allocate and fill).
+    """
     status = 0
+    full = DIAG.shape[0] == Q.shape[0]
     for i in range(Q.shape[0]):
-        s = separated_dh(Q[i], TW[i], g, p, kind, variant, OUT[i], DIAG[i])
+        s = _dh_rates(Q[i], TW[i], c, OUT[i], DIAG[i] if full else DIAG[0])
         if s != 0 and status == 0:
             status = s
     return status

@@ -10,6 +10,7 @@ import sys
 #: ``add_arguments(parser)`` and ``run(args)`` unless other names are given.
 COMMANDS: list[tuple[str, ...]] = [
     ("robots", "singav.cli_robots", "list the known robots and their singular factors at a pose"),
+    ("bench", "singav.bench", "time every solver side by side; separation batch, JIT, flop counts"),
     ("reproduce", "singav.cli_reproduce",
      "run the paper's scenario for every solver: summary.json, figures, comparison table"),
     ("compare", "singav.cli_reproduce", "run any scenario for every (or some) solver(s)",

@@ -37,7 +37,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from ._formulas import DR, EDR, EXACT
-from ._kernels import DIRECTION, PAPER, separated_cf, separated_dh, separated_dh_batch
+from ._kernels import (
+    DIRECTION,
+    PAPER,
+    dh_constants,
+    separated_cf,
+    separated_dh,
+    separated_dh_batch,
+)
 from .arm import Arm
 from .exceptions import SingularConfiguration
 from .params import DampingParams, resolve
@@ -48,6 +55,9 @@ Array = NDArray[np.float64]
 _KINDS = {"exact": EXACT, "dr": DR, "edr": EDR}
 _VARIANTS = {"paper": PAPER, "direction": DIRECTION}
 _REGIONS = ("shoulder", "elbow", "wrist")
+_empty = np.empty
+_ndarray = np.ndarray
+_F64 = np.dtype(np.float64)
 
 
 class SeparationResult(NamedTuple):
@@ -79,8 +89,9 @@ class SeparationSolver:
     ``joint_velocity(q, twist)`` takes q (6,) rad and twist = [v; w] (6,) (m/s, rad/s; tool
     point, base frame) and returns joint rates (6,) rad/s; with q, twist of shape (N, 6) it
     returns (N, 6) from one compiled loop. The single call is compiled too (numba), so its cost
-    is the arithmetic plus one dispatch. With ``reciprocal="exact"`` an exactly singular
-    configuration raises :class:`~singav.SingularConfiguration`.
+    is the arithmetic plus one dispatch (C-contiguous float64 vectors go straight to the
+    kernel; anything else is validated and converted first). With ``reciprocal="exact"`` an
+    exactly singular configuration raises :class:`~singav.SingularConfiguration`.
     """
 
     def __init__(self, arm: Arm, reciprocal: str = "edr", params: str | DampingParams = "paper",
@@ -100,11 +111,14 @@ class SeparationSolver:
         self._var = _VARIANTS[variant]
         self._p = self.params.as_array()
         self._diag = np.empty(6)
+        self._scratch = np.empty((1, 6))  # diagnostics of a batch that does not return them
         if arm.dh is not None:
             d = arm.dh
             self._g = np.array([d.a1, d.a2, d.a3, d.d3, d.d4, d.d6])
+            self._c = dh_constants(self._g, self._p, self._kind, self._var)
+            self._kernel = separated_dh
         else:
-            self._g = None
+            self._g = self._c = self._kernel = None
 
     def __repr__(self) -> str:
         return (f"SeparationSolver({self.arm.name!r}, reciprocal={self.reciprocal!r}, "
@@ -119,25 +133,41 @@ class SeparationSolver:
 
     def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
         """Joint rates (rad/s) for a tool twist [v; w] at q; (6,) or batched (N, 6)."""
-        if (type(q) is np.ndarray and type(twist) is np.ndarray and q.shape == (6,)
-                and twist.shape == (6,) and q.dtype == np.float64
-                and twist.dtype == np.float64):
+        kernel = self._kernel
+        if (kernel is not None and type(q) is _ndarray and type(twist) is _ndarray
+                and q.dtype is _F64 and twist.dtype is _F64):
+            # fast path: float64 arrays go straight to the kernel, which checks shape (6,) and
+            # finiteness itself (status 3: not a (6,) vector, 1: not finite)
+            out = _empty(6)
+            st = kernel(q, twist, self._c, out)
+            if st:
+                if st == 3:
+                    return self._general(q, twist)
+                self._raise(st, q)
+            return out
+        return self._general(q, twist)
+
+    def _general(self, q: ArrayLike, twist: ArrayLike) -> Array:
+        """Validated path: any array-like, (6,) or (N, 6)."""
+        if (self._kernel is not None and type(q) is _ndarray and type(twist) is _ndarray
+                and q.dtype is _F64 and twist.dtype is _F64 and q.ndim == 2
+                and q.shape == twist.shape and q.shape[1] == 6):
+            return self._batch(q, twist, diagnostics=False)[0]  # finiteness: kernel status 1
+        q = _validate.vector_or_batch(q, 6, "q")
+        twist = _validate.vector_or_batch(twist, 6, "twist")
+        if q.ndim == 1 and twist.ndim == 1:
+            q, twist = np.ascontiguousarray(q), np.ascontiguousarray(twist)
             out = np.empty(6)
-            if self._g is not None:
-                st = separated_dh(q, twist, self._g, self._p, self._kind, self._var, out,
-                                  self._diag)
+            if self._kernel is not None:
+                st = self._kernel(q, twist, self._c, out)
             else:
                 st = self._cf(q, twist, out, self._diag)
             if st:
                 self._raise(st, q)
             return out
-        q = _validate.vector_or_batch(q, 6, "q")
-        twist = _validate.vector_or_batch(twist, 6, "twist")
-        if q.ndim == 1 and twist.ndim == 1:
-            return self.joint_velocity(np.ascontiguousarray(q), np.ascontiguousarray(twist))
         if q.shape != twist.shape:
             raise ValueError(f"q {q.shape} and twist {twist.shape} must have the same shape")
-        return self._batch(q, twist)[0]
+        return self._batch(q, twist, diagnostics=False)[0]
 
     def _cf(self, q: Array, twist: Array, out: Array, diag: Array) -> int:
         if not np.all(np.isfinite(q)):
@@ -146,17 +176,19 @@ class SeparationSolver:
         return separated_cf(Z, P, pw, pe, self.arm.pattern.a2, twist, self._p, self._kind,
                             self._var, out, diag)
 
-    def _batch(self, Q: Array, TW: Array) -> tuple[Array, Array]:
+    def _batch(self, Q: Array, TW: Array, diagnostics: bool = True) -> tuple[Array, Array]:
+        """Rates (N, 6) and diagnostics (N, 6; a (1, 6) scratch without ``diagnostics``)."""
         n = Q.shape[0]
         out = np.empty((n, 6))
-        diag = np.empty((n, 6))
         if self._g is not None:
-            st = separated_dh_batch(np.ascontiguousarray(Q), np.ascontiguousarray(TW), self._g,
-                                    self._p, self._kind, self._var, out, diag)
+            diag = np.empty((n, 6)) if diagnostics else self._scratch
+            st = separated_dh_batch(np.ascontiguousarray(Q), np.ascontiguousarray(TW), self._c,
+                                    out, diag)
             if st:
                 bad = np.flatnonzero(~np.all(np.isfinite(out), axis=1))
                 self._raise(st, Q[bad[0]] if len(bad) else Q[0])
         else:
+            diag = np.empty((n, 6))
             for i in range(n):
                 st = self._cf(Q[i], TW[i], out[i], diag[i])
                 if st:

@@ -1,0 +1,211 @@
+"""Speed work (issue 7): batch == single call, read-only install, ``singav bench`` smoke test.
+
+No timing thresholds here: timings depend on the machine; ``singav bench`` reports them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import configuration_with_factors, singular_configuration
+
+import singav
+from singav import SeparationSolver
+from singav.params import preset
+
+KINDS = ("exact", "dr", "edr")
+VARIANTS = ("paper", "direction")
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _near_singular_rows(arm, rng):
+    """Configurations at, inside, on the edge of and just outside every singular region."""
+    eps = preset("paper").eps
+    rows = [singular_configuration(arm, w, rng)
+            for w in ("k1", "k2", "k3", "k1k2", "k1k3", "k2k3", "k1k2k3") for _ in range(3)]
+    for i, key in enumerate(("k1", "k2", "k3")):
+        for f in (1e-12, 1e-6, 0.3, 0.999999, 1.0, 1.000001, 2.0):
+            for sign in (1.0, -1.0):
+                rows.append(configuration_with_factors(arm, rng, **{key: sign * f * eps[i]}))
+    for _ in range(20):  # all three inside at once
+        kw = {k: rng.uniform(-1, 1) * eps[i] for i, k in enumerate(("k1", "k2", "k3"))}
+        rows.append(configuration_with_factors(arm, rng, **kw))
+    return np.vstack([arm.random_configurations(100, rng), rows])
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_batch_equals_single_near_singular(arm, kind, variant):
+    rng = np.random.default_rng(20)
+    Q = _near_singular_rows(arm, rng)
+    TW = rng.normal(size=Q.shape) * rng.choice([1e-3, 1.0, 1e3], size=(len(Q), 1))
+    s = SeparationSolver(arm, kind, variant=variant)
+    if kind == "exact":  # drop the rows at which the exact reciprocal raises
+        ok = [i for i in range(len(Q)) if np.all(np.abs(arm.factors(Q[i])) > 1e-12)]
+        Q, TW = Q[ok], TW[ok]
+    B = s.joint_velocity(Q, TW)  # diagnostics into the (1, 6) scratch
+    res = s.solve(Q, TW)  # diagnostics into an (N, 6) array: the same rates
+    assert np.array_equal(res.qd, B)
+    for i in range(len(Q)):
+        assert np.array_equal(B[i], s.joint_velocity(Q[i], TW[i]))
+        r = s.solve(Q[i], TW[i])
+        assert np.array_equal(r.factors, res.factors[i]) and np.array_equal(r.damping,
+                                                                            res.damping[i])
+
+
+def test_fast_path_accepts_other_layouts(paper6r):
+    """Strided, read-only, int and list inputs give the same rates as the plain arrays."""
+    s = SeparationSolver(paper6r, "edr")
+    rng = np.random.default_rng(21)
+    q = configuration_with_factors(paper6r, rng, k3=0.01)
+    tw = rng.normal(size=6)
+    ref = s.joint_velocity(q, tw)
+    wide = np.zeros((2, 6))
+    wide[0] = q
+    strided = np.repeat(q, 2)[::2]
+    ro = q.copy()
+    ro.flags.writeable = False
+    for qq in (strided, ro, wide[0], list(q), np.asfortranarray(q)):
+        assert np.array_equal(s.joint_velocity(qq, tw), ref)
+    assert np.array_equal(s.joint_velocity(np.zeros(6, dtype=int), tw),
+                          s.joint_velocity(np.zeros(6), tw))
+    assert np.array_equal(s.joint_velocity(q[None, :], tw[None, :])[0], ref)
+    for bad in (np.zeros(7), np.zeros((6, 6)), np.full(6, np.nan)):
+        with pytest.raises(ValueError):
+            s.joint_velocity(bad, tw)
+    with pytest.raises(ValueError):
+        s.joint_velocity(np.array([q, np.full(6, np.inf)]), np.array([tw, tw]))
+
+
+_READ_ONLY_SCRIPT = r"""
+import json, sys, warnings
+sys.path.insert(0, sys.argv[1])
+warnings.simplefilter("always")
+caught = []
+warnings.showwarning = lambda m, c, *a, **k: caught.append(f"{c.__name__}: {m}")
+import numpy as np
+import singav
+from singav._kernels import dh_constants, separated_dh, separated_dh_batch
+data = json.loads(sys.stdin.read())
+c = np.array(data["c"])
+Q, TW = np.array(data["Q"]), np.array(data["TW"])
+single = []
+for q, tw in zip(Q, TW):
+    out = np.empty(6)
+    separated_dh(q, tw, c, out)
+    single.append(out.tolist())
+B = np.empty_like(Q)
+separated_dh_batch(Q, TW, c, B, np.empty((1, 6)))
+print(json.dumps({"file": singav.__file__, "single": single, "batch": B.tolist(),
+                  "warnings": caught}))
+"""
+
+
+def _read_only_copy(tmp_path: Path) -> Path:
+    """The ``singav`` package copied without caches, then made read-only.
+
+    Permissions do not bind root, so as root the in-tree cache directories are blocked
+    instead by a *file* named ``__pycache__`` (numba's writability probe, makedirs plus a
+    temporary file, then fails exactly as in a read-only tree).
+    """
+    site = tmp_path / "site"
+    shutil.copytree(ROOT / "singav", site / "singav",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    if os.geteuid() == 0:
+        for d in [site / "singav", *(p for p in (site / "singav").rglob("*") if p.is_dir())]:
+            (d / "__pycache__").write_text("not a directory: in-tree cache blocked\n")
+    for p in sorted(site.rglob("*"), reverse=True):
+        p.chmod(stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH
+                | (stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH if p.is_dir() else 0))
+    site.chmod(0o555)
+    return site
+
+
+def _run_read_only(site: Path, home: Path, payload: str) -> dict:
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME", "PYTHONPATH")}
+    env["HOME"] = str(home)
+    r = subprocess.run([sys.executable, "-c", _READ_ONLY_SCRIPT, str(site)], input=payload,
+                       env=env, capture_output=True, text=True, timeout=300, check=False)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_read_only_install_compiles_and_caches(tmp_path, paper6r):
+    """From a read-only copy, numba caches user-wide (or warns) and the rates are identical."""
+    site = _read_only_copy(tmp_path)
+    home = tmp_path / "home"
+    home.mkdir()
+    s = SeparationSolver(paper6r, "edr")
+    rng = np.random.default_rng(22)
+    Q = np.vstack([paper6r.random_configurations(20, rng),
+                   [singular_configuration(paper6r, "k1k2k3", rng)]])
+    TW = rng.normal(size=Q.shape)
+    payload = json.dumps({"c": s._c.tolist(), "Q": Q.tolist(), "TW": TW.tolist()})
+    try:
+        first = _run_read_only(site, home, payload)
+        assert first["file"].startswith(str(site))
+        ref = s.joint_velocity(Q, TW)
+        assert np.array_equal(np.array(first["single"]), ref)  # JSON floats round-trip exactly
+        assert np.array_equal(np.array(first["batch"]), ref)
+        assert not any(site.rglob("*.nbi")) and not any(site.rglob("*.nbc"))  # tree untouched
+        user_cache = list((home / ".cache").rglob("*.nbi")) if (home / ".cache").exists() else []
+        # numba falls back to its user-wide cache (~/.cache/numba); if it cannot, it warns
+        assert user_cache or any("cache" in w.lower() for w in first["warnings"])
+        if user_cache:  # a second process loads from it and computes the same
+            second = _run_read_only(site, home, payload)
+            assert second["single"] == first["single"] and second["batch"] == first["batch"]
+    finally:
+        for p in [site, *site.rglob("*")]:
+            p.chmod(0o755 if p.is_dir() else 0o644)
+
+
+def _finite_numbers(x, path="$"):
+    if isinstance(x, dict):
+        for k, v in x.items():
+            _finite_numbers(v, f"{path}.{k}")
+    elif isinstance(x, list):
+        for i, v in enumerate(x):
+            _finite_numbers(v, f"{path}[{i}]")
+    elif isinstance(x, float):
+        assert math.isfinite(x), path
+
+
+def test_bench_json_smoke():
+    exe = Path(sys.executable).with_name("singav")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "singav.cli"]
+    r = subprocess.run([*cmd, "bench", "--json", "--quick", "--no-jit"], capture_output=True,
+                       text=True, timeout=120, check=False)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(r.stdout)
+    _finite_numbers(data)
+    names = set(singav.solver_factories())
+    for arm in ("paper6r", "puma560"):
+        single = data["single"][arm]
+        assert set(single) == names
+        for v in single.values():
+            assert v["median_us"] > 0 and v["p95_us"] >= v["median_us"] * 0.999
+            assert v["ratio_to_dls"] > 0
+        assert single["dls"]["ratio_to_dls"] == 1.0
+        assert [b["n"] for b in data["batch"][arm]] == [10**3, 10**4, 10**5]
+        assert all(b["configs_per_s"] > 0 and b["bytes_per_config"] == 144
+                   for b in data["batch"][arm])
+        f = data["flops"][arm]
+        assert f["inside"]["equals_compiled"] and f["outside"]["equals_compiled"]
+        assert f["inside"]["active"] == [True, True, True]
+        assert f["outside"]["active"] == [False, False, False]
+        assert f["inside"]["function_calls"]["expm1"] == 3
+        assert f["svd_flops"] == 4 * 216 + 8 * 216 + 9 * 216
+    assert {"cpu", "cores", "python", "numpy", "numba", "pinocchio", "casadi", "date"} <= set(
+        data["machine"])
+    assert data["jit"] is None and len(data["targets"]) == 6
+    assert all(isinstance(t["pass"], bool) for t in data["targets"])
