@@ -335,3 +335,76 @@ def test_cli_helpers_write_the_page(paper6r, data, tmp_path, capsys):
     cli.add_view_arguments(view)
     v = view.parse_args([])
     assert v.host == "127.0.0.1" and v.port is None
+
+
+# --------------------------------------------------------------------------- framing
+# Screen boxes of each arm, of its title and visible region label (the text band of the
+# plane: full width, from just below the baseline to above the capitals) and of the legend.
+FRAMING_JS = """(solvers) => {
+    const THREE = MeshCat.THREE;
+    const cam = viewer.camera, el = viewer.renderer.domElement;
+    const W = el.clientWidth, H = el.clientHeight;
+    const px = (v) => { const p = v.clone().project(cam);
+                        return [(p.x + 1) / 2 * W, (1 - p.y) / 2 * H]; };
+    const bbox = (pts) => [Math.min(...pts.map(p => p[0])), Math.min(...pts.map(p => p[1])),
+                           Math.max(...pts.map(p => p[0])), Math.max(...pts.map(p => p[1]))];
+    const text = (obj) => {
+        const w = obj.geometry.parameters.width, pts = [];
+        for (const x of [-0.5 * w, 0.5 * w]) for (const y of [-0.05 * w, 0.13 * w])
+            pts.push(px(obj.localToWorld(new THREE.Vector3(x, y, 0))));
+        return bbox(pts);
+    };
+    const find = (path) => viewer.scene_tree.find(['meshcat', 'singav'].concat(path));
+    const out = {arms: {}, labels: {}, legend: []};
+    for (const s of solvers) {
+        const box = new THREE.Box3().setFromObject(find(['solvers', s, 'robot']).object);
+        const pts = [];
+        for (const x of [box.min.x, box.max.x]) for (const y of [box.min.y, box.max.y])
+            for (const z of [box.min.z, box.max.z]) pts.push(px(new THREE.Vector3(x, y, z)));
+        out.arms[s] = bbox(pts);
+        out.labels[s] = [text(find(['solvers', s, 'title', 'text', '<object>']).object)];
+        for (const n of Object.values(find(['solvers', s, 'region']).children))
+            if (n.object.visible)
+                out.labels[s].push(text(n.children['text'].children['<object>'].object));
+    }
+    for (const n of Object.values(find(['legend']).children))
+        out.legend.push(text(n.children['text'].children['<object>'].object));
+    return {W: W, H: H, ...out};
+}"""
+
+
+def test_paper_scene_is_framed(browser, tmp_path):
+    """Paper scenario (arm nearly vertical), three arms: every arm and label stays in view at
+    several times, the labels sit above the arms and the legend below them."""
+    from singav import scenarios
+
+    sc = scenarios.get("paper")
+    arm = sc.arm()
+    traj, q = sc.track(arm, dt=0.1)
+    wobble = np.sin(np.linspace(0.0, 3 * np.pi, len(q)))[:, None] * np.array(
+        [0.05, -0.05, 0.05, 0.1, 0.1, 0.1])
+    runs = {"sep-exact": q, "sep-dr": q + wobble, "sep-edr": q - wobble}
+    desired = np.array([arm.fk(qi).translation for qi in q])
+    out = viz.animate(arm, traj.t, runs, desired=desired, out=tmp_path / "paper.html", fps=2)
+    page = browser.new_page(viewport={"width": 1200, "height": 700})
+    page.goto(out.resolve().as_uri())
+    page.wait_for_function("() => window.viewer && viewer.animator"
+                           " && viewer.animator.duration > 0", timeout=30_000)
+    page.wait_for_timeout(300)
+    solvers = _data.node_names(list(runs))
+    for t in (0.0, 3.3, 10.0, 15.4, 20.0):
+        page.evaluate(SEEK_JS, t)
+        f = page.evaluate(FRAMING_JS, solvers)
+        w, h = f["W"], f["H"]
+        inside = [f["arms"][s] for s in solvers] + [b for s in solvers for b in f["labels"][s]]
+        for x0, y0, x1, y1 in inside + f["legend"]:
+            assert 0 <= x0 < x1 <= w and 0 <= y0 < y1 <= h, (t, (x0, y0, x1, y1))
+        arms = [f["arms"][s] for s in solvers]
+        for s in solvers:
+            assert f["arms"][s][3] - f["arms"][s][1] > 0.35 * h, (t, s)  # not a speck
+            assert max(b[3] for b in f["labels"][s]) <= f["arms"][s][1] + 0.02 * h, (t, s)
+        for a in arms:  # the legend overlaps no arm
+            for b in f["legend"]:
+                assert a[2] <= b[0] or b[2] <= a[0] or a[3] <= b[1] or b[3] <= a[1], (t, a, b)
+        assert all(a[2] <= b[0] for a, b in zip(arms, arms[1:], strict=False)), t
+    page.close()

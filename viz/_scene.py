@@ -2,9 +2,9 @@
 
 Scene layout (paths under the visualizer's ``/meshcat`` root)::
 
-    singav                        translated so that the content's bounding box centre is at the
+    singav                        translated so that the default camera's target is at the
                                   origin (the orbit controls turn about the origin)
-      legend                      static text: what the marker colours mean
+      legend                      static text: what the marker colours mean, under the arms
       solvers/<name>              one arm per solver, translated by (0, offset, 0)
         robot/visuals/<geometry>  the URDF's visual geometry (Pinocchio's MeshcatVisualizer)
         markers/<region>          sphere at the shoulder / elbow / wrist, colour from |k_i|/eps_i
@@ -47,8 +47,13 @@ DESIRED_COLOUR = 0x222222
 MARKER_RADIUS = 0.026  # m
 #: Number of marker colour levels outside a region (orange .. green); inside is one more (red).
 N_LEVELS = 7
-#: From the scene towards the default camera (front, a little to the side, from above).
-VIEW_DIRECTION = (1.0, 0.18, 0.5)
+#: Default camera: azimuth from +x towards +y and elevation (deg) of a three-quarter view from
+#: the front, and its vertical field of view (deg; narrow enough to keep perspective mild).
+VIEW_ANGLES = (22.0, 16.0)
+CAMERA_FOV = 24.0
+#: Width / height of the narrowest viewport the default camera is fitted for (wider ones show
+#: more room at the sides).
+CAMERA_ASPECT = 4.0 / 3.0
 LEGEND = ("spheres: shoulder, elbow, wrist", "red: inside |k_i| <= eps_i",
           "orange .. green: farther out", "dark line: desired path")
 
@@ -175,14 +180,16 @@ def label_rotation(direction: Array) -> Array:
     return T
 
 
-def text_label(vis: meshcat.Visualizer, text: str, size: float, facing: Array) -> None:
+def text_label(vis: meshcat.Visualizer, text: str, size: float, facing: Array,
+               font_size: int = 40) -> None:
     """A text plane of ``size`` x ``size`` (m) at ``vis``, facing ``facing`` (black text).
 
-    The text is centred on the plane, about ``0.15 * size`` high; the rest is transparent.
+    The text is centred on the plane, about ``0.15 * size`` high at the default font size
+    (meshcat shrinks the font of long texts to fit); the rest is transparent.
     """
     vis["text"].set_object(mg.Mesh(
         PlaneGeometry(size, size),
-        mg.MeshBasicMaterial(map=TextTexture(text), transparent=True, color=0xFFFFFF,
+        mg.MeshBasicMaterial(map=TextTexture(text, font_size), transparent=True, color=0xFFFFFF,
                              depthWrite=False)))
     vis["text"].set_transform(label_rotation(facing))
 
@@ -204,22 +211,187 @@ class SceneRun:
     frames: RunFrames
 
 
-def content_bounds(runs: list[SceneRun], desired: Array | None, label_height: float
-                   ) -> tuple[Array, Array]:
-    """Axis-aligned bounds (lo, hi) (m) of joints, paths and labels of all arms."""
+# --------------------------------------------------------------------------- framing
+def _local_boxes(geom_model: pin.GeometryModel) -> list[Array]:
+    """Per geometry object, the 8 corners (8, 4) (homogeneous) of its local bounding box."""
+    boxes = []
+    for go in geom_model.geometryObjects:
+        try:
+            go.geometry.computeLocalAABB()
+            lo = np.asarray(go.geometry.aabb_local.min_, dtype=float)
+            hi = np.asarray(go.geometry.aabb_local.max_, dtype=float)
+            if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+                raise ValueError
+        except (AttributeError, RuntimeError, ValueError):
+            lo, hi = np.full(3, -0.05), np.full(3, 0.05)
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        boxes.append(corners)
+    return boxes
+
+
+def arm_points(run: SceneRun, geom_model: pin.GeometryModel, desired: Array | None) -> Array:
+    """Points (M, 3) (m, scene frame) bounding everything one arm shows over the animation.
+
+    The corners of every visual geometry's bounding box at every frame (placements from
+    Pinocchio's forward kinematics), the markers (padded by their radius), the tool and
+    desired points and both paths, shifted by the arm's offset.
+    """
     pts = []
+    for i, corners in enumerate(_local_boxes(geom_model)):
+        g = run.frames.geom.get(i)
+        if g is not None:
+            pts.append(np.einsum("fij,cj->fci", g[:, :3, :], corners).reshape(-1, 3))
+    pad = MARKER_RADIUS * np.vstack([np.eye(3), -np.eye(3)])
+    pts.append((run.frames.markers.reshape(-1, 1, 3) + pad).reshape(-1, 3))
+    pts += [run.frames.tool, run.frames.trace]
+    if desired is not None:
+        pts.append(desired)
+    return np.vstack(pts) + np.array([0.0, run.offset, 0.0])
+
+
+#: Font metrics of the canvas text (em): mean glyph width (generous), ascent, descent.
+_EM_WIDTH, _ASCENT, _DESCENT = 0.6, 0.8, 0.25
+
+
+def fitted_font_size(texts: tuple[str, ...] | list[str], font_size: int = 40) -> int:
+    """Largest font size (px, <= ``font_size``) at which every text fits the 256 px canvas."""
+    longest = max(len(s) for s in texts)
+    return max(8, min(font_size, int(256 / (_EM_WIDTH * max(longest, 1)))))
+
+
+def text_extent(text: str, font_size: int = 40) -> tuple[float, float, float]:
+    """(half width, bottom, top) of a label's text in units of its plane's size.
+
+    Meshcat draws the text centred, baseline at the middle of a 256 px canvas, shrinking the
+    font until it fits the canvas width.
+    """
+    fs = min(font_size, 256 / (_EM_WIDTH * max(len(text), 1)))
+    half = min(1.0, _EM_WIDTH * fs * len(text) / 256) / 2
+    return half, -_DESCENT * fs / 256, _ASCENT * fs / 256
+
+
+def text_corners(centre: Array, size: float, text: str, view: Array,
+                 font_size: int = 40) -> Array:
+    """World corners (4, 3) of the text of a label of ``size`` at ``centre`` facing ``view``."""
+    half, bottom, top = text_extent(text, font_size)
+    R = label_rotation(view)[:3, :3]
+    return np.array([np.asarray(centre) + size * (R[:, 0] * sx + R[:, 1] * sy)
+                     for sx in (-half, half) for sy in (bottom, top)])
+
+
+@dataclass
+class Camera:
+    """A perspective camera looking along ``-direction`` at ``target`` from ``distance``."""
+
+    target: Array
+    direction: Array  # unit vector from the target towards the camera
+    distance: float
+    fov: float  # vertical field of view (deg)
+    aspect: float  # width / height
+
+    @property
+    def basis(self) -> tuple[Array, Array, Array]:
+        """Unit vectors (right, up, direction) of the image."""
+        d = self.direction
+        right = np.cross(-d, [0.0, 0.0, 1.0])
+        right /= np.linalg.norm(right)
+        return right, np.cross(right, -d), d
+
+
+def view_direction(azimuth: float, elevation: float) -> Array:
+    """Unit vector from the scene towards the camera: azimuth from +x towards +y, elevation
+    above the x-y plane (deg)."""
+    a, e = np.radians(azimuth), np.radians(elevation)
+    return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+
+
+def fit_camera(points: Array, direction: ArrayLike, fov: float = CAMERA_FOV,
+               aspect: float = CAMERA_ASPECT, margin: float = 0.1) -> Camera:
+    """The camera along ``direction`` closest to ``points`` that keeps them all in view.
+
+    ``margin`` is the fraction of the half-view left free on each side; the target is moved
+    so that the points' image is centred.
+    """
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    p = np.asarray(points, dtype=float)
+    cam = Camera(0.5 * (p.min(axis=0) + p.max(axis=0)), d, 1.0, float(fov), float(aspect))
+    tan_v = np.tan(np.radians(fov) / 2) * (1.0 - margin)
+    tan_h = tan_v * aspect
+    r, u, _ = cam.basis
+    for _ in range(6):
+        q = p - cam.target
+        along, x, y = q @ d, q @ r, q @ u
+        cam.distance = float(max(np.max(along + np.abs(x) / tan_h),
+                                 np.max(along + np.abs(y) / tan_v), 1e-3))
+        depth = cam.distance - along
+        sx, sy = x / depth, y / depth
+        shift = 0.5 * (sx.max() + sx.min()) * r + 0.5 * (sy.max() + sy.min()) * u
+        if np.linalg.norm(shift) < 1e-4:
+            break
+        cam.target = cam.target + cam.distance * shift
+    return cam
+
+
+@dataclass
+class Layout:
+    """Where the labels and the legend go, and the camera that frames it all (scene frame)."""
+
+    label_size: float
+    label_z: float  # height of the region labels' centres; the titles are above them
+    title_dz: float
+    legend_size: float
+    legend_lines: list[Array]  # centre of each legend line
+    legend_font: int
+    camera: Camera
+    points: Array  # everything drawn: arms, paths, label and legend text corners
+
+
+def layout_scene(runs: list[SceneRun], geom_model: pin.GeometryModel, desired: Array | None,
+                 direction: ArrayLike, region_texts: list[str], fov: float = CAMERA_FOV,
+                 aspect: float = CAMERA_ASPECT) -> Layout:
+    """Place labels above the arms and the legend below them, then fit the camera."""
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    arms = [arm_points(r, geom_model, desired) for r in runs]
+    allp = np.vstack(arms)
+    ext = np.ptp(allp, axis=0)
+    size = max(max(float(np.ptp(p, axis=0).max()) for p in arms), 0.3)  # largest arm
+    label_size = 0.45 * size
+    r_img, u_img = Camera(np.zeros(3), d, 1.0, fov, aspect).basis[:2]
+    if len(runs) > 1:  # neighbouring labels must not overlap in the image
+        gap = min(abs(b.offset - a.offset) for a, b in zip(runs, runs[1:], strict=False))
+        if gap > 0:
+            label_size = min(label_size, 0.95 * gap * abs(r_img[1]))
+    clear = 0.04 * label_size  # image-plane clearance (m) between text and arms
+    # labels: a common row whose lowest text clears the top of every arm in the image
+    bottom = min(text_extent(s)[1] for s in region_texts) * label_size  # < 0
+    label_z = max((float(np.max(p @ u_img)) + clear - bottom - r.offset * u_img[1]) / u_img[2]
+                  for p, r in zip(arms, runs, strict=True))
+    title_dz = 0.14 * label_size
+    # legend: in front of everything, centred under the arms, its text below them in the image
+    legend_size = min(2.0 * label_size, max(float(ext[1]), label_size))
+    legend_font = fitted_font_size(LEGEND)
+    line_dz = 1.5 * _ASCENT * legend_font / 256 * legend_size
+    x_front = float(allp[:, 0].max())
+    across = allp @ r_img  # centred across the image under the arms
+    y_mid = (0.5 * (across.min() + across.max()) - x_front * r_img[0]) / r_img[1]
+    top = _ASCENT * legend_font / 256 * legend_size
+    base = np.array([x_front, y_mid, 0.0])
+    z0 = (float(np.min(allp @ u_img)) - 2.5 * clear - top - base @ u_img) / u_img[2]
+    lines = [np.array([x_front, y_mid, z0 - j * line_dz / u_img[2]]) for j in range(len(LEGEND))]
+    pts = [allp]
     for r in runs:
-        off = np.array([0.0, r.offset, 0.0])
-        pts += [r.frames.markers.reshape(-1, 3) + off, r.frames.tool + off,
-                r.frames.trace + off, np.array([[0.0, r.offset, 0.0]])]
-        pts += [g[:, :3, 3] + off for g in r.frames.geom.values()]
-        if desired is not None:
-            pts.append(desired + off)
-    p = np.vstack(pts)
-    lo, hi = p.min(axis=0), p.max(axis=0)
-    lo = lo - 0.06
-    hi = hi + np.array([0.06, 0.06, 0.06 + label_height])
-    return lo, hi
+        centre = np.array([0.0, r.offset, label_z])
+        for s in region_texts:
+            pts.append(text_corners(centre, label_size, s, d))
+        pts.append(text_corners(centre + [0, 0, title_dz], label_size, r.name, d))
+    for c, s in zip(lines, LEGEND, strict=True):
+        pts.append(text_corners(c, legend_size, s, d, legend_font))
+    pts = np.vstack(pts)
+    return Layout(label_size, label_z, title_dz, legend_size, lines, legend_font,
+                  fit_camera(pts, d, fov, aspect), pts)
 
 
 def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
@@ -232,11 +404,12 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
     ``set_object`` calls, so the animation binds whatever the order the browser gets commands
     in. Marker colours are therefore discrete: one sphere per colour level, one shown at a time.
     """
-    reach = max(float(np.ptp(np.vstack([r.frames.trace for r in runs]), axis=0).max()), 0.3)
-    label_size = 0.6 * max(reach, 0.5)
-    lo, hi = content_bounds(runs, desired, 0.25 * label_size)
-    lo[2] -= 0.6 * label_size  # room for the legend under the arms
-    centre = 0.5 * (lo + hi)
+    view = view_direction(*VIEW_ANGLES)
+    actives_of = {r.node: active_regions(r.frames.factors, epsilon)
+                  for r in runs if r.frames.factors is not None}
+    texts = sorted({region_label(a) for acts in actives_of.values() for a in acts}) or [""]
+    lay = layout_scene(runs, geom_model, desired, view, texts)
+    centre = lay.camera.target
     root = vis["singav"]
     root.delete()
     root.set_transform(tf.translation_matrix(-centre))
@@ -245,20 +418,15 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
     vis["/Background"].set_property("bottom_color", BACKGROUND)
     vis["/Axes"].set_property("visible", False)
     vis["/Grid"].set_property("visible", False)  # a plain background reads best
-    view = np.asarray(VIEW_DIRECTION)
     if camera:
-        set_camera(vis, lo - centre, hi - centre, view)
+        set_camera(vis, lay.camera)
 
     anim = Animation(default_framerate=fps)
-    z_title = hi[2] - 0.18 * label_size
-    z_region = z_title - 0.12 * label_size
-    z_legend = lo[2] + 0.5 * label_size
+    label_size = lay.label_size
     legend = root["legend"]
-    y_mid = 0.5 * (runs[0].offset + runs[-1].offset)
     for j, text in enumerate(LEGEND):
-        text_label(legend[f"line{j}"], text, 0.9 * label_size, view)
-        legend[f"line{j}"].set_transform(tf.translation_matrix(
-            [0.0, y_mid, z_legend - 0.14 * label_size * j]))
+        text_label(legend[f"line{j}"], text, lay.legend_size, view, lay.legend_font)
+        legend[f"line{j}"].set_transform(tf.translation_matrix(lay.legend_lines[j]))
 
     levels = [marker_colour(1.0, warn_ratio)] + [
         marker_colour(warn_ratio ** (j / (N_LEVELS - 1)) * (1 + 1e-9), warn_ratio)
@@ -285,10 +453,11 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
             node["target"].set_object(mg.Sphere(0.011),
                                       mg.MeshBasicMaterial(color=DESIRED_COLOUR))
         text_label(node["title"], r.name, label_size, view)
-        node["title"].set_transform(tf.translation_matrix([0.0, 0.0, z_title]))
+        node["title"].set_transform(tf.translation_matrix(
+            [0.0, 0.0, lay.label_z + lay.title_dz]))
 
         fac = r.frames.factors
-        actives = active_regions(fac, epsilon) if fac is not None else None
+        actives = actives_of.get(r.node)
         level = None
         if fac is not None:
             ratio = np.abs(fac) / epsilon
@@ -305,7 +474,7 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
             for key in keys:
                 lab = node["region"][_key_name(key)]
                 text_label(lab, region_label(key), label_size, view)
-                lab.set_transform(tf.translation_matrix([0.0, 0.0, z_region]))
+                lab.set_transform(tf.translation_matrix([0.0, 0.0, lay.label_z]))
                 lab.set_property("visible", key == actives[0])
 
         for i in range(n_frames):
@@ -342,19 +511,17 @@ def _key_name(active: tuple[str, ...]) -> str:
     return "_".join(active) if active else "none"
 
 
-def set_camera(vis: meshcat.Visualizer, lo: Array, hi: Array,
-               direction: ArrayLike = VIEW_DIRECTION, aspect: float = 1.5) -> None:
-    """Aim the default camera at the origin so that the box [lo, hi] (m) fits the view.
+def set_camera(vis: meshcat.Visualizer, cam: Camera) -> None:
+    """Place meshcat's default camera as ``cam``, with the scene already shifted so that
+    ``cam.target`` is at the origin (the orbit controls turn about the origin).
 
-    Meshcat's camera is ``/Cameras/default/rotated/<object>`` under a y-up ``rotated`` frame;
-    its orbit controls turn about the origin. ``aspect`` is the viewport width / height assumed.
+    Meshcat's camera is ``/Cameras/default/rotated/<object>`` under a y-up ``rotated`` frame
+    (x, y, z of the scene are x, z, -y there); it looks at the origin.
     """
-    d = np.asarray(direction, dtype=float)
-    d /= np.linalg.norm(d)
-    half = 0.5 * (hi - lo)
-    tan_v = np.tan(np.radians(75.0) / 2)  # meshcat's default camera: vertical fov 75 deg
-    dist = max(half[2] / tan_v, half[1] / (aspect * tan_v)) + half[0]
-    pos = 0.98 * dist * d
+    pos = cam.distance * cam.direction
     vis["/Cameras/default"].set_transform(np.eye(4))
-    vis["/Cameras/default/rotated/<object>"].set_property(
-        "position", [float(pos[0]), float(pos[2]), float(-pos[1])])
+    obj = vis["/Cameras/default/rotated/<object>"]
+    obj.set_property("position", [float(pos[0]), float(pos[2]), float(-pos[1])])
+    obj.set_property("fov", float(cam.fov))
+    obj.set_property("near", float(max(0.01, 0.02 * cam.distance)))
+    obj.set_property("far", float(max(100.0, 10.0 * cam.distance)))
