@@ -14,6 +14,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="solver names (default: all; see `singav compare --list`)")
     p.add_argument("--no-animation", action="store_true", help="skip animation.html")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--noise", type=float, nargs=2, default=(0.0, 0.0), metavar=("POS_M", "ORI_RAD"),
+                   help="closed loop: std of the measured position (m) and orientation (rad)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: one per core)")
 
 
 def add_compare_arguments(p: argparse.ArgumentParser) -> None:
@@ -27,14 +31,17 @@ def _run(scenario: str, args: argparse.Namespace) -> int:
     from . import experiment
 
     t0 = time.perf_counter()
-    res = experiment.run(scenario, args.solvers, progress=not args.quiet)
+    res = experiment.run(scenario, args.solvers, progress=not args.quiet, workers=args.workers,
+                         loop={"noise": tuple(args.noise), "seed": args.seed})
     s = experiment.write_outputs(res, args.out, animation=not args.no_animation)
     total = time.perf_counter() - t0
     ev = s["events"]
-    print(f"{s['scenario']['name']} on {s['robot']}: boundary touch at "
-          f"{ev['boundary_touch_s']:.3f} s (k2 = {ev['boundary_k2_m']:.2e} m), wrist crossings "
-          f"at {', '.join(f'{x:.3f}' for x in ev['wrist_crossings_s']) or 'none'} s, "
-          f"min |k1| = {ev['k1_min_m'] * 1e3:.1f} mm")
+    print(f"{s['scenario']['name']} on {s['robot']}: min |k2| = {abs(ev['boundary_k2_m']):.2e} m "
+          f"at {ev['boundary_touch_s']:.3f} s; wrist crossings (θ5 = 0) at "
+          f"{', '.join(f'{x:.3f} s' for x in ev['wrist_crossings_s']) or 'none'}; "
+          f"shoulder crossings (k1 = 0) at "
+          f"{', '.join(f'{x:.3f} s' for x in ev['shoulder_crossings_s']) or 'none'}; "
+          f"min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm")
     print((args.out / "comparison.md").read_text())
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())
     print(f"stages: {stages}; total {total:.1f} s")

@@ -236,6 +236,8 @@ COLUMNS = [
      ("along_path", "wrist_region_twist_err_ang_rms_deg_s")),
     ("path: elbow-region lin. err RMS (mm/s)",
      ("along_path", "elbow_region_twist_err_lin_rms_mm_s")),
+    ("path: shoulder-region lin. err RMS (mm/s)",
+     ("along_path", "shoulder_region_twist_err_lin_rms_mm_s")),
     ("loop: peak rate (rad/s)", ("closed_loop", "max_peak_rate")),
     ("loop: pos err peak (mm)", ("closed_loop", "pos_err_peak_mm")),
     ("loop: pos err RMS (mm)", ("closed_loop", "pos_err_rms_mm")),
@@ -311,7 +313,9 @@ def write_outputs(res: Results, out: Path, *, animation: bool = True, log=sys.st
     (out / "comparison.md").write_text(
         f"Scenario `{s['scenario']['name']}` on `{s['robot']}`; damping preset "
         f"`{s['damping']['preset']}`; closed loop at {1 / s['scenario']['dt']:.0f} Hz with "
-        f"gains {s['closed_loop_settings']['gain']} 1/s and velocity limits.\n\n"
+        f"gains {s['closed_loop_settings']['gain']} 1/s, measurement noise "
+        f"{s['closed_loop_settings']['noise']} (m, rad) and velocity limits. '—': not "
+        f"applicable (region not entered, or no failure).\n\n"
         + "\n".join(md) + "\n")
     if animation:
         t1 = time.perf_counter()
