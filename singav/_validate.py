@@ -19,7 +19,8 @@ def vector(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
         raise ValueError(f"{name} must be a real array of shape ({n},): {exc}") from None
     if a.shape != (n,):
         raise ValueError(f"{name} must have shape ({n},), got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    t = a.sum()
+    if t - t != 0.0 and not np.all(np.isfinite(a)):  # a finite sum implies finite entries
         raise ValueError(f"{name} must be finite, got {a}")
     return a
 

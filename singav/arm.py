@@ -64,6 +64,8 @@ class Arm:
         self.joint_ids = joint_ids if joint_ids is not None else tuple(range(1, 7))
         self._iq = [model.joints[j].idx_q for j in self.joint_ids]
         self._nq = [model.joints[j].nq for j in self.joint_ids]
+        # the six angles are the Pinocchio configuration itself (revolute joints, in order)
+        self._identity_q = model.nq == 6 and self._iq == list(range(6)) and self._nq == [1] * 6
         lo = np.array([model.lowerPositionLimit[i] if n == 1 else -np.inf
                        for i, n in zip(self._iq, self._nq, strict=True)])
         hi = np.array([model.upperPositionLimit[i] if n == 1 else np.inf
@@ -97,6 +99,8 @@ class Arm:
     def to_pinocchio(self, q: ArrayLike) -> Array:
         """Pinocchio configuration of the six joint angles ``q`` (continuous joints → cos, sin)."""
         q = _validate.vector(q, 6, "q")
+        if self._identity_q:
+            return q.copy()
         qp = pin.neutral(self.model)
         for k, (i, n) in enumerate(zip(self._iq, self._nq, strict=True)):
             if n == 1:
