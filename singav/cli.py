@@ -15,6 +15,8 @@ COMMANDS: list[tuple[str, ...]] = [
      "run the paper's scenario for every solver: summary.json, figures, comparison table"),
     ("compare", "singav.cli_reproduce", "run any scenario for every (or some) solver(s)",
      "add_compare_arguments", "run_compare"),
+    ("stats", "singav.statistics",
+     "every solver along seeded random lines through singular configurations"),
     ("animate", "singav.cli_viz", "write a self-contained Meshcat page of closed-loop runs",
      "add_animate_arguments", "run_animate"),
     ("view", "singav.cli_viz", "show the animation in a live Meshcat viewer (127.0.0.1)",

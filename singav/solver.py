@@ -39,33 +39,38 @@ def check_inputs(q: ArrayLike, twist: ArrayLike) -> tuple[NDArray[np.float64], N
 SolverFactory = Callable[["Arm"], VelocitySolver]
 
 
-def separation_factories() -> dict[str, SolverFactory]:
-    """The paper's method in its variants, by registry name."""
+def separation_factories(params="paper") -> dict[str, SolverFactory]:
+    """The paper's method in its variants, by registry name, with the damping ``params``
+    (a preset name or :class:`~singav.params.DampingParams`; default the paper's)."""
     from .separation import SeparationSolver
 
     out: dict[str, SolverFactory] = {}
     for rec in ("exact", "dr", "edr"):
-        out[f"sep-{rec}"] = lambda arm, rec=rec: SeparationSolver(arm, reciprocal=rec)
+        out[f"sep-{rec}"] = lambda arm, rec=rec: SeparationSolver(arm, reciprocal=rec,
+                                                                  params=params)
     for rec in ("dr", "edr"):
         out[f"sep-{rec}-dir"] = lambda arm, rec=rec: SeparationSolver(
-            arm, reciprocal=rec, variant="direction")
+            arm, reciprocal=rec, params=params, variant="direction")
     return out
 
 
-def solver_factories() -> dict[str, SolverFactory]:
-    """Every solver singav compares: separation variants, then the baselines (``baselines.ALL``)."""
+def solver_factories(params="paper") -> dict[str, SolverFactory]:
+    """Every solver singav compares: separation variants (damping ``params``), then the
+    baselines (``baselines.ALL``)."""
     import baselines
 
-    return {**separation_factories(), **baselines.ALL}
+    return {**separation_factories(params), **baselines.ALL}
 
 
-def solvers(arm: Arm, names: list[str] | None = None) -> dict[str, VelocitySolver]:
-    """Build every solver (or those in ``names``) for ``arm`` with documented defaults.
+def solvers(arm: Arm, names: list[str] | None = None, params="paper",
+            ) -> dict[str, VelocitySolver]:
+    """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
+    separation solvers use the damping ``params`` (default: the "paper" preset).
 
     Raises:
         ValueError: for an unknown solver name, listing the known ones.
     """
-    fac = solver_factories()
+    fac = solver_factories(params)
     names = list(fac) if names is None else list(names)
     unknown = [n for n in names if n not in fac]
     if unknown:

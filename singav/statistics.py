@@ -1,0 +1,138 @@
+"""Statistics over seeded random lines through singular configurations (``singav stats``).
+
+Each line of :func:`singav.scenarios.random_lines` passes exactly through a wrist, shoulder or
+(at its end) elbow singularity. Every solver is evaluated along each line (the along-path mode
+of :func:`singav.simulate.along_path`); per solver the table reports the median and 90th
+percentile over the lines of the peak joint rate (rad/s) and of the largest sample-to-sample
+jump (rad/s), the median RMS twist error inside the singular regions (linear mm/s, angular
+deg/s), and on how many lines the solver raised at some sample.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import metrics
+from .exceptions import UnreachablePose
+from .loading import load
+from .params import preset
+from .scenarios import random_lines
+from .simulate import along_path
+from .solver import solvers as build_solvers
+from .trajectory import track_ik
+
+
+def random_line_stats(robot: str = "paper6r", n: int = 12, seed: int = 0,
+                      solver_names: list[str] | None = None, dt: float = 0.01,
+                      params: str = "paper", progress: bool = False,
+                      log=sys.stderr) -> dict[str, Any]:
+    """Run every solver along ``n`` seeded random singular lines of ``robot``; aggregate.
+
+    ``params``: damping preset of the separation solvers; the singular regions of the error
+    columns are those of the same preset.
+    """
+    arm = load(robot)
+    lines = random_lines(arm, n, seed, dt=dt)
+    sv = build_solvers(arm, solver_names, params=params)
+    eps = np.array(preset(params, arm).eps)
+    per: dict[str, list[dict[str, float]]] = {name: [] for name in sv}
+    kinds: list[str] = []
+    skipped = 0
+    for k, sc in enumerate(lines):
+        traj = sc.trajectory()
+        try:
+            Q = track_ik(arm, traj, sc.q0)
+        except UnreachablePose:
+            skipped += 1
+            continue
+        kinds.append(sc.expected["kind"])
+        J = np.array([arm.jacobian(q) for q in Q])
+        K = np.array([arm.factors(q) for q in Q])
+        inside = np.abs(K) <= eps
+        for name, s in sv.items():
+            r = along_path(s, traj, Q)
+            ok = ~r.failed
+            row: dict[str, float] = {"failed": float(r.failed.any())}
+            rm = metrics.rate_metrics(r.t, r.QD)
+            if rm:
+                row["peak_rate"] = rm["max_peak_rate"]
+                row["max_jump"] = rm["max_jump_all"]
+            if ok.sum() >= 2:
+                e = np.einsum("nij,nj->ni", J[ok], r.QD[ok]) - traj.twist[ok]
+                ins = inside[ok].any(axis=1)
+                if ins.any():
+                    row["region_lin_err_rms_mm_s"] = float(
+                        np.sqrt(np.mean(np.sum(e[ins, :3] ** 2, axis=1))) * 1e3)
+                    row["region_ang_err_rms_deg_s"] = float(
+                        np.degrees(np.sqrt(np.mean(np.sum(e[ins, 3:] ** 2, axis=1)))))
+            per[name].append(row)
+        if progress:
+            print(f"line {k + 1}/{len(lines)} ({sc.expected['kind']}) done", file=log)
+    table: dict[str, dict[str, float]] = {}
+    for name, rows in per.items():
+        agg: dict[str, float] = {"lines": float(len(rows)),
+                                 "lines_failed": float(sum(r["failed"] for r in rows))}
+        for key in ("peak_rate", "max_jump", "region_lin_err_rms_mm_s",
+                    "region_ang_err_rms_deg_s"):
+            vals = np.array([r[key] for r in rows if key in r])
+            if vals.size:
+                agg[f"{key}_median"] = float(np.median(vals))
+                agg[f"{key}_p90"] = float(np.percentile(vals, 90))
+        table[name] = agg
+    return {"robot": robot, "n_lines": len(lines), "skipped": skipped, "seed": seed, "dt": dt,
+            "kinds": kinds, "damping": params, "eps": [float(e) for e in eps], "solvers": table}
+
+
+COLUMNS = [
+    ("peak rate median (rad/s)", "peak_rate_median"), ("peak rate p90", "peak_rate_p90"),
+    ("max jump median (rad/s)", "max_jump_median"), ("max jump p90", "max_jump_p90"),
+    ("region lin. err RMS median (mm/s)", "region_lin_err_rms_mm_s_median"),
+    ("region ang. err RMS median (deg/s)", "region_ang_err_rms_deg_s_median"),
+    ("lines with a failed sample", "lines_failed"),
+]
+
+
+def markdown(stats: dict[str, Any]) -> str:
+    """The statistics as a Markdown table, one row per solver."""
+    head = ["method"] + [c for c, _ in COLUMNS]
+    out = [f"{stats['n_lines']} random singular lines on `{stats['robot']}` (seed "
+           f"{stats['seed']}, dt = {stats['dt']} s, kinds {sorted(set(stats['kinds']))}); "
+           f"damping preset `{stats['damping']}`.", "",
+           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for name, agg in stats["solvers"].items():
+        cells = [f"{agg[k]:.4g}" if k in agg else "—" for _, k in COLUMNS]
+        out.append("| " + " | ".join([name] + cells) + " |")
+    return "\n".join(out) + "\n"
+
+
+def write(stats: dict[str, Any], out: Path) -> None:
+    """stats.json and stats.md into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    if not metrics.finite_tree(stats):
+        raise AssertionError("stats.json would contain a non-finite number")
+    (out / "stats.json").write_text(json.dumps(stats, indent=2) + "\n")
+    (out / "stats.md").write_text(markdown(stats))
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--robot", default="paper6r", help="a DH robot (paper6r, puma560)")
+    p.add_argument("--n", type=int, default=12, help="number of random lines")
+    p.add_argument("--seed", type=int, default=0, help="seed of the lines")
+    p.add_argument("--dt", type=float, default=0.01, help="sampling step along the lines (s)")
+    p.add_argument("--solvers", nargs="+", default=None, metavar="NAME", help="default: all")
+    p.add_argument("--params", default="paper", help="damping preset: paper or default")
+    p.add_argument("--out", type=Path, default=Path("out/stats"), help="output directory")
+
+
+def run(args) -> int:
+    stats = random_line_stats(args.robot, args.n, args.seed, args.solvers, args.dt,
+                              args.params, progress=True)
+    write(stats, args.out)
+    print(markdown(stats))
+    print(f"wrote {args.out}/stats.json and stats.md")
+    return 0

@@ -1,0 +1,38 @@
+"""singav stats: aggregates over seeded random singular lines."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from singav import statistics
+
+
+@pytest.fixture(scope="module")
+def stats():
+    return statistics.random_line_stats("paper6r", n=3, seed=1, dt=0.02,
+                                        solver_names=["sep-exact", "sep-edr", "dls"])
+
+
+def test_every_solver_on_every_line(stats):
+    assert stats["n_lines"] == 3 and sorted(stats["kinds"]) == ["elbow", "shoulder", "wrist"]
+    for name in ("sep-exact", "sep-edr", "dls"):
+        agg = stats["solvers"][name]
+        assert agg["lines"] == 3 - stats["skipped"]
+        assert agg["peak_rate_median"] <= agg["peak_rate_p90"]
+        assert agg["max_jump_median"] <= agg["max_jump_p90"]
+
+
+def test_damped_solver_never_fails_and_output_is_finite(stats, tmp_path):
+    assert stats["solvers"]["sep-edr"]["lines_failed"] == 0
+    statistics.write(stats, tmp_path)
+    assert json.loads((tmp_path / "stats.json").read_text()) == json.loads(json.dumps(stats))
+    md = (tmp_path / "stats.md").read_text()
+    assert md.count("| sep-") == 2 and "| dls |" in md
+
+
+def test_seeded_and_reproducible():
+    a = statistics.random_line_stats("paper6r", n=2, seed=5, dt=0.05, solver_names=["sep-dr"])
+    b = statistics.random_line_stats("paper6r", n=2, seed=5, dt=0.05, solver_names=["sep-dr"])
+    assert a == b
