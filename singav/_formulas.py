@@ -18,7 +18,7 @@ def singular_factors(a1: float, a2: float, a3: float, d4: float,
 
     k1 = a1 + a2 c2 + a3 c23 - d4 s23 (internal / shoulder; = M of eq. 11),
     k2 = a3 s3 + d4 c3 (boundary / elbow), k3 = s5 (wrist).
-    det J11 = a2 k1 k2, det J22 = -k3, det J = -a2 k1 k2 k3 (kinematics.md section 4).
+    det J11 = a2 k1 k2, det J22 = -k3, det J = -a2 k1 k2 k3 (docs/derivations.md, section 1).
     """
     return factors_from_trig(a1, a2, a3, d4, math.cos(q2), math.sin(q3), math.cos(q3),
                              math.sin(q2 + q3), math.cos(q2 + q3), math.sin(q5))
@@ -34,7 +34,8 @@ def factors_from_trig(a1: float, a2: float, a3: float, d4: float, c2: float, s3:
 
 
 # ----------------------------------------------------------------------------- eqs. (22)-(23)
-# Reconstructed (reconstruction.md sections 1-2): the seed text lost the display equations.
+# Reconstructed (docs/derivations.md, section 2): the available text of the paper lost the
+# display equations.
 EXACT, DR, EDR = 0, 1, 2  # reciprocal kinds, as used by the compiled kernels
 
 

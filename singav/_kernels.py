@@ -2,11 +2,11 @@
 
 One formula per form, compiled with numba and shared by the single call and the batch loop:
 
-* :func:`_dh_rates` — the closed form in frames {3} and {5} (kinematics.md section 5) for an
-  arm with a DH table g = [a1, a2, a3, d3, d4, d6], inlined into the single call
+* :func:`_dh_rates` — the closed form in frames {3} and {5} (docs/derivations.md, sections 1
+  and 5) for an arm with a DH table g = [a1, a2, a3, d3, d4, d6], inlined into the single call
   :func:`separated_dh` and the batch loop :func:`separated_dh_batch`;
-* :func:`separated_cf` — the coordinate-free form (kinematics.md section 6) from joint axes and
-  points of any PUMA-pattern arm.
+* :func:`separated_cf` — the coordinate-free form (docs/derivations.md, section 7) from joint
+  axes and points of any PUMA-pattern arm.
 
 They write the joint rates into ``out`` and the diagnostics [k1, k2, k3, λ1, λ2, λ3] into
 ``diag`` and return a status: 0 ok, 1 non-finite input, 2 non-finite output (the exact
@@ -68,7 +68,7 @@ def dh_constants(g, p, kind: int, variant: int) -> np.ndarray:
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _dh_rates(q, tw, c, out, diag):
-    """Separated joint rates of a DH arm (eqs. 15-21 and 24; kinematics.md section 5).
+    """Separated joint rates of a DH arm (eqs. 15-21 and 24; docs/derivations.md, sections 1 and 5).
 
     The one formula of the closed form, inlined into the single call and the batch loop.
     q (6,) rad, tw (6,) = [v; w] of the tool point in the base frame, c the constants
@@ -170,7 +170,7 @@ def _cross(a0, a1, a2, b0, b1, b2):
 
 @njit(cache=True, error_model="numpy")
 def separated_cf(Z, P, pw, pe, a2, tw, p, kind, variant, out, diag):
-    """Coordinate-free separated rates (kinematics.md section 6) of any PUMA-pattern arm.
+    """Coordinate-free separated rates (docs/derivations.md, section 7) of any PUMA-pattern arm.
 
     Z (6, 3) joint axes and P (6, 3) points on them (base frame), pw wrist centre, pe tool
     point (m), a2 the distance between axes 2 and 3 (m). Factors: k1 = z2·(z1 × r1),

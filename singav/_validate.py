@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -19,8 +21,7 @@ def vector(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
         raise ValueError(f"{name} must be a real array of shape ({n},): {exc}") from None
     if a.shape != (n,):
         raise ValueError(f"{name} must have shape ({n},), got {a.shape}")
-    t = a.sum()
-    if t - t != 0.0 and not np.all(np.isfinite(a)):  # a finite sum implies finite entries
+    if not math.isfinite(a.sum()) and not np.all(np.isfinite(a)):  # finite sum: finite entries
         raise ValueError(f"{name} must be finite, got {a}")
     return a
 

@@ -150,8 +150,8 @@ class Arm:
         """Singular factors [k1, k2, k3] (eq. 14) in (m, m, 1).
 
         For an arm built from a URDF, the coordinate-free factors k1 = z2·(z1 × r1),
-        k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6) (kinematics.md section 6), which equal eq. (14)
-        on a DH arm.
+        k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6) (docs/derivations.md, section 7), which equal
+        eq. (14) on a DH arm.
         """
         if self.dh is not None:
             return kinematics.factors(self.dh, q)

@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _validate
 from ._formulas import singular_factors
 
-#: alpha_{i-1} of the modified-DH table (kinematics.md section 1), rad.
+#: alpha_{i-1} of the modified-DH table (docs/conventions.md), rad.
 DH_ALPHA = (0.0, -math.pi / 2, 0.0, -math.pi / 2, math.pi / 2, -math.pi / 2)
 
 Array = NDArray[np.float64]
@@ -238,8 +238,8 @@ def ik_candidates(dh: DH, R: ArrayLike, p: ArrayLike, q_ref: ArrayLike | None = 
     joint is free — th1 when the wrist centre is on axis 1 and d3 = 0 (then th1 = q_ref[0] or
     q_ref[0] + π), th4 where s5 = 0 (then th4 = q_ref[3]; only th4 + th6 is defined).
     th6 is always recovered from the full rotation given (th4, th5), so FK is exact even where
-    s5 → 0. The L3 of the seed text has a sign typo; this uses
-    L3 = (a2 c3 + a3) X + (a2 s3 - d4) pz (kinematics.md section 7).
+    s5 → 0. The L3 of the available text has a sign typo; this uses
+    L3 = (a2 c3 + a3) X + (a2 s3 - d4) pz (docs/conventions.md).
     """
     R = np.asarray(R, dtype=np.float64).reshape(-1, 3, 3)
     p = _validate.batch(p, 3, "p")

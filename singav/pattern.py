@@ -1,8 +1,8 @@
 """PUMA-pattern arms from any URDF: pattern check and the geometry the coordinate-free form needs.
 
-The pattern (kinematics.md section 6): z1 ⊥ z2, z2 ∥ z3 (either sense), a spherical wrist whose
-axes 4, 5, 6 meet in one point with z4 ⊥ z5 ⊥ z6. It is checked at the neutral configuration
-and at random ones, with tolerances :data:`ANGLE_TOL` (rad) and :data:`DIST_TOL` (m).
+The pattern (docs/derivations.md, section 7): z1 ⊥ z2, z2 ∥ z3 (either sense), a spherical
+wrist whose axes 4, 5, 6 meet in one point with z4 ⊥ z5 ⊥ z6. It is checked at the neutral
+configuration and at random ones, with tolerances :data:`ANGLE_TOL` (rad) and :data:`DIST_TOL` (m).
 """
 
 from __future__ import annotations

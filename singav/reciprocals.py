@@ -1,7 +1,7 @@
 """Damped reciprocals (eq. 22), the damping schedule (eq. 23) and the error coefficient (eq. 25).
 
-**Reconstructed.** The seed text of the paper lost its display equations; these are the forms
-singav uses (reconstruction.md sections 1-2), chosen to satisfy every property the text states:
+**Reconstructed.** The available text of the paper lost its display equations; these are the forms
+singav uses (docs/derivations.md, section 2), chosen to satisfy every property the text states:
 
 * DR (the paper's ref. [8]):  ρ_DR(k)  = k / (k² + λ²)
 * EDR (this paper):           ρ_EDR(k) = (1 - exp(-k²/λ²)) / k,  ρ_EDR(0) = 0

@@ -121,7 +121,7 @@ def get(name: str) -> Scenario:
 
 # --------------------------------------------------------------------------- construction
 def _r36(q4: float, q5: float, q6: float) -> Array:
-    """3R6 of the spherical wrist (modified DH, kinematics.md section 1)."""
+    """3R6 of the spherical wrist (modified DH, docs/conventions.md)."""
     return (rot_x(-math.pi / 2) @ rot_z(q4) @ rot_x(math.pi / 2) @ rot_z(q5)
             @ rot_x(-math.pi / 2) @ rot_z(q6))
 
@@ -161,7 +161,7 @@ def _rates(Q: Array, dt: float) -> Array:
 
 def reconstruct_paper_poses(n_trials: int = 48, seed: int = 5, dt_search: float = 0.05,
                             ) -> dict[str, Any]:
-    """Reconstruct x0, xe of the paper's section 4.1 on ``paper6r`` (reconstruction.md 5).
+    """Reconstruct x0, xe of the paper's section 4.1 on ``paper6r`` (docs/scenarios.md).
 
     Position (exact construction): with d6 = 0 the wrist centre runs on the line itself. The
     outer boundary k2 = 0 is (a1 - r)² + z² = R² (R = a2 + hypot(a3, d4), r the distance from
@@ -361,7 +361,7 @@ def _jaco2_arm() -> Arm:
 
 
 def _wrist_factor(arm: Arm, q: Array) -> float:
-    """k3' = z4 · (z5 × z6) from the Pinocchio joint placements (kinematics.md section 6)."""
+    """k3' = z4 · (z5 × z6) from the Pinocchio joint placements (docs/derivations.md, section 7)."""
     pin.forwardKinematics(arm.model, arm.data, arm.to_pinocchio(q))
     z = [arm.data.oMi[j].rotation[:, 2] for j in arm.joint_ids[3:]]
     return float(z[0] @ np.cross(z[1], z[2]))

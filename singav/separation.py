@@ -10,7 +10,7 @@ factors k1 (shoulder), k2 (elbow) and k3 = sin θ5 (wrist), eq. (14). Inside a s
     [thd2, thd3] = ρ2/a2 [[a3, d4], [-(a2 c3 + a3), a2 s3 - d4]] [v3x', v3y']
     thd4 = ρ3 w5x,  thd5 = w5z,  thd6 = w5y - c5 thd4
 
-Where the error lands (kinematics.md section 5), with η_i = 1 - k_i ρ_i (eq. 25):
+Where the error lands (docs/derivations.md, sections 1 and 5), with η_i = 1 - k_i ρ_i (eq. 25):
 
 * shoulder: only the z3 component of the linear velocity is lost (× η1);
 * elbow, ``variant="paper"``: the whole in-plane (x3, y3) wrist velocity is scaled by (1 - η2);

@@ -6,8 +6,8 @@ linearly in the trapezoidal time scaling s(t) (0 → 1 over tf, acceleration and
 time ts). The desired twist is ``[P'; w]`` with ``w = E(alpha, beta, gamma) (alpha', beta',
 gamma')`` (base frame; :func:`singav.kinematics.euler_rate_matrix`).
 
-:func:`track_ik` follows one closed-form IK branch along a sampled path (reconstruction.md
-section 5): the arm branch (joints 1-3) by continuity with the previous sample, the wrist
+:func:`track_ik` follows one closed-form IK branch along a sampled path (docs/scenarios.md):
+the arm branch (joints 1-3) by continuity with the previous sample, the wrist
 solution by continuity of the signed th5, free angles from the previous sample.
 """
 

@@ -2,7 +2,7 @@
 
 Run ``python -m singav.urdf`` to (re)write them, ``python -m singav.urdf --check`` to verify the
 files on disk are byte-identical to what the tables give. Joint i's frame is the modified-DH
-frame {i} (kinematics.md section 1): origin xyz = (a_{i-1}, -sin(alpha_{i-1}) d_i,
+frame {i} (docs/conventions.md): origin xyz = (a_{i-1}, -sin(alpha_{i-1}) d_i,
 cos(alpha_{i-1}) d_i), rpy = (alpha_{i-1}, 0, 0), axis z. A fixed joint adds the ``tool``
 frame at Trans_z(d6) from frame {6}. Geometry is primitive (cylinders), inertias are those of
 uniform cylinders of the drawn size: plausible, not identified.

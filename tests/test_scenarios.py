@@ -12,7 +12,7 @@ import singav
 from singav import scenarios
 from singav import trajectory as tr
 
-EPS1 = 1.5e-3  # m, the internal singular region's threshold (reconstruction.md section 3)
+EPS1 = 1.5e-3  # m, the internal singular region's threshold (singav/data/damping.json)
 
 
 def _tracked(name):
