@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
-from test_baselines_support import BAD_VECTORS, SINGULAR_CASES, regular_configurations, synthetic
+from test_baselines_support import (
+    BAD_VECTORS,
+    SINGULAR_CASES,
+    assert_equals_solve,
+    regular_configurations,
+    synthetic,
+)
 
 import singav
 from baselines import DirectInverse
@@ -14,12 +20,7 @@ from baselines.direct import direct_rates
 
 def test_equals_solve_away_from_singularities(arm):
     solver = DirectInverse(arm)
-    rng = np.random.default_rng(0)
-    for q in regular_configurations(arm, 10, seed=1):
-        twist = rng.normal(size=6)
-        ref = np.linalg.solve(arm.pin_jacobian(q), twist)
-        np.testing.assert_allclose(solver.joint_velocity(q, twist), ref, rtol=1e-8,
-                                   atol=1e-8 * np.max(np.abs(ref)))
+    assert_equals_solve(solver, regular_configurations(arm, 50, seed=1))
 
 
 @pytest.mark.parametrize("which", SINGULAR_CASES)

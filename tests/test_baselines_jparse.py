@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
-from test_baselines_support import BAD_VECTORS, SINGULAR_CASES, regular_configurations, synthetic
+from test_baselines_support import (
+    BAD_VECTORS,
+    SINGULAR_CASES,
+    assert_equals_solve,
+    regular_configurations,
+    synthetic,
+)
 
 from baselines import JParse
 from baselines.jparse import GAMMA, jparse_matrix, jparse_rates
@@ -27,13 +33,8 @@ def reference_matrix(J, gamma, kp, kw):
 
 def test_equals_solve_when_no_direction_is_singular(arm):
     solver = JParse(arm)
-    rng = np.random.default_rng(0)
     # J-PARSE is the exact inverse only where every σ_i > γ σ_1, i.e. κ < 1/γ = 10
-    for q in regular_configurations(arm, 5, seed=1, kappa_max=0.99 / GAMMA):
-        twist = rng.normal(size=6)
-        ref = np.linalg.solve(arm.pin_jacobian(q), twist)
-        np.testing.assert_allclose(solver.joint_velocity(q, twist), ref, rtol=1e-8,
-                                   atol=1e-8 * np.max(np.abs(ref)))
+    assert_equals_solve(solver, regular_configurations(arm, 30, seed=1, kappa_max=0.99 / GAMMA))
 
 
 @pytest.mark.parametrize("which", SINGULAR_CASES)

@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
-from test_baselines_support import BAD_VECTORS, SINGULAR_CASES, regular_configurations, synthetic
+from test_baselines_support import (
+    BAD_VECTORS,
+    SINGULAR_CASES,
+    assert_equals_solve,
+    regular_configurations,
+    synthetic,
+)
 
 from baselines import ServoScaling
 from baselines.servo import KAPPA_HARD, KAPPA_LOW, condition_number, servo_rates, servo_scale
@@ -13,12 +19,7 @@ from baselines.servo import KAPPA_HARD, KAPPA_LOW, condition_number, servo_rates
 
 def test_equals_solve_below_the_lower_threshold(arm):
     solver = ServoScaling(arm)
-    rng = np.random.default_rng(0)
-    for q in regular_configurations(arm, 10, seed=1, kappa_max=KAPPA_LOW):
-        twist = rng.normal(size=6)
-        ref = np.linalg.solve(arm.pin_jacobian(q), twist)
-        np.testing.assert_allclose(solver.joint_velocity(q, twist), ref, rtol=1e-8,
-                                   atol=1e-8 * np.max(np.abs(ref)))
+    assert_equals_solve(solver, regular_configurations(arm, 50, seed=1, kappa_max=KAPPA_LOW))
 
 
 @pytest.mark.parametrize("which", SINGULAR_CASES)

@@ -62,3 +62,13 @@ def test_regular_configurations_are_regular(paper6r):
     for q in qs:
         s = np.linalg.svd(paper6r.pin_jacobian(q), compute_uv=False)
         assert s[-1] >= 0.1 and s[0] / s[-1] <= 15
+
+
+def assert_equals_solve(solver, configs: np.ndarray, seed: int = 0) -> None:
+    """``solver`` equals J⁻¹ẋ (Pinocchio's J) to 1e-8 relative at ``configs``, random twists."""
+    rng = np.random.default_rng(seed)
+    for q in configs:
+        twist = rng.normal(size=6)
+        ref = np.linalg.solve(solver.arm.pin_jacobian(q), twist)
+        np.testing.assert_allclose(solver.joint_velocity(q, twist), ref, rtol=1e-8,
+                                   atol=1e-8 * np.max(np.abs(ref)))
