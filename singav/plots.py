@@ -51,16 +51,17 @@ def _save(fig, path: Path) -> Path:
 def fig2_error_coefficient(params: DampingParams, path: Path) -> Path:
     """Fig. 2: η(k) of DR and EDR across the singular region, for k2 (mm) and k3."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
-    for ax, i, unit, scale in ((axes[0], 1, "mm", 1e3), (axes[1], 2, "1", 1.0)):
+    for ax, i, unit, scale in ((axes[0], 1, "mm", 1e3), (axes[1], 2, "", 1.0)):
         eps, lam0 = params.eps[i], params.lam0[i]
         k = np.linspace(-1.2 * eps, 1.2 * eps, 4001)
         lam = R.schedule(k, eps, lam0)
         ax.plot(k * scale, R.error_coefficient(k, lam, "dr"), label="DR: λ²/(k²+λ²)")
         ax.plot(k * scale, R.error_coefficient(k, lam, "edr"), label="EDR: exp(−k²/λ²)")
         ax.axvspan(-eps * scale, eps * scale, color="#eeeeee", zorder=0, label="|k| ≤ ε")
-        ax.set_xlabel(f"k{i + 1} ({unit})")
+        ax.set_xlabel(f"k{i + 1} ({unit or '1'})")
         ax.set_ylabel("error coefficient η")
-        ax.set_title(f"k{i + 1}: ε = {eps * scale:g} {unit}, λ0 = {lam0 * scale:g} {unit}")
+        u = f" {unit}" if unit else ""
+        ax.set_title(f"k{i + 1}: ε = {eps * scale:g}{u}, λ0 = {lam0 * scale:g}{u}")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     fig.suptitle("Fig. 2 — error coefficient η = 1 − kρ (eqs. 22–23, 25, reconstructed)")
