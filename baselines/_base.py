@@ -13,7 +13,7 @@ is dimensionless.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -22,7 +22,7 @@ from singav import _validate
 from singav.solver import check_inputs
 
 if TYPE_CHECKING:
-    from singav.arm import Arm
+    from singav.arms.arm import Arm
 
 Array = NDArray[np.float64]
 
@@ -102,20 +102,32 @@ def check_positive(x: float, name: str, *, allow_inf: bool = False) -> float:
 class PinocchioSolver:
     """Base class of the baselines: validation, Pinocchio Jacobian, then :meth:`_solve`.
 
-    Subclasses set :attr:`name` and implement ``_solve(J, twist, q) -> qd``; ``J`` is
-    :meth:`singav.Arm.pin_jacobian` at ``q`` (6x6, rows [v; w], m/rad and rad/rad).
+    Subclasses set :attr:`name` and :attr:`PARAMS` and implement ``_solve(J, twist, q) -> qd``;
+    ``J`` is :meth:`singav.Arm.pin_jacobian` at ``q`` (6x6, rows [v; w], m/rad and rad/rad) and
+    ``q`` is ``None`` when the caller gives the Jacobian itself (:meth:`solve_jacobian`).
 
     Attributes:
         arm: the :class:`singav.Arm` whose Pinocchio model gives the Jacobian.
         name: registry-style name of the solver.
+        PARAMS: names of the attributes that define the solver (:meth:`describe`, ``repr``).
+        bench_calls: timed calls per solver in ``singav bench`` (fewer for slow solvers).
+        nominal_call_us: order of magnitude of one call (µs), used to start the slowest runs
+            of an experiment first.
     """
 
     name: str = "pinocchio"
+    PARAMS: ClassVar[tuple[str, ...]] = ()
+    bench_calls: ClassVar[int] = 3000
+    nominal_call_us: ClassVar[float] = 30.0
 
     def __init__(self, arm: Arm, *, name: str | None = None) -> None:
         self.arm = arm
         if name is not None:
             self.name = str(name)
+
+    def describe(self) -> dict[str, Any]:
+        """The solver's parameters by name (units in each class's docstring)."""
+        return {k: getattr(self, k) for k in self.PARAMS}
 
     def jacobian(self, q: ArrayLike) -> Array:
         """Pinocchio tool Jacobian (6x6, rows [v; w], LOCAL_WORLD_ALIGNED) at ``q`` (rad)."""
@@ -130,8 +142,17 @@ class PinocchioSolver:
         q, twist = check_inputs(q, twist)
         return self._solve(self.jacobian(q), twist, q)
 
-    def _solve(self, J: Array, twist: Array, q: Array) -> Array:  # pragma: no cover
+    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
+        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian.
+
+        Raises:
+            ValueError: if ``J`` is not a finite 6x6 array or ``twist`` not a finite (6,) one.
+        """
+        return self._solve(_validate.matrix(J, (6, 6), "J"), check_twist(twist), None)
+
+    def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:  # pragma: no cover
         raise NotImplementedError
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.arm.name!r})"
+        args = "".join(f", {k}={v!r}" for k, v in self.describe().items())
+        return f"{type(self).__name__}({self.arm.name!r}{args})"

@@ -7,14 +7,19 @@ from typing import TYPE_CHECKING, Any
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
+from singav.baselines._base import (
+    Array,
+    PinocchioSolver,
+    check_nonnegative,
+    check_positive,
+    check_twist,
+)
 
 from singav import _validate
 from singav.exceptions import SolverFailure
 
-from ._base import Array, PinocchioSolver, check_nonnegative, check_positive, check_twist
-
 if TYPE_CHECKING:
-    from singav.arm import Arm
+    from singav.arms.arm import Arm
 
 #: Default damping λ (units of J): small, so that the QP tracks like J⁻¹ away from singularities.
 LAMBDA = 1e-3
@@ -68,7 +73,7 @@ class CasadiQP(PinocchioSolver):
     27(4), 2011); solvers from CasADi (Andersson et al., Math. Prog. Comp. 11, 2019).
 
     Plugin: default ``"daqp"`` (dual active-set, Arnström, Bemporad & Axehill, IEEE TAC 2022).
-    Measured with ``python -m baselines.bench_qp -n 1000`` (1000 random configurations per arm,
+    Measured with ``python -m singav.bench.qp_plugins -n 1000`` (1000 random configurations per arm,
     2-core AMD EPYC): the bare conic call takes ≈ 25 µs median and a full
     :meth:`joint_velocity` ≈ 150 µs with ``casadi.DM`` arguments (most of it their conversion;
     less through the buffer now used, see ``singav bench``); it agrees
@@ -96,6 +101,9 @@ class CasadiQP(PinocchioSolver):
     """
 
     name = "qp"
+    PARAMS = ("lambda_", "dt", "plugin", "feas_tol")
+    bench_calls = 2000
+    nominal_call_us = 36.0
 
     def __init__(self, arm: Arm, *, lambda_: float = LAMBDA, dt: float | None = None,
                  plugin: str = PLUGIN, options: dict[str, Any] | None = None,
@@ -200,7 +208,3 @@ class CasadiQP(PinocchioSolver):
             raise SolverFailure(f"QP ({self.plugin}) reported success but violates the bounds "
                                 f"by {worst:.3g} rad/s")
         return x
-
-    def __repr__(self) -> str:
-        return (f"CasadiQP({self.arm.name!r}, lambda_={self.lambda_}, dt={self.dt}, "
-                f"plugin={self.plugin!r})")

@@ -6,14 +6,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
+from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist
 
 from singav import _validate
 from singav.exceptions import SingularConfiguration
 
-from ._base import Array, PinocchioSolver, check_positive, check_twist
-
 if TYPE_CHECKING:
-    from singav.arm import Arm
+    from singav.arms.arm import Arm
 
 #: Default singularity threshold: J counts as singular when σ_6 < RCOND · σ_1.
 RCOND = 1e-12
@@ -66,6 +65,8 @@ class DirectInverse(PinocchioSolver):
     """
 
     name = "direct"
+    PARAMS = ("rcond",)
+    nominal_call_us = 23.0
 
     def __init__(self, arm: Arm, *, rcond: float = RCOND) -> None:
         super().__init__(arm)
@@ -73,10 +74,6 @@ class DirectInverse(PinocchioSolver):
         if rcond >= 1.0:
             raise ValueError(f"rcond must be in (0, 1), got {rcond!r}")
         self.rcond = rcond
-
-    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
-        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian."""
-        return direct_rates(J, twist, self.rcond)
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
         return direct_rates(J, twist, self.rcond)

@@ -6,8 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-
-from ._base import (
+from singav.baselines._base import (
     Array,
     PinocchioSolver,
     apply_gains,
@@ -20,7 +19,7 @@ from ._base import (
 )
 
 if TYPE_CHECKING:
-    from singav.arm import Arm
+    from singav.arms.arm import Arm
 
 #: Default maximum damping λ_max (units of J, see :mod:`baselines._base`).
 LAMBDA_MAX = 0.05
@@ -74,6 +73,8 @@ class DLS(PinocchioSolver):
     """
 
     name = "dls"
+    PARAMS = ("lambda_max", "epsilon")
+    nominal_call_us = 33.0
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX,
                  epsilon: float = EPSILON) -> None:
@@ -92,12 +93,5 @@ class DLS(PinocchioSolver):
         """Squared damping λ² (units of J²) for the smallest singular value ``sigma_min``."""
         return float(damping_schedule(sigma_min, self.epsilon, self.lambda_max))
 
-    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
-        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian."""
-        return dls_rates(J, twist, self.lambda_max, self.epsilon)
-
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
         return dls_rates(J, twist, self.lambda_max, self.epsilon)
-
-    def __repr__(self) -> str:
-        return f"DLS({self.arm.name!r}, lambda_max={self.lambda_max}, epsilon={self.epsilon})"

@@ -6,11 +6,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-
-from ._base import Array, PinocchioSolver, check_nonnegative, check_twist, svd
+from singav.baselines._base import Array, PinocchioSolver, check_nonnegative, check_twist, svd
 
 if TYPE_CHECKING:
-    from singav.arm import Arm
+    from singav.arms.arm import Arm
 
 #: Default singularity threshold γ on σ_i/σ_1 (dimensionless), the paper's and code's default.
 GAMMA = 0.1
@@ -91,6 +90,8 @@ class JParse(PinocchioSolver):
     """
 
     name = "jparse"
+    PARAMS = ("gamma", "gain_position", "gain_angular")
+    nominal_call_us = 40.0
 
     def __init__(self, arm: Arm, *, gamma: float = GAMMA,
                  singular_direction_gain: float = SINGULAR_DIRECTION_GAIN,
@@ -112,13 +113,5 @@ class JParse(PinocchioSolver):
         """The J-PARSE inverse (6x6) of the given Jacobian with this solver's parameters."""
         return jparse_matrix(J, self.gamma, self.gain_position, self.gain_angular)
 
-    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
-        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian."""
-        return jparse_rates(J, twist, self.gamma, self.gain_position, self.gain_angular)
-
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
         return self.matrix(J) @ twist
-
-    def __repr__(self) -> str:
-        return (f"JParse({self.arm.name!r}, gamma={self.gamma}, "
-                f"gains=({self.gain_position}, {self.gain_angular}))")

@@ -6,11 +6,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-
-from ._base import Array, PinocchioSolver, check_positive, check_twist, svd
+from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
 
 if TYPE_CHECKING:
-    from singav.arm import Arm
+    from singav.arms.arm import Arm
 
 #: Default per-step joint-angle clamp γ_max (rad), the value used by Buss & Kim (2005).
 GAMMA_MAX = np.pi / 4
@@ -96,18 +95,13 @@ class SDLS(PinocchioSolver):
     """
 
     name = "sdls"
+    PARAMS = ("gamma_max", "dt")
+    nominal_call_us = 80.0
 
     def __init__(self, arm: Arm, *, gamma_max: float = GAMMA_MAX, dt: float = DT) -> None:
         super().__init__(arm)
         self.gamma_max = check_positive(gamma_max, "gamma_max")
         self.dt = check_positive(dt, "dt")
 
-    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
-        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian."""
-        return sdls_step(J, check_twist(twist) * self.dt, self.gamma_max) / self.dt
-
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
         return sdls_step(J, twist * self.dt, self.gamma_max) / self.dt
-
-    def __repr__(self) -> str:
-        return f"SDLS({self.arm.name!r}, gamma_max={self.gamma_max}, dt={self.dt})"

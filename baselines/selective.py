@@ -6,8 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-
-from ._base import (
+from singav.baselines._base import (
     Array,
     PinocchioSolver,
     apply_gains,
@@ -18,10 +17,10 @@ from ._base import (
     damping_schedule,
     svd,
 )
-from .dls import EPSILON, LAMBDA_MAX
+from singav.baselines.dls import EPSILON, LAMBDA_MAX
 
 if TYPE_CHECKING:
-    from singav.arm import Arm
+    from singav.arms.arm import Arm
 
 VARIANTS = ("per_value", "smallest")
 
@@ -86,6 +85,8 @@ class SelectiveDamping(PinocchioSolver):
     """
 
     name = "selective"
+    PARAMS = ("lambda_max", "epsilon", "variant")
+    nominal_call_us = 34.0
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, epsilon: float = EPSILON,
                  variant: str = "per_value") -> None:
@@ -96,13 +97,5 @@ class SelectiveDamping(PinocchioSolver):
             raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
         self.variant = variant
 
-    def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
-        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian."""
-        return selective_rates(J, twist, self.lambda_max, self.epsilon, self.variant)
-
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
         return selective_rates(J, twist, self.lambda_max, self.epsilon, self.variant)
-
-    def __repr__(self) -> str:
-        return (f"SelectiveDamping({self.arm.name!r}, lambda_max={self.lambda_max}, "
-                f"epsilon={self.epsilon}, variant={self.variant!r})")

@@ -6,11 +6,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-
-from ._base import Array, PinocchioSolver, check_positive, check_twist, svd
+from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
 
 if TYPE_CHECKING:
-    from singav.arm import Arm
+    from singav.arms.arm import Arm
 
 #: MoveIt Servo defaults (``servo_parameters.yaml``): condition numbers and step.
 KAPPA_LOW = 17.0
@@ -94,6 +93,8 @@ class ServoScaling(PinocchioSolver):
     """
 
     name = "servo"
+    PARAMS = ("kappa_low", "kappa_hard", "leaving_multiplier", "step_scale")
+    nominal_call_us = 28.0
 
     def __init__(self, arm: Arm, *, kappa_low: float = KAPPA_LOW,
                  kappa_hard: float = KAPPA_HARD, leaving_multiplier: float = LEAVING_MULTIPLIER,
@@ -153,7 +154,3 @@ class ServoScaling(PinocchioSolver):
         if scale == 0.0:
             return np.zeros(6)
         return scale * pinv_rates(U, s, Vt, twist)
-
-    def __repr__(self) -> str:
-        return (f"ServoScaling({self.arm.name!r}, kappa_low={self.kappa_low}, "
-                f"kappa_hard={self.kappa_hard}, leaving_multiplier={self.leaving_multiplier})")

@@ -4,23 +4,36 @@ Cui, Li, Han, Li, "A novel avoid-singularity algorithm for 6-DOF manipulators",
 China Mechanical Engineering 28(11), 2017. Units: m, rad, s; twists [v; w] in the base frame.
 """
 
-from . import kinematics
-from .arm import Arm
-from .exceptions import (
+from singav import kinematics
+from singav.arms.arm import Arm
+from singav.arms.catalogue import load, robots
+from singav.arms.from_urdf import from_urdf
+from singav.exceptions import (
     PatternError,
     SingavError,
     SingularConfiguration,
     SolverFailure,
     UnreachablePose,
 )
-from .kinematics import DH, euler_zyx, rotation_zyx
-from .loading import load, robots
-from .params import DampingParams
-from .pattern import from_urdf
-from .separation import SeparationResult, SeparationSolver
-from .solver import VelocitySolver, solver_factories, solvers
+from singav.kinematics import DH, euler_zyx, rotation_zyx
+from singav.params import DampingParams
+from singav.separation import SeparationResult, SeparationSolver
+from singav.solver import VelocitySolver
 
 __version__ = "0.1.0"
+
+#: Names served from the solver registry (:mod:`singav.baselines.registry`), a layer above the
+#: core: imported on first use, so ``import singav`` loads neither the baselines nor CasADi.
+_REGISTRY_NAMES = ("solver_factories", "solvers")
+
+
+def __getattr__(name: str):
+    if name in _REGISTRY_NAMES:
+        from singav.baselines import registry
+
+        return getattr(registry, name)
+    raise AttributeError(f"module 'singav' has no attribute {name!r}")
+
 
 __all__ = [
     "DH",

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._formulas import EXACT, damping, factors_from_trig, reciprocal
+from singav._formulas import EXACT, damping, factors_from_trig, reciprocal
 
 PAPER, DIRECTION = 0, 1  # variants
 #: |k| below which the exact reciprocal reports a singular configuration (m for k1, k2; 1 for

@@ -18,8 +18,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate
-from ._formulas import singular_factors
+from singav import _validate
+from singav._formulas import singular_factors
 
 #: alpha_{i-1} of the modified-DH table (docs/conventions.md), rad.
 DH_ALPHA = (0.0, -math.pi / 2, 0.0, -math.pi / 2, math.pi / 2, -math.pi / 2)
@@ -101,6 +101,11 @@ def euler_rate_matrix(angles: ArrayLike) -> Array:
     a, b, _ = _validate.vector(angles, 3, "angles")
     ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
     return np.array([[0.0, -sa, ca * cb], [0.0, ca, sa * cb], [1.0, 0.0, -sb]])
+
+
+def r03(q: ArrayLike) -> Array:
+    """Orientation 0R3 = Rz(θ1) Rx(-90°) Rz(θ2 + θ3) of frame {3} (the DH table's joints 1-3)."""
+    return rot_z(q[0]) @ rot_x(-math.pi / 2) @ rot_z(q[1] + q[2])
 
 
 def wrap(q: ArrayLike) -> Array:
@@ -217,6 +222,38 @@ def factors(dh: DH, q: ArrayLike) -> Array:
     """Singular factors [k1, k2, k3] of eq. (14), in (m, m, 1)."""
     q = _validate.vector(q, 6, "q")
     return np.array(singular_factors(dh.a1, dh.a2, dh.a3, dh.d4, q[1], q[2], q[4]))
+
+
+def with_factors(dh: DH, q: ArrayLike, k1: float | None = None, k2: float | None = None,
+                 k3: float | None = None) -> Array | None:
+    """``q`` with θ5, θ3, θ2 changed so that the named factors of eq. (14) take the given values.
+
+    Eq. (14) inverted: k3 = sin θ5 → θ5 = asin k3; k2 = L cos(θ3 - atan2(a3, d4)) with
+    L = hypot(a3, d4) → θ3 = atan2(a3, d4) - acos(k2/L) (k2 = 0 exactly: the stretched elbow
+    θ3 = atan2(-d4, a3)); k1 = a1 + hypot(P, Q) cos(θ2 + atan2(Q, P)) with P = a2 + a3 c3 - d4 s3,
+    Q = a3 s3 + d4 c3 → θ2 = acos((k1 - a1)/hypot(P, Q)) - atan2(Q, P). Factors left ``None``
+    keep their value. Returns ``None`` where a value cannot be reached (|k3| > 1, |k2| > L, or
+    |k1 - a1| > hypot(P, Q)). The one implementation of "a configuration with given factors".
+    """
+    q = _validate.vector(q, 6, "q").copy()
+    if k3 is not None:
+        if abs(k3) > 1.0:
+            return None
+        q[4] = math.asin(k3)
+    if k2 is not None:
+        L = math.hypot(dh.a3, dh.d4)
+        if abs(k2) > L:
+            return None
+        q[2] = (math.atan2(-dh.d4, dh.a3) if k2 == 0.0
+                else math.atan2(dh.a3, dh.d4) - math.acos(k2 / L))
+    if k1 is not None:
+        P = dh.a2 + dh.a3 * math.cos(q[2]) - dh.d4 * math.sin(q[2])
+        Q = dh.a3 * math.sin(q[2]) + dh.d4 * math.cos(q[2])
+        c = (k1 - dh.a1) / math.hypot(P, Q)
+        if abs(c) > 1.0:
+            return None
+        q[1] = math.acos(c) - math.atan2(Q, P)
+    return q
 
 
 # --------------------------------------------------------------------------- inverse

@@ -14,6 +14,8 @@ from importlib import resources
 
 import numpy as np
 
+from singav.reciprocals import EDR_PEAK
+
 
 @dataclass(frozen=True)
 class DampingParams:
@@ -86,8 +88,6 @@ def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> 
     its own nominal command. With λ0 = ε/2 the bound of
     :func:`~singav.reciprocals.peak_reciprocal` is B = 1/(ε (sqrt(c² + 1) - c)).
     """
-    from .reciprocals import EDR_PEAK
-
     rule = _presets()["default"]
     nominal = {**rule, **rule.get("nominal_per_robot", {}).get(arm.name, {})}
     v = float(nominal["v_nom"] if v_nom is None else v_nom)
@@ -98,12 +98,7 @@ def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> 
     c = EDR_PEAK
     g = math.sqrt(c * c + 1.0) - c  # k* = g ε
     qd = np.asarray(arm.qd_max, dtype=float)
-    if arm.dh is not None:
-        a2, L = arm.dh.a2, math.hypot(arm.dh.a3, arm.dh.d4)
-    else:
-        Z, P, pw, _ = arm.geometry(np.zeros(6))
-        r3 = pw - P[2]
-        a2, L = arm.pattern.a2, float(np.linalg.norm(r3 - (r3 @ Z[2]) * Z[2]))
+    a2, L = arm.family.sizing(arm)
     eps = (v / (g * qd[0]), v * L / (a2 * g * min(qd[1], qd[2])), w / (g * min(qd[3], qd[5])))
     if eps[2] >= 1.0:
         raise ValueError(f"{arm.name}: wrist velocity limits too low for the default rule")

@@ -22,7 +22,7 @@ import numpy as np
 from numba import vectorize
 from numpy.typing import ArrayLike, NDArray
 
-from . import _formulas as F
+from singav import _formulas as F
 
 _sig = ["float64(float64, float64)"]
 

@@ -35,26 +35,16 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate
-from ._formulas import DR, EDR, EXACT
-from ._kernels import (
-    DIRECTION,
-    PAPER,
-    dh_constants,
-    separated_cf,
-    separated_dh,
-    separated_dh_batch,
-)
-from .arm import Arm
-from .exceptions import SingularConfiguration
-from .params import DampingParams, resolve
-from .reciprocals import peak_reciprocal
+from singav import _validate
+from singav._formulas import DR, EDR, EXACT
+from singav.arms.arm import Arm
+from singav.exceptions import SingularConfiguration
+from singav.params import DampingParams, resolve
+from singav.reciprocals import dr, edr, peak_reciprocal
 
 Array = NDArray[np.float64]
 
 _KINDS = {"exact": EXACT, "dr": DR, "edr": EDR}
-_VARIANTS = {"paper": PAPER, "direction": DIRECTION}
-_REGIONS = ("shoulder", "elbow", "wrist")
 _empty = np.empty
 _ndarray = np.ndarray
 _F64 = np.dtype(np.float64)
@@ -79,12 +69,12 @@ class SeparationSolver:
     """Singularity separation with exact, damped (DR) or exponential damped (EDR) reciprocals.
 
     Args:
-        arm: a DH arm (closed form in frames {3}/{5}) or a PUMA-pattern arm from a URDF
-            (coordinate-free form from Pinocchio's joint placements).
+        arm: an :class:`~singav.Arm`; its family provides the separated inverse (the DH closed
+            form in frames {3}/{5}, or the coordinate-free form of a URDF arm).
         reciprocal: "exact" (1/k: the paper's direct inverse), "dr" or "edr" (eq. 22).
         params: damping preset name ("paper", "default") or :class:`DampingParams`.
         variant: "paper" (the paper's frame-{3} elbow formula) or "direction" (elbow error
-            confined to the forearm direction).
+            confined to the forearm direction), as the arm's family offers them.
 
     ``joint_velocity(q, twist)`` takes q (6,) rad and twist = [v; w] (6,) (m/s, rad/s; tool
     point, base frame) and returns joint rates (6,) rad/s; with q, twist of shape (N, 6) it
@@ -94,35 +84,41 @@ class SeparationSolver:
     exactly singular configuration raises :class:`~singav.SingularConfiguration`.
     """
 
+    #: timed calls in ``singav bench``; one call's order of magnitude (µs) for scheduling.
+    bench_calls = 20000
+    nominal_call_us = 1.0
+
     def __init__(self, arm: Arm, reciprocal: str = "edr", params: str | DampingParams = "paper",
                  variant: str = "paper") -> None:
         if not isinstance(arm, Arm):
             raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
-        if reciprocal not in _KINDS:
+        if not isinstance(reciprocal, str) or reciprocal not in _KINDS:
             raise ValueError(f"reciprocal must be one of {list(_KINDS)}, got {reciprocal!r}")
-        if variant not in _VARIANTS:
-            raise ValueError(f"variant must be one of {list(_VARIANTS)}, got {variant!r}")
+        variants = arm.family.variants
+        if not isinstance(variant, str) or variant not in variants:
+            raise ValueError(f"variant must be one of {list(variants)} for the "
+                             f"{arm.family.name} family, got {variant!r}")
         self.arm = arm
         self.reciprocal = reciprocal
         self.variant = variant
         self.params = resolve(params, arm)
         self.name = f"sep-{reciprocal}" + ("-dir" if variant == "direction" else "")
         self._kind = _KINDS[reciprocal]
-        self._var = _VARIANTS[variant]
         self._p = self.params.as_array()
-        self._diag = np.empty(6)
         self._scratch = np.empty((1, 6))  # diagnostics of a batch that does not return them
-        if arm.dh is not None:
-            d = arm.dh
-            self._g = np.array([d.a1, d.a2, d.a3, d.d3, d.d4, d.d6])
-            self._c = dh_constants(self._g, self._p, self._kind, self._var)
-            self._kernel = separated_dh
-        else:
-            self._g = self._c = self._kernel = None
+        form = arm.family.separated(arm, self._kind, variant, self._p)
+        self._kernel, self._batch_kernel, self._c = form.single, form.batch, form.constants
 
     def __repr__(self) -> str:
         return (f"SeparationSolver({self.arm.name!r}, reciprocal={self.reciprocal!r}, "
                 f"params={self.params.name!r}, variant={self.variant!r})")
+
+    def describe(self) -> dict:
+        """The solver's parameters: reciprocal, variant and damping (ε, λ0 in the factors'
+        units)."""
+        return {"reciprocal": self.reciprocal, "variant": self.variant,
+                "damping": {"preset": self.params.name, "eps": list(self.params.eps),
+                            "lam0": list(self.params.lam0)}}
 
     # ------------------------------------------------------------------ calls
     def _raise(self, status: int, q: Array) -> None:
@@ -133,13 +129,12 @@ class SeparationSolver:
 
     def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
         """Joint rates (rad/s) for a tool twist [v; w] at q; (6,) or batched (N, 6)."""
-        kernel = self._kernel
-        if (kernel is not None and type(q) is _ndarray and type(twist) is _ndarray
+        if (type(q) is _ndarray and type(twist) is _ndarray
                 and q.dtype is _F64 and twist.dtype is _F64):
             # fast path: float64 arrays go straight to the kernel, which checks shape (6,) and
             # finiteness itself (status 3: not a (6,) vector, 1: not finite)
             out = _empty(6)
-            st = kernel(q, twist, self._c, out)
+            st = self._kernel(q, twist, self._c, out)
             if st:
                 if st == 3:
                     return self._general(q, twist)
@@ -149,7 +144,7 @@ class SeparationSolver:
 
     def _general(self, q: ArrayLike, twist: ArrayLike) -> Array:
         """Validated path: any array-like, (6,) or (N, 6)."""
-        if (self._kernel is not None and type(q) is _ndarray and type(twist) is _ndarray
+        if (type(q) is _ndarray and type(twist) is _ndarray
                 and q.dtype is _F64 and twist.dtype is _F64 and q.ndim == 2
                 and q.shape == twist.shape and q.shape[1] == 6):
             return self._batch(q, twist, diagnostics=False)[0]  # finiteness: kernel status 1
@@ -158,10 +153,7 @@ class SeparationSolver:
         if q.ndim == 1 and twist.ndim == 1:
             q, twist = np.ascontiguousarray(q), np.ascontiguousarray(twist)
             out = np.empty(6)
-            if self._kernel is not None:
-                st = self._kernel(q, twist, self._c, out)
-            else:
-                st = self._cf(q, twist, out, self._diag)
+            st = self._kernel(q, twist, self._c, out)
             if st:
                 self._raise(st, q)
             return out
@@ -169,30 +161,16 @@ class SeparationSolver:
             raise ValueError(f"q {q.shape} and twist {twist.shape} must have the same shape")
         return self._batch(q, twist, diagnostics=False)[0]
 
-    def _cf(self, q: Array, twist: Array, out: Array, diag: Array) -> int:
-        if not np.all(np.isfinite(q)):
-            return 1
-        Z, P, pw, pe = self.arm.geometry(q)
-        return separated_cf(Z, P, pw, pe, self.arm.pattern.a2, twist, self._p, self._kind,
-                            self._var, out, diag)
-
     def _batch(self, Q: Array, TW: Array, diagnostics: bool = True) -> tuple[Array, Array]:
         """Rates (N, 6) and diagnostics (N, 6; a (1, 6) scratch without ``diagnostics``)."""
         n = Q.shape[0]
         out = np.empty((n, 6))
-        if self._g is not None:
-            diag = np.empty((n, 6)) if diagnostics else self._scratch
-            st = separated_dh_batch(np.ascontiguousarray(Q), np.ascontiguousarray(TW), self._c,
-                                    out, diag)
-            if st:
-                bad = np.flatnonzero(~np.all(np.isfinite(out), axis=1))
-                self._raise(st, Q[bad[0]] if len(bad) else Q[0])
-        else:
-            diag = np.empty((n, 6))
-            for i in range(n):
-                st = self._cf(Q[i], TW[i], out[i], diag[i])
-                if st:
-                    self._raise(st, Q[i])
+        diag = np.empty((n, 6)) if diagnostics else self._scratch
+        st = self._batch_kernel(np.ascontiguousarray(Q), np.ascontiguousarray(TW), self._c,
+                                out, diag)
+        if st:
+            bad = np.flatnonzero(~np.all(np.isfinite(out), axis=1))
+            self._raise(st, Q[bad[0]] if len(bad) else Q[0])
         return out, diag
 
     def solve(self, q: ArrayLike, twist: ArrayLike) -> SeparationResult:
@@ -209,8 +187,6 @@ class SeparationSolver:
         k, lam = diag[:, :3], diag[:, 3:]
         eps = np.array(self.params.eps)
         active = np.abs(k) <= eps if self._kind != EXACT else np.zeros_like(k, dtype=bool)
-        from .reciprocals import dr, edr
-
         rho = {EXACT: lambda k, lam: 1.0 / k, DR: dr, EDR: edr}[self._kind]
         with np.errstate(divide="ignore", invalid="ignore"):
             eta = np.where(lam > 0, 1.0 - k * rho(k, lam), 0.0)
@@ -231,21 +207,9 @@ class SeparationSolver:
     def rate_bound(self, twist: ArrayLike) -> Array:
         """Per-joint bound (rad/s) on |thd_i| for the twist [v; w], any configuration.
 
-        The formulas of the module docstring (DH arms with d6 = 0: v_w = v).
+        The formulas of the module docstring (the arm's family evaluates them; DH arms with
+        d6 = 0: v_w = v).
         """
         twist = _validate.vector(twist, 6, "twist")
-        d = self.arm._dh()
-        if d.d6 != 0.0:
-            raise ValueError("rate_bound assumes d6 = 0 (tool point at the wrist centre)")
-        B1, B2, B3 = self.reciprocal_bounds()
-        v, w = math.hypot(*twist[:3]), math.hypot(*twist[3:])  # no underflow of squares
-        t1 = B1 * v
-        vp = v + abs(d.d3) * t1  # |(v3x', v3y')|
-        L = math.hypot(d.a3, d.d4)
-        t2 = B2 / d.a2 * L * vp  # row (a3, d4) of A
-        if self.variant == "paper":
-            t3 = B2 / d.a2 * math.hypot(d.a2 + abs(d.a3), d.a2 + d.d4) * vp
-        else:  # thd3 = [(-d4, a3)·v' - (a2 (a3 c3 - d4 s3) + L²) thd2] / L²
-            t3 = vp / L + (1.0 + d.a2 / L) * t2
-        wr = w + t1 + t2 + t3
-        return np.array([t1, t2, t3, B3 * wr, wr, (1.0 + B3) * wr])
+        return self.arm.family.rate_bound(self.arm, twist, self.reciprocal_bounds(),
+                                          self.variant)

@@ -1,4 +1,5 @@
-"""The one interface every velocity solver satisfies, and the registry that builds them all.
+"""The one interface every velocity solver satisfies (the registry that builds them all is
+:mod:`singav.baselines.registry`).
 
 A solver maps a configuration ``q`` (rad, shape (6,)) and a desired tool twist
 ``twist = [v; w]`` (m/s, rad/s; tool point, base frame; Pinocchio ``LOCAL_WORLD_ALIGNED``)
@@ -7,16 +8,15 @@ to joint rates (rad/s, shape (6,)). Bad input (wrong shape, NaN, inf) raises ``V
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate
+from singav import _validate
 
 if TYPE_CHECKING:
-    from .arm import Arm
+    from singav.arms.arm import Arm
 
 
 @runtime_checkable
@@ -34,45 +34,3 @@ class VelocitySolver(Protocol):
 def check_inputs(q: ArrayLike, twist: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Validate ``q`` and ``twist`` as finite (6,) float arrays (``ValueError`` otherwise)."""
     return _validate.vector(q, 6, "q"), _validate.vector(twist, 6, "twist")
-
-
-SolverFactory = Callable[["Arm"], VelocitySolver]
-
-
-def separation_factories(params="paper") -> dict[str, SolverFactory]:
-    """The paper's method in its variants, by registry name, with the damping ``params``
-    (a preset name or :class:`~singav.params.DampingParams`; default the paper's)."""
-    from .separation import SeparationSolver
-
-    out: dict[str, SolverFactory] = {}
-    for rec in ("exact", "dr", "edr"):
-        out[f"sep-{rec}"] = lambda arm, rec=rec: SeparationSolver(arm, reciprocal=rec,
-                                                                  params=params)
-    for rec in ("dr", "edr"):
-        out[f"sep-{rec}-dir"] = lambda arm, rec=rec: SeparationSolver(
-            arm, reciprocal=rec, params=params, variant="direction")
-    return out
-
-
-def solver_factories(params="paper") -> dict[str, SolverFactory]:
-    """Every solver singav compares: separation variants (damping ``params``), then the
-    baselines (``baselines.ALL``)."""
-    import baselines
-
-    return {**separation_factories(params), **baselines.ALL}
-
-
-def solvers(arm: Arm, names: list[str] | None = None, params="paper",
-            ) -> dict[str, VelocitySolver]:
-    """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
-    separation solvers use the damping ``params`` (default: the "paper" preset).
-
-    Raises:
-        ValueError: for an unknown solver name, listing the known ones.
-    """
-    fac = solver_factories(params)
-    names = list(fac) if names is None else list(names)
-    unknown = [n for n in names if n not in fac]
-    if unknown:
-        raise ValueError(f"unknown solver(s) {unknown}; known: {', '.join(fac)}")
-    return {n: fac[n](arm) for n in names}

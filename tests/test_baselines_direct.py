@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
+from singav.baselines import DirectInverse
+from singav.baselines.direct import direct_rates
 from test_baselines_support import (
     BAD_VECTORS,
     SINGULAR_CASES,
@@ -14,8 +16,6 @@ from test_baselines_support import (
 )
 
 import singav
-from baselines import DirectInverse
-from baselines.direct import direct_rates
 
 
 def test_equals_solve_away_from_singularities(arm):

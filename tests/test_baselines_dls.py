@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
+from singav.baselines import DLS
+from singav.baselines._base import damping_schedule
+from singav.baselines.dls import EPSILON, LAMBDA_MAX, dls_rates
 from test_baselines_support import (
     BAD_VECTORS,
     SINGULAR_CASES,
@@ -12,10 +15,6 @@ from test_baselines_support import (
     regular_configurations,
     synthetic,
 )
-
-from baselines import DLS
-from baselines._base import damping_schedule
-from baselines.dls import EPSILON, LAMBDA_MAX, dls_rates
 
 
 def test_equals_solve_away_from_singularities(arm):

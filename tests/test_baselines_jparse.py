@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
+from singav.baselines import JParse
+from singav.baselines.jparse import GAMMA, jparse_matrix, jparse_rates
 from test_baselines_support import (
     BAD_VECTORS,
     SINGULAR_CASES,
@@ -12,9 +14,6 @@ from test_baselines_support import (
     regular_configurations,
     synthetic,
 )
-
-from baselines import JParse
-from baselines.jparse import GAMMA, jparse_matrix, jparse_rates
 
 
 def reference_matrix(J, gamma, kp, kw):

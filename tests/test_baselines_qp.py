@@ -6,6 +6,8 @@ import casadi as ca
 import numpy as np
 import pytest
 from conftest import singular_configuration
+from singav.baselines import DLS, CasadiQP
+from singav.baselines.casadi_qp import LAMBDA, PLUGIN, qp_matrices
 from test_baselines_support import (
     BAD_VECTORS,
     SINGULAR_CASES,
@@ -15,8 +17,6 @@ from test_baselines_support import (
 )
 
 import singav
-from baselines import DLS, CasadiQP
-from baselines.casadi_qp import LAMBDA, PLUGIN, qp_matrices
 
 
 @pytest.fixture(scope="module")

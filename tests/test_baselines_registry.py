@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from test_baselines_support import BAD_VECTORS
 
-import baselines
 import singav
+from singav import baselines
 
 NAMES = ("direct", "dls", "selective", "sdls", "qp", "jparse", "servo")
 

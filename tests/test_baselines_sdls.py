@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
+from singav.baselines import SDLS
+from singav.baselines.sdls import GAMMA_MAX, clamp_max_abs, sdls_step, sdls_terms
 from test_baselines_support import BAD_VECTORS, SINGULAR_CASES, regular_configurations, synthetic
-
-from baselines import SDLS
-from baselines.sdls import GAMMA_MAX, clamp_max_abs, sdls_step, sdls_terms
 
 
 def reference_step(J, e, gamma_max):

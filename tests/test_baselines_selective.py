@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
+from singav.baselines import SelectiveDamping
+from singav.baselines.dls import dls_rates
+from singav.baselines.selective import selective_damping, selective_rates
 from test_baselines_support import (
     BAD_VECTORS,
     SINGULAR_CASES,
@@ -12,10 +15,6 @@ from test_baselines_support import (
     regular_configurations,
     synthetic,
 )
-
-from baselines import SelectiveDamping
-from baselines.dls import dls_rates
-from baselines.selective import selective_damping, selective_rates
 
 
 def test_equals_solve_away_from_singularities(arm):

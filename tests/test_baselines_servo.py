@@ -5,6 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import singular_configuration
+from singav.baselines import ServoScaling
+from singav.baselines.servo import (
+    KAPPA_HARD,
+    KAPPA_LOW,
+    condition_number,
+    servo_rates,
+    servo_scale,
+)
 from test_baselines_support import (
     BAD_VECTORS,
     SINGULAR_CASES,
@@ -12,9 +20,6 @@ from test_baselines_support import (
     regular_configurations,
     synthetic,
 )
-
-from baselines import ServoScaling
-from baselines.servo import KAPPA_HARD, KAPPA_LOW, condition_number, servo_rates, servo_scale
 
 
 def test_equals_solve_below_the_lower_threshold(arm):

@@ -6,12 +6,13 @@ import json
 
 import numpy as np
 import pytest
+from singav.baselines.registry import solvers
 
-from singav import experiment, scenarios
+from singav.experiments import runner as experiment
+from singav.experiments import scenarios
+from singav.experiments.simulate import along_path
+from singav.experiments.trajectory import track_ik
 from singav.params import preset
-from singav.simulate import along_path
-from singav.solver import solvers
-from singav.trajectory import track_ik
 
 TRIO = ["sep-exact", "sep-dr", "sep-edr"]
 EPS = np.array(preset("paper").eps)
@@ -127,7 +128,7 @@ def test_closed_loop_edr_tracks_the_whole_path(res):
 
 
 def test_summary_is_finite_json_with_required_fields(res, tmp_path):
-    s = experiment.write_outputs(res, tmp_path, animation=False)
+    s = experiment.write_outputs(res, tmp_path)
     d = json.loads((tmp_path / "summary.json").read_text())
     assert d == json.loads(json.dumps(s))
     assert d["robot"] == "paper6r"

@@ -1,4 +1,4 @@
-"""singav.load / singav.robots and the Arm's attributes."""
+"""singav.load / singav.arms.robots and the Arm's attributes."""
 
 from __future__ import annotations
 

@@ -1,10 +1,10 @@
-"""The matched-cost selection rule (singav.matched) on a reduced scan."""
+"""The matched-cost selection rule (singav.experiments.matched) on a reduced scan."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from singav import matched
+from singav.experiments import matched
 
 
 def test_matched_member_is_at_least_as_smooth_as_the_reference(monkeypatch):

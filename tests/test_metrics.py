@@ -1,11 +1,12 @@
-"""singav.metrics on inputs with known answers."""
+"""singav.experiments.metrics on inputs with known answers."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from singav import metrics, rotation_zyx
+from singav import rotation_zyx
+from singav.experiments import metrics
 
 
 def test_rate_metrics_known_values():

@@ -22,7 +22,7 @@ def test_pattern_error_is_singav_error():
 
 def test_jaco2_loads_as_pattern_arm():
     arm = singav.load("jaco2")
-    assert arm.dh is None and arm.pattern.a2 == pytest.approx(0.41, abs=1e-9)
+    assert arm.dh is None and arm.family.pattern.a2 == pytest.approx(0.41, abs=1e-9)
     assert arm.model.nq == 9 and arm.model.nv == 6  # continuous joints as (cos, sin)
     q = np.array([0.3, 2.0, 1.5, -0.4, 2.5, 0.7])
     assert np.allclose(arm.from_pinocchio(arm.to_pinocchio(q)), q, atol=1e-15)

@@ -1,4 +1,4 @@
-"""Stored scenarios (singav.scenarios): the reconstructed paper path and the extra ones.
+"""Stored scenarios (singav.experiments.scenarios): the reconstructed paper path and the extra ones.
 
 Everything is checked from the STORED poses (singav/data/scenarios.json), not recomputed.
 """
@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 import singav
-from singav import scenarios
-from singav import trajectory as tr
+from singav.experiments import reconstruct, scenarios
+from singav.experiments import trajectory as tr
+from singav.experiments.random_lines import random_lines
 
 EPS1 = 1.5e-3  # m, the internal singular region's threshold (singav/data/damping.json)
 
@@ -131,7 +132,7 @@ def test_jaco2_scenario():
     Q = tr.track_ik(arm, traj, sc.q0)
     assert np.all(Q >= arm.q_min) and np.all(Q <= arm.q_max)
     assert _fk_error(arm, traj, Q, stride=5) < 1e-10
-    k3 = np.abs([scenarios._wrist_factor(arm, q) for q in Q])
+    k3 = np.abs([reconstruct._wrist_factor(arm, q) for q in Q])
     assert np.allclose(np.abs(tr.events(arm, traj, Q).factors[:, 2]), k3, atol=1e-12)
     assert sc.expected["k3_min_gt"] < k3.min() < sc.expected["k3_min_lt"]
     assert k3[int(round(5.0 / 5e-3))] == pytest.approx(sc.expected["k3_at_5s"], rel=1e-6)
@@ -140,8 +141,8 @@ def test_jaco2_scenario():
 @pytest.mark.parametrize("name", ["paper6r", "puma560"])
 def test_random_lines(name):
     arm = singav.load(name)
-    lines = scenarios.random_lines(arm, 3, seed=1)
-    again = scenarios.random_lines(arm, 3, seed=1)
+    lines = random_lines(arm, 3, seed=1)
+    again = random_lines(arm, 3, seed=1)
     for a, b in zip(lines, again, strict=True):  # seeded: reproducible
         assert np.array_equal(a.x0, b.x0) and np.array_equal(a.xe, b.xe)
     for sc in lines:

@@ -296,7 +296,7 @@ def test_satisfies_protocol(paper6r):
 def test_coordinate_free_form_agrees_with_closed_form(name):
     dh_arm = singav.load(name)
     cf_arm = singav.from_urdf(dh_arm.urdf_path, "tool", name=f"{name}-cf")
-    assert cf_arm.dh is None and cf_arm.pattern.a2 == pytest.approx(dh_arm.a2, abs=1e-12)
+    assert cf_arm.dh is None and cf_arm.family.pattern.a2 == pytest.approx(dh_arm.a2, abs=1e-12)
     rng = np.random.default_rng(10)
     Q = np.vstack([dh_arm.random_configurations(300, rng),
                    [singular_configuration(dh_arm, w, rng) for w in ("k1", "k2", "k3")]])

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from singav import SeparationSolver, SingularConfiguration, scenarios
-from singav.simulate import along_path, closed_loop, limit_rates
+from singav import SeparationSolver, SingularConfiguration
+from singav.experiments import scenarios
+from singav.experiments.simulate import along_path, closed_loop, limit_rates
 
 
 @pytest.fixture(scope="module")

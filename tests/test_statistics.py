@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from singav import statistics
+from singav.experiments import statistics
 
 
 @pytest.fixture(scope="module")

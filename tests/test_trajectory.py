@@ -1,4 +1,4 @@
-"""Trapezoid, pose-space straight line, batch IK and branch tracking (singav.trajectory)."""
+"""Trapezoid, pose-space line, batch IK and branch tracking (singav.experiments.trajectory)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 import singav
 from singav import kinematics
-from singav import trajectory as tr
+from singav.experiments import trajectory as tr
 
 X0 = np.array([0.3, -0.4, 0.2, 0.35, 0.10, 0.20])
 XE = np.array([-0.5, 0.6, 1.1, 0.10, 0.35, 0.45])

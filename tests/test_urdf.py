@@ -5,13 +5,13 @@ from __future__ import annotations
 import pytest
 
 import singav
-from singav import urdf
-from singav.robots import DH_ROBOTS, robot_spec, urdf_dir
+from singav.arms.robots import DH_ROBOTS, robot_spec, urdf_dir
+from singav.cli import main as cli_main
 
 
 @pytest.mark.parametrize("name", DH_ROBOTS)
 def test_urdf_regenerates_byte_identical(name, tmp_path):
-    assert urdf.main(["--out", str(tmp_path)]) == 0
+    assert cli_main(["urdf", "--out", str(tmp_path)]) == 0
     assert (tmp_path / f"{name}.urdf").read_bytes() == (urdf_dir() / f"{name}.urdf").read_bytes()
 
 
@@ -25,10 +25,10 @@ def test_urdf_limits_match_spec(name):
 
 
 def test_check_mode_reports_up_to_date():
-    assert urdf.main(["--check"]) == 0
+    assert cli_main(["urdf", "--check"]) == 0
 
 
 def test_check_mode_detects_stale_file(tmp_path):
-    urdf.main(["--out", str(tmp_path)])
+    cli_main(["urdf", "--out", str(tmp_path)])
     (tmp_path / "paper6r.urdf").write_text("<robot/>")
-    assert urdf.main(["--out", str(tmp_path), "--check"]) == 1
+    assert cli_main(["urdf", "--out", str(tmp_path), "--check"]) == 1

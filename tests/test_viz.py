@@ -12,10 +12,10 @@ import shutil
 
 import numpy as np
 import pytest
+from singav.viz import _data
 
 import singav
-import viz
-from viz import _data
+from singav import viz
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
@@ -146,7 +146,7 @@ def test_animate_writes_self_contained_page(page_file, paper6r, data):
 
 
 def test_animate_lowers_fps_to_keep_the_page_small(paper6r, data, monkeypatch):
-    import viz.export as va
+    import singav.viz.export as va
 
     t, runs, _ = data
     monkeypatch.setattr(va, "MAX_HTML_BYTES", 1_300_000)
@@ -318,22 +318,23 @@ def test_region_label_follows_the_animation(shots):
         assert shots["regular"]["proj"][solver]["labels"] == {"none": True, "wrist": False}
 
 
-def test_cli_helpers_write_the_page(paper6r, data, tmp_path, capsys):
+def test_cli_animate_and_view_options(paper6r, data, tmp_path, capsys, monkeypatch):
     import argparse
 
-    from viz import cli
+    from singav.cli import animate, view
 
     parser = argparse.ArgumentParser()
-    cli.add_animate_arguments(parser)
+    animate.add_arguments(parser)
     out = tmp_path / "cli.html"
     args = parser.parse_args(["--out", str(out), "--fps", "10", "--epsilon", "2e-3", "2e-3",
                               "0.06"])
     assert args.epsilon == [2e-3, 2e-3, 0.06]
-    assert cli.run_animate(args, lambda a: (paper6r, *data)) == 0
+    monkeypatch.setattr(animate, "scenario_runs", lambda a: (paper6r, *data))
+    assert animate.run(args) == 0
     assert out.exists() and str(out) in capsys.readouterr().out
-    view = argparse.ArgumentParser()
-    cli.add_view_arguments(view)
-    v = view.parse_args([])
+    parser = argparse.ArgumentParser()
+    view.add_arguments(parser)
+    v = parser.parse_args([])
     assert v.host == "127.0.0.1" and v.port is None
 
 
@@ -376,7 +377,7 @@ FRAMING_JS = """(solvers) => {
 def test_paper_scene_is_framed(browser, tmp_path):
     """Paper scenario (arm nearly vertical), three arms: every arm and label stays in view at
     several times, the labels sit above the arms and the legend below them."""
-    from singav import scenarios
+    from singav.experiments import scenarios
 
     sc = scenarios.get("paper")
     arm = sc.arm()

@@ -21,7 +21,7 @@ import pytest
 # tests/ is not a package: pytest puts it on sys.path, so the sibling module imports plainly
 from test_viz import CHROMIUM, CHROMIUM_ARGS, VIEWPORT, _require_chromium, synthetic_runs
 
-import viz
+from singav import viz
 
 
 def non_loopback_ipv4() -> str | None:

@@ -6,7 +6,7 @@
 Units: t in s, joint angles in rad, positions in m; epsilon = (eps1 [m], eps2 [m], eps3 [1]).
 """
 
-from .export import PAPER_EPSILON, animate, visual_model
-from .live import LiveViewer, serve, start_server
+from singav.viz.export import PAPER_EPSILON, animate, visual_model
+from singav.viz.live import LiveViewer, serve, start_server
 
 __all__ = ["PAPER_EPSILON", "LiveViewer", "animate", "serve", "start_server", "visual_model"]

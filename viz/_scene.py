@@ -30,15 +30,7 @@ from meshcat.animation import Animation
 from meshcat.servers.tree import SceneTree, find_node, walk
 from numpy.typing import ArrayLike
 from pinocchio.visualize import MeshcatVisualizer
-
-from ._data import (
-    REGIONS,
-    Array,
-    RunFrames,
-    active_regions,
-    marker_colour,
-    region_label,
-)
+from singav.viz._data import REGIONS, Array, RunFrames, active_regions, marker_colour, region_label
 
 #: Line / tool-sphere colours of the solvers (no pure red or green: those mean the regions).
 PALETTE = (0x1F77B4, 0xFF7F0E, 0x9467BD, 0x17BECF, 0x8C564B, 0xE377C2, 0x7F7F7F, 0xBCBD22)

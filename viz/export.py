@@ -10,11 +10,10 @@ import meshcat
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
+from singav.viz import _data
+from singav.viz._scene import OfflineWindow, SceneRun, build_scene
 
 from singav.params import preset
-
-from . import _data
-from ._scene import OfflineWindow, SceneRun, build_scene
 
 #: Paper thresholds (k1 [m], k2 [m], k3 = sin(theta5) [1]), from the "paper" damping preset.
 PAPER_EPSILON = preset("paper").eps

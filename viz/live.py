@@ -19,8 +19,7 @@ import meshcat
 import numpy as np
 import zmq
 from numpy.typing import ArrayLike
-
-from .export import PAPER_EPSILON, populate
+from singav.viz.export import PAPER_EPSILON, populate
 
 _SERVER_SCRIPT = Path(__file__).with_name("_server.py")
 
@@ -198,7 +197,7 @@ def serve(
     Raises:
         ValueError: bad inputs (checked before the server starts). RuntimeError: no server.
     """
-    from .export import prepare
+    from singav.viz.export import prepare
 
     prepare(arm, t, runs, desired, epsilon, fps, spacing, warn_ratio)  # fail before starting
     viewer = start_server(host, port, timeout)

@@ -4,22 +4,24 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--q", type=float, nargs=6, metavar="RAD", default=None,
-                   help="joint configuration (rad) at which to print k1, k2, k3 "
-                   "(default: 0.3 -0.8 0.6 0.4 0.7 -0.2)")
+    """Options of ``singav robots``."""
+    p.add_argument("--q", type=float, nargs=6, metavar="RAD",
+                   default=[0.3, -0.8, 0.6, 0.4, 0.7, -0.2],
+                   help="joint configuration (rad) at which to print k1, k2, k3")
 
 
 def run(args: argparse.Namespace) -> int:
+    """Print each robot's model, limits and factors at ``--q``."""
+    import numpy as np
+
     import singav
 
-    q = np.array(args.q if args.q is not None else [0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
+    q = np.array(args.q)
     for name in singav.robots():
         arm = singav.load(name)
-        print(f"{name}: {arm.urdf_path}")
+        print(f"{name}: {arm.urdf_path} ({arm.family.description})")
         if arm.dh is not None:
             d = arm.dh
             print(f"  DH (m): a1={d.a1} a2={d.a2} a3={d.a3} d3={d.d3} d4={d.d4} d6={d.d6}")

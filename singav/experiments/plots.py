@@ -15,8 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from numpy.typing import ArrayLike  # noqa: E402
 
-from . import reciprocals as R  # noqa: E402
-from .params import DampingParams  # noqa: E402
+from singav import reciprocals as R  # noqa: E402
+from singav.params import DampingParams  # noqa: E402
 
 REGION_COLOURS = {"shoulder": "#f4d03f", "elbow": "#f5b7b1", "wrist": "#aed6f1"}
 REGIONS = ("shoulder", "elbow", "wrist")

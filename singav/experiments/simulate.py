@@ -1,7 +1,8 @@
 """Simulation modes of section 4: joint rates along the reference path, and closed loop.
 
 * :func:`along_path` (Fig. 4): each solver's joint rates at the configurations of the
-  reference path (closed-form IK on one continuous branch, :func:`singav.trajectory.track_ik`).
+  reference path (closed-form IK on one continuous branch,
+  :func:`singav.experiments.trajectory.track_ik`).
 * :func:`closed_loop` (section 4.2, Figs. 6-7): resolved-rate control integrated at 1/dt
   (1 kHz by default), q̇ = solver(q, ẋ_d + K e) with the pose error e, optional seeded
   measurement noise, the same joint-velocity limiting for every solver. A solver that raises,
@@ -17,10 +18,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate
-from .exceptions import SingavError
-from .solver import VelocitySolver
-from .trajectory import StraightLine, Trajectory
+from singav import _validate
+from singav.exceptions import SingavError
+from singav.experiments.trajectory import StraightLine, Trajectory
+from singav.solver import VelocitySolver
 
 Array = NDArray[np.float64]
 

@@ -1,158 +1,45 @@
-"""Named test paths: the paper's section 4.1 line (reconstructed) and scenarios it lacks.
+"""Offline reconstruction of the stored scenario poses (``singav scenarios --reconstruct``).
 
-Each scenario is a straight line in the eq. (4) pose coordinates x = (alpha, beta, gamma, Px,
-Py, Pz) (rad, m) from ``x0`` to ``xe`` with the trapezoidal time scaling (tf, ts), sampled at
-``dt``, and the initial joint configuration ``q0`` of the IK branch it is tracked on. The poses
-are data (``singav/data/scenarios.json``), each with its provenance: the paper's x0, xe are
-lost, so every pose here is *reconstructed* by the construction described in the entry's
-``construction`` field (``docs/scenarios.md``) and reproduced by :func:`reconstruct`.
-
-Reproduce the stored poses (prints JSON; ``--write`` updates the data file)::
-
-    python -m singav.scenarios --reconstruct [NAME ...] [--write]
+The paper's x0, xe are lost: each stored pose is **reconstructed** by the construction named in
+its entry (docs/scenarios.md); :func:`reconstruct` rebuilds an entry from it and :func:`rebuild`
+writes the data file.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-from functools import cache
 from importlib import resources
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
-from . import kinematics
-from .arm import Arm
-from .exceptions import UnreachablePose
-from .kinematics import rot_x, rot_z
-from .loading import load, robots
-from .trajectory import (
-    DT,
+from singav import kinematics
+from singav.arms.arm import Arm
+from singav.arms.catalogue import load
+from singav.experiments.scenarios import (
+    _table,
+    branch_start,
+    s_at,
+)
+from singav.experiments.trajectory import (
     StraightLine,
-    Trajectory,
     events,
     pose_coordinates,
     track_ik,
-    trapezoid,
 )
+from singav.kinematics import rot_x, rot_z
 
 Array = NDArray[np.float64]
 
-_DATA = "scenarios.json"
 
-
-class Scenario(NamedTuple):
-    """A straight-line test path (see the module docstring). Units: rad, m, s.
-
-    name, robot (a :func:`singav.load` name), x0, xe (6,), tf, ts, dt (s), q0 (6,) the start of
-    the tracked IK branch, description, provenance ("reconstructed: ..." or "generated: ..."),
-    expected (the properties the path was built to have), construction (how it was built).
-    """
-
-    name: str
-    robot: str
-    x0: Array
-    xe: Array
-    tf: float
-    ts: float
-    dt: float
-    q0: Array
-    description: str
-    provenance: str
-    expected: dict[str, Any]
-    construction: dict[str, Any]
-
-    def line(self) -> StraightLine:
-        """The pose line (evaluate it at any time with ``.at(t)``)."""
-        return StraightLine(self.x0, self.xe, self.tf, self.ts)
-
-    def trajectory(self, dt: float | None = None) -> Trajectory:
-        """The path sampled every ``dt`` (default: the scenario's own dt)."""
-        return self.line().sample(self.dt if dt is None else dt)
-
-    def available(self) -> bool:
-        """Whether singav can load the scenario's robot."""
-        return self.robot in robots()
-
-    def arm(self) -> Arm:
-        """The scenario's robot (:func:`singav.load`)."""
-        return load(self.robot)
-
-    def track(self, arm: Arm | None = None, dt: float | None = None) -> tuple[Trajectory, Array]:
-        """(trajectory, joint path) on the scenario's IK branch (:func:`track_ik` from q0)."""
-        arm = self.arm() if arm is None else arm
-        traj = self.trajectory(dt)
-        return traj, track_ik(arm, traj, self.q0)
-
-
-@cache
-def _table() -> dict[str, Any]:
-    return json.loads(resources.files("singav.data").joinpath(_DATA).read_text())
-
-
-def _from_entry(name: str, e: dict[str, Any]) -> Scenario:
-    return Scenario(name, e["robot"], np.array(e["x0"], float), np.array(e["xe"], float),
-                    float(e["tf"]), float(e["ts"]), float(e["dt"]), np.array(e["q0"], float),
-                    e["description"], e["provenance"], dict(e.get("expected", {})),
-                    dict(e.get("construction", {})))
-
-
-def names() -> list[str]:
-    """Names of the stored scenarios."""
-    return [k for k in _table() if not k.startswith("_")]
-
-
-def get(name: str) -> Scenario:
-    """The stored scenario ``name``.
-
-    Raises:
-        ValueError: for an unknown name, listing the known ones.
-    """
-    tab = _table()
-    if name.startswith("_") or name not in tab:
-        raise ValueError(f"unknown scenario {name!r}; known scenarios: {', '.join(names())}")
-    return _from_entry(name, tab[name])
-
-
-# --------------------------------------------------------------------------- construction
 def _r36(q4: float, q5: float, q6: float) -> Array:
     """3R6 of the spherical wrist (modified DH, docs/conventions.md)."""
     return (rot_x(-math.pi / 2) @ rot_z(q4) @ rot_x(math.pi / 2) @ rot_z(q5)
             @ rot_x(-math.pi / 2) @ rot_z(q6))
-
-
-def _r03(q: ArrayLike) -> Array:
-    return rot_z(q[0]) @ rot_x(-math.pi / 2) @ rot_z(q[1] + q[2])
-
-
-def _s_at(t: float, tf: float, ts: float) -> float:
-    return float(trapezoid(np.array([t]), tf, ts).s[0])
-
-
-def _q0_through(arm: Arm, line: StraightLine, dt: float, t_star: float,
-                q_star: ArrayLike) -> Array | None:
-    """The IK solution at x0 whose tracked branch passes through ``q_star`` (joints 2, 3 and
-    th1 mod π) at ``t_star``; ``None`` if none does. Prefers th5 > 0 at the start."""
-    traj = line.sample(dt)
-    i = int(np.argmin(np.abs(traj.t - t_star)))
-    cands = arm.ik(traj.pose(0))
-    cands = sorted(cands, key=lambda c: -c[4])
-    for c in cands:
-        try:
-            c = arm.nearest_solution(c[None, :], np.zeros(6))
-            Q = track_ik(arm, traj, c)
-        except UnreachablePose:
-            continue
-        dq = kinematics.wrap(Q[i, :3] - np.asarray(q_star)[:3])
-        dq[0] = min(abs(dq[0]), abs(kinematics.wrap(dq[0] + math.pi)))
-        if np.max(np.abs(dq)) < 0.05:
-            return c
-    return None
 
 
 def _rates(Q: Array, dt: float) -> Array:
@@ -181,7 +68,7 @@ def reconstruct_paper_poses(n_trials: int = 48, seed: int = 5, dt_search: float 
     d = arm.dh
     tf, ts, dt = 20.0, 2.0, 1e-3
     t1, t2 = 3.3, 15.4
-    s1, s2 = _s_at(t1, tf, ts), _s_at(t2, tf, ts)
+    s1, s2 = s_at(t1, tf, ts), s_at(t2, tf, ts)
     R = d.a2 + math.hypot(d.a3, d.d4)
     r0, length = 0.02, 0.085
     z0 = math.sqrt(R * R - (d.a1 - r0) ** 2)
@@ -199,13 +86,13 @@ def reconstruct_paper_poses(n_trials: int = 48, seed: int = 5, dt_search: float 
         psi = float(rng.uniform(-math.pi, math.pi))
         dirn = rng.normal(size=3)
         dirn *= rng.uniform(0.6, 1.6) / np.linalg.norm(dirn)
-        es = kinematics.euler_zyx(_r03(qa) @ _r36(0.0, 0.0, psi))
+        es = kinematics.euler_zyx(kinematics.r03(qa) @ _r36(0.0, 0.0, psi))
         x0 = np.r_[es - s2 * dirn, p0]
         xe = np.r_[es + (1.0 - s2) * dirn, pe]
         if max(abs(x0[1]), abs(xe[1])) > 1.2:  # keep beta away from gimbal lock
             continue
         line = StraightLine(x0, xe, tf, ts)
-        q0 = _q0_through(arm, line, dt_search, t2, np.r_[qa, 0, 0, 0])
+        q0 = branch_start(arm, line, dt_search, t2, np.r_[qa, 0, 0, 0])
         if q0 is None:
             continue
         traj = line.sample(dt_search)
@@ -226,8 +113,8 @@ def reconstruct_paper_poses(n_trials: int = 48, seed: int = 5, dt_search: float 
                         "boundary singularity (k2 = 0) at t = 3.3 s and crossing the wrist "
                         "singularity (th5 = 0) at t = 15.4 s; tf = 20 s, ts = 2 s, 1 kHz."),
         "provenance": ("reconstructed: the paper's x0, xe are lost; found by "
-                       "singav.scenarios.reconstruct_paper_poses() so that the path has the "
-                       "paper's event times (docs/scenarios.md)"),
+                       "singav.experiments.reconstruct.reconstruct_paper_poses() so that the "
+                       "path has the paper's event times (docs/scenarios.md)"),
         "tf": tf, "ts": ts, "dt": dt,
         "x0": [float(v) for v in x0], "xe": [float(v) for v in xe],
         "q0": [float(v) for v in q0],
@@ -269,7 +156,7 @@ def reconstruct_shoulder() -> dict[str, Any]:
         "description": ("Internal (shoulder) singularity: the wrist centre passes through "
                         "axis 1 at t = 5 s, so k1 changes sign; no boundary or wrist event."),
         "provenance": "reconstructed: not in the paper; built by "
-                      "singav.scenarios.reconstruct_shoulder()",
+                      "singav.experiments.reconstruct.reconstruct_shoulder()",
         "tf": tf, "ts": ts, "dt": dt,
         "x0": [float(v) for v in x0], "xe": [float(v) for v in xe],
         "q0": [float(v) for v in q0],
@@ -288,7 +175,7 @@ def _wrist_crossing_line(arm: Arm, p0: Array, pe: Array, e_end: Array, s_star: f
     ps = p0 + s_star * (pe - p0)
     sols = arm.ik(pin.SE3(np.eye(3), ps))
     qa = min(sols, key=lambda s: float(np.linalg.norm(kinematics.wrap(s[:3] - q_branch[:3]))))
-    es = kinematics.euler_zyx(_r03(qa) @ _r36(0.0, 0.0, psi))
+    es = kinematics.euler_zyx(kinematics.r03(qa) @ _r36(0.0, 0.0, psi))
     e_end = es + kinematics.wrap(e_end - es)
     dirn = (e_end - es) / (1.0 - s_star)
     return np.r_[es - s_star * dirn, p0], np.r_[e_end, pe], qa[:3]
@@ -316,7 +203,7 @@ def reconstruct_puma(n_psi: int = 24) -> dict[str, Any]:
         x0, xe, qa = _wrist_crossing_line(arm, p0, pend.translation,
                                           kinematics.euler_zyx(pend.rotation), 0.5, q_end, psi)
         line = StraightLine(x0, xe, tf, ts)
-        q0 = _q0_through(arm, line, 0.02, 5.0, np.r_[qa, 0, 0, 0])
+        q0 = branch_start(arm, line, 0.02, 5.0, np.r_[qa, 0, 0, 0])
         if q0 is None:
             continue
         traj = line.sample(0.02)
@@ -335,7 +222,7 @@ def reconstruct_puma(n_psi: int = 24) -> dict[str, Any]:
                         "nearly stretched, k2 = 1e-4 m at t = 10 s (elbow/boundary singular "
                         "region |k2| <= 1.5 mm entered during the deceleration)."),
         "provenance": "reconstructed: not in the paper; built by "
-                      "singav.scenarios.reconstruct_puma()",
+                      "singav.experiments.reconstruct.reconstruct_puma()",
         "tf": tf, "ts": ts, "dt": dt,
         "x0": [float(v) for v in x0], "xe": [float(v) for v in xe],
         "q0": [float(v) for v in q0],
@@ -344,20 +231,6 @@ def reconstruct_puma(n_psi: int = 24) -> dict[str, Any]:
                          "q_end": q_end.tolist(), "psi_rad": psi,
                          "wrist_singular_arm_q123": [float(v) for v in qa]},
     }
-
-
-def _jaco2_arm() -> Arm:
-    """The Jaco2 arm: ``singav.load("jaco2")`` when available, else built here from
-    example-robot-data's URDF (same file and tool frame) for the reconstruction only."""
-    if "jaco2" in robots():
-        return load("jaco2")
-    from example_robot_data.robots_loader import getModelPath
-
-    rel = "kinova_description/robots/kinova.urdf"
-    path = Path(getModelPath(rel)) / rel
-    model = pin.buildModelFromUrdf(str(path))
-    ids = tuple(j for j in range(1, model.njoints) if model.joints[j].nv == 1)
-    return Arm("jaco2", model, "j2s6s200_end_effector", path, joint_ids=ids)
 
 
 def _wrist_factor(arm: Arm, q: Array) -> float:
@@ -375,7 +248,7 @@ def reconstruct_jaco2(k3_star: float = 0.06) -> dict[str, Any]:
     j2s6s200_end_effector in the URDF's base frame). Along the line |k3| dips below k3_star
     shortly after t = 5 s.
     """
-    arm = _jaco2_arm()
+    arm = load("jaco2")
     tf, ts, dt = 10.0, 1.0, 1e-3
     q_a = np.array([0.3, 2.9, 1.3, -1.8, 2.2, 0.4])
     q_s = np.array([0.8, 3.3, 1.6, -2.2, 2.8, 0.9])
@@ -402,7 +275,7 @@ def reconstruct_jaco2(k3_star: float = 0.06) -> dict[str, Any]:
                         "0.035, |k3| = 0.06 at t = 5 s); tool frame j2s6s200_end_effector in "
                         "the URDF base frame."),
         "provenance": "reconstructed: not in the paper; built by "
-                      "singav.scenarios.reconstruct_jaco2()",
+                      "singav.experiments.reconstruct.reconstruct_jaco2()",
         "tf": tf, "ts": ts, "dt": dt,
         "x0": [float(v) for v in x0], "xe": [float(v) for v in xe],
         "q0": [float(v) for v in q_a],
@@ -428,129 +301,34 @@ def reconstruct(name: str) -> dict[str, Any]:
     return RECONSTRUCT[name]()
 
 
-# --------------------------------------------------------------------------- random lines
-def _singular_q(arm: Arm, kind: str, rng: np.random.Generator) -> Array:
-    """A random configuration within the limits, exactly singular in k3, k1 or k2."""
-    d = arm.dh
-    for _ in range(1000):
-        q = arm.random_configurations(1, rng)[0]
-        if kind == "wrist":
-            q[4] = 0.0
-        elif kind == "elbow":
-            q[2] = math.atan2(-d.d4, d.a3)
-        elif kind == "shoulder":
-            P = d.a2 + d.a3 * math.cos(q[2]) - d.d4 * math.sin(q[2])
-            Qv = d.a3 * math.sin(q[2]) + d.d4 * math.cos(q[2])
-            if math.hypot(P, Qv) <= abs(d.a1):
-                continue
-            q[1] = math.acos(-d.a1 / math.hypot(P, Qv)) - math.atan2(Qv, P)
-            q[1] = float(kinematics.wrap(q[1]))
-        else:
-            raise ValueError(f"unknown singularity kind {kind!r}")
-        if arm.within_limits(q) and (kind == "wrist" or abs(math.sin(q[4])) > 0.2):
-            return q
-    raise RuntimeError(f"{arm.name}: no {kind} singular configuration within the limits")
-
-
-def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float = 1.0,
-                 dt: float = DT, kinds: tuple[str, ...] = ("wrist", "shoulder", "elbow"),
-                 max_tries: int = 200, check_dt: float = 0.05) -> list[Scenario]:
-    """``n`` seeded random straight lines through singular configurations of ``arm``.
-
-    Line i meets the singularity ``kinds[i % len(kinds)]`` exactly: "wrist" and "shoulder"
-    lines pass a random configuration with th5 = 0 (k3 changes sign) or with the wrist centre on
-    axis 1 (k1 changes sign; with d3 ≠ 0 the line is tangent to the cylinder r = |d3| and k1
-    touches 0) at a random s* ∈ [0.3, 0.7]; "elbow" lines end at a stretched configuration
-    (k2 = 0 at tf). Directions are random (position 5-25 cm, Euler angles 0.3-1.2 rad); a line
-    is kept if it is reachable within the limits on one continuous branch through the singular
-    configuration (checked every ``check_dt`` s). Deterministic for a given seed.
-    """
-    if arm.dh is None:
-        raise ValueError(f"{arm.name}: random_lines needs a DH arm (closed-form IK)")
-    rng = np.random.default_rng(seed)
-    out: list[Scenario] = []
-    for i in range(n):
-        kind = kinds[i % len(kinds)]
-        for _ in range(max_tries):
-            qs = _singular_q(arm, kind, rng)
-            xs = pose_coordinates(arm.fk(qs))
-            dp = rng.normal(size=3)
-            if kind == "shoulder" and arm.dh.d3 != 0.0:
-                # k1 = 0 bounds the cylinder r = |d3| around axis 1: only a tangent line stays
-                # outside it (k1 touches 0 instead of changing sign)
-                rh = np.r_[xs[3:5], 0.0] / np.hypot(xs[3], xs[4])
-                dp -= (dp @ rh) * rh
-            dp *= rng.uniform(0.05, 0.25) / np.linalg.norm(dp)
-            de = rng.normal(size=3)
-            de *= rng.uniform(0.3, 1.2) / np.linalg.norm(de)
-            D = np.r_[de, dp]
-            s_star = 1.0 if kind == "elbow" else float(rng.uniform(0.3, 0.7))
-            x0, xe = xs - s_star * D, xs + (1.0 - s_star) * D
-            line = StraightLine(x0, xe, tf, ts)
-            t_star = tf if kind == "elbow" else _t_of_s(s_star, tf, ts)
-            q0 = _q0_through(arm, line, check_dt, t_star, qs)
-            if q0 is None:
-                continue
-            name = f"random-{arm.name}-{seed}-{i}"
-            out.append(Scenario(
-                name, arm.name, x0, xe, float(tf), float(ts), float(dt), q0,
-                f"random line through a {kind} singularity at t = {t_star:.6g} s",
-                f"generated: singav.scenarios.random_lines(seed={seed}), line {i}",
-                {"kind": kind, "t_singular": t_star}, {"q_singular": qs.tolist()}))
-            break
-        else:
-            raise RuntimeError(f"{arm.name}: no valid {kind} line in {max_tries} tries")
-    return out
-
-
-def _t_of_s(s: float, tf: float, ts: float) -> float:
-    """Inverse of the trapezoid s(t)."""
-    v = 1.0 / (tf - ts)
-    a = v / ts
-    if s < 0.5 * a * ts * ts:
-        return math.sqrt(2.0 * s / a)
-    if s > 1.0 - 0.5 * a * ts * ts:
-        return tf - math.sqrt(2.0 * (1.0 - s) / a)
-    return s / v + 0.5 * ts
-
-
-# --------------------------------------------------------------------------- command line
 def _data_path() -> Path:
-    return Path(__file__).resolve().parent / "data" / _DATA
+    return Path(str(resources.files("singav.data").joinpath("scenarios.json")))
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m singav.scenarios --reconstruct [NAME ...] [--write]``."""
-    ap = argparse.ArgumentParser(prog="python -m singav.scenarios", description=__doc__)
-    ap.add_argument("--reconstruct", nargs="*", metavar="NAME",
-                    help="rebuild the named scenarios (all when none named)")
-    ap.add_argument("--write", action="store_true", help="update singav/data/scenarios.json")
-    args = ap.parse_args(argv)
-    if args.reconstruct is None:
-        for n in names():
-            s = get(n)
-            print(f"{n:18s} {s.robot:8s} {s.description}")
-        return 0
-    todo = args.reconstruct or list(RECONSTRUCT)
+def rebuild(todo: list[str] | None = None, *, write: bool = False) -> dict[str, Any]:
+    """Rebuild the named scenarios (all with a construction when ``None``), print each as JSON
+    and, with ``write``, store them in ``singav/data/scenarios.json``."""
+    todo = list(RECONSTRUCT) if todo is None else todo
+    unknown = [n for n in todo if n not in RECONSTRUCT]
+    if unknown:
+        raise ValueError(f"no construction for {unknown}; known: {', '.join(RECONSTRUCT)}")
     path = _data_path()
     tab = json.loads(path.read_text()) if path.exists() else {}
     for n in todo:
         tab[n] = reconstruct(n)
         print(json.dumps({n: tab[n]}, indent=1))
-    if args.write:
+    if write:
         tab.setdefault("_doc", _DOC)
         ordered = {"_doc": tab.pop("_doc"), **tab}
         path.write_text(json.dumps(ordered, indent=1) + "\n")
         _table.cache_clear()
-    return 0
+    return tab
 
 
 _DOC = ("Straight-line test paths in eq. (4) pose coordinates x = (alpha, beta, gamma, Px, Py, "
         "Pz) (Z-Y-X Euler angles in rad, position in m, base frame), trapezoidal time scaling "
         "(tf, ts in s), sampling dt (s), q0 (rad) the start of the tracked IK branch. All poses "
         "are reconstructed (the paper's x0, xe are lost): 'construction' says how each was "
-        "found; python -m singav.scenarios --reconstruct NAME rebuilds it. docs/scenarios.md.")
+        "found; singav scenarios --reconstruct NAME rebuilds it. docs/scenarios.md.")
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -1,8 +1,9 @@
 """Statistics over seeded random lines through singular configurations (``singav stats``).
 
-Each line of :func:`singav.scenarios.random_lines` passes exactly through a wrist, shoulder or
+Each line of :func:`singav.experiments.random_lines.random_lines` passes exactly through a wrist,
+shoulder or
 (at its end) elbow singularity. Every solver is evaluated along each line (the along-path mode
-of :func:`singav.simulate.along_path`); per solver the table reports the median and 90th
+of :func:`singav.experiments.simulate.along_path`); per solver the table reports the median and 90th
 percentile over the lines of the peak joint rate (rad/s) and of the largest sample-to-sample
 jump (rad/s), the median RMS twist error inside the singular regions (linear mm/s, angular
 deg/s), and on how many lines the solver raised at some sample.
@@ -17,14 +18,14 @@ from typing import Any
 
 import numpy as np
 
-from . import metrics
-from .exceptions import UnreachablePose
-from .loading import load
-from .params import preset
-from .scenarios import random_lines
-from .simulate import along_path
-from .solver import solvers as build_solvers
-from .trajectory import track_ik
+from singav.arms.catalogue import load
+from singav.baselines.registry import solvers as build_solvers
+from singav.exceptions import UnreachablePose
+from singav.experiments import metrics
+from singav.experiments.random_lines import random_lines
+from singav.experiments.simulate import along_path
+from singav.experiments.trajectory import track_ik
+from singav.params import preset
 
 
 def random_line_stats(robot: str = "paper6r", n: int = 12, seed: int = 0,
@@ -117,22 +118,3 @@ def write(stats: dict[str, Any], out: Path) -> None:
         raise AssertionError("stats.json would contain a non-finite number")
     (out / "stats.json").write_text(json.dumps(stats, indent=2) + "\n")
     (out / "stats.md").write_text(markdown(stats))
-
-
-def add_arguments(p) -> None:
-    p.add_argument("--robot", default="paper6r", help="a DH robot (paper6r, puma560)")
-    p.add_argument("--n", type=int, default=12, help="number of random lines")
-    p.add_argument("--seed", type=int, default=0, help="seed of the lines")
-    p.add_argument("--dt", type=float, default=0.01, help="sampling step along the lines (s)")
-    p.add_argument("--solvers", nargs="+", default=None, metavar="NAME", help="default: all")
-    p.add_argument("--params", default="paper", help="damping preset: paper or default")
-    p.add_argument("--out", type=Path, default=Path("out/stats"), help="output directory")
-
-
-def run(args) -> int:
-    stats = random_line_stats(args.robot, args.n, args.seed, args.solvers, args.dt,
-                              args.params, progress=True)
-    write(stats, args.out)
-    print(markdown(stats))
-    print(f"wrote {args.out}/stats.json and stats.md")
-    return 0

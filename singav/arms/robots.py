@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .kinematics import DH
+from singav.kinematics import DH
 
 
 @dataclass(frozen=True)
@@ -60,11 +60,8 @@ def robot_spec(name: str) -> RobotSpec:
 def urdf_dir() -> Path:
     """Directory of the shipped URDFs: the repository's ``urdf/`` (source checkout or editable
     install) or the installed copy ``singav/_urdf``."""
-    here = Path(__file__).resolve().parent
-    repo = here.parent / "urdf"
+    pkg = Path(__file__).resolve().parent.parent  # singav/
+    repo = pkg.parent / "urdf"
     if (repo / "paper6r.urdf").exists():
         return repo
-    installed = here / "_urdf"
-    if (installed / "paper6r.urdf").exists():
-        return installed
-    return repo
+    return pkg / "_urdf"

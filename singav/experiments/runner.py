@@ -21,16 +21,21 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from . import metrics, plots, scenarios
-from .params import preset
-from .simulate import LoopRun, PathRun, along_path, closed_loop
-from .solver import solvers as build_solvers
-from .trajectory import events as path_events
+from singav.arms.catalogue import load
+from singav.baselines.registry import solvers as build_solvers
+from singav.experiments import metrics, plots, scenarios
+from singav.experiments.simulate import LoopRun, PathRun, along_path, closed_loop
+from singav.experiments.trajectory import events as path_events
+from singav.params import preset
 
 Array = NDArray[np.float64]
 
 #: The paper's three methods (Fig. 4): direct inversion, DR, EDR (separated forms).
 PAPER_TRIO = ("sep-exact", "sep-dr", "sep-edr")
+
+#: Singular-region half-widths (ε1, ε2 in m, ε3) of the paper preset: the regions shaded in the
+#: figures and the animation.
+PAPER_EPS = preset("paper").eps
 
 #: Closed-loop settings used for every solver (section 4.2, simulated).
 LOOP = {"gain": (10.0, 10.0), "noise": (0.0, 0.0), "seed": 0, "limit": True,
@@ -141,9 +146,9 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
     eps = params.eps
     solvers = build_solvers(arm, solver_names)
     loop_kw = {**LOOP, **(loop or {})}
-    slow = ("qp", "sdls", "selective", "dls", "jparse", "direct", "servo")
+    # slowest solvers first, closed loop before path, so that the pool ends together
     tasks = sorted(((n, mode) for n in solvers for mode in modes),
-                   key=lambda t: (-(slow[::-1].index(t[0]) + 1) if t[0] in slow else 0,
+                   key=lambda t: (-getattr(solvers[t[0]], "nominal_call_us", 1.0),
                                   t[1] != "closed_loop"))
     bar = None
     if progress:
@@ -214,16 +219,12 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
 
 
 def _describe(s) -> dict[str, Any]:
+    """The solver's class and its own description (``describe()``), JSON-safe."""
     out: dict[str, Any] = {"class": type(s).__name__}
-    for k in ("reciprocal", "variant", "lambda_max", "epsilon", "gamma", "gamma_max",
-              "kappa_low", "kappa_hard", "lambda_", "plugin", "rcond"):
-        v = getattr(s, k, None)
-        if isinstance(v, (int, float, str)) and not isinstance(v, bool):
-            if isinstance(v, float) and not math.isfinite(v):
-                v = str(v)
-            out[k] = v
-    if hasattr(s, "params") and hasattr(s.params, "eps"):
-        out["damping"] = {"eps": list(s.params.eps), "lam0": list(s.params.lam0)}
+    for k, v in (s.describe() if hasattr(s, "describe") else {}).items():
+        if isinstance(v, float) and not math.isfinite(v):
+            v = str(v)
+        out[k] = v
     return out
 
 
@@ -264,8 +265,8 @@ def table_rows(summary: dict[str, Any]) -> list[list[str]]:
     return rows
 
 
-def write_outputs(res: Results, out: Path, *, animation: bool = True, log=sys.stderr) -> dict:
-    """Write summary.json, comparison.md/.csv, the figures (and animation.html) into ``out``."""
+def write_outputs(res: Results, out: Path) -> dict:
+    """Write summary.json, comparison.md/.csv and the figures into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t1 = time.perf_counter()
@@ -317,17 +318,15 @@ def write_outputs(res: Results, out: Path, *, animation: bool = True, log=sys.st
         f"{s['closed_loop_settings']['noise']} (m, rad) and velocity limits. '—': not "
         f"applicable (region not entered, or no failure).\n\n"
         + "\n".join(md) + "\n")
-    if animation:
-        t1 = time.perf_counter()
-        try:
-            write_animation(res, out / "animation.html")
-        except ImportError as exc:  # viz is optional at run time
-            print(f"animation skipped: {exc}", file=log)
-        s["stages_s"]["animation_s"] = time.perf_counter() - t1
+    write_summary(s, out)
+    return s
+
+
+def write_summary(s: dict[str, Any], out: Path) -> None:
+    """Write ``summary.json`` (finite numbers only) into ``out``."""
     if not metrics.finite_tree(s):
         raise AssertionError("summary.json would contain a non-finite number")
-    (out / "summary.json").write_text(json.dumps(s, indent=2, ensure_ascii=False) + "\n")
-    return s
+    (Path(out) / "summary.json").write_text(json.dumps(s, indent=2, ensure_ascii=False) + "\n")
 
 
 def _clip(res: Results, trio) -> float:
@@ -340,10 +339,8 @@ def _clip(res: Results, trio) -> float:
 
 
 def animation_inputs(res: Results, names=PAPER_TRIO):
-    """(arm, t, runs, desired) of the closed-loop runs of ``names`` for :func:`viz.animate`;
-    after a failure a run holds its last valid pose."""
-    from .loading import load
-
+    """(arm, t, runs, desired) of the closed-loop runs of ``names`` for
+    :func:`singav.viz.animate`; after a failure a run holds its last valid pose."""
     arm = load(res.summary["robot"])
     runs = {}
     for n in names:
@@ -355,11 +352,3 @@ def animation_inputs(res: Results, names=PAPER_TRIO):
             runs[n] = Q
     sc = scenarios.get(res.summary["scenario"]["name"])
     return arm, res.t, runs, sc.line().at(res.t).position
-
-
-def write_animation(res: Results, path: Path, names=PAPER_TRIO) -> Path:
-    """The closed-loop runs of ``names`` as a self-contained Meshcat page (``viz.animate``)."""
-    import viz
-
-    arm, t, runs, desired = animation_inputs(res, names)
-    return viz.animate(arm, t, runs, desired=desired, epsilon=preset("paper").eps, out=path)

@@ -21,11 +21,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate, kinematics
-from ._formulas import singular_factors
-from .arm import Arm
-from .exceptions import UnreachablePose
-from .kinematics import rot_x, rot_y, rot_z, wrap
+from singav import _validate, kinematics
+from singav._formulas import singular_factors
+from singav.arms.arm import Arm
+from singav.exceptions import UnreachablePose
+from singav.kinematics import rot_x, rot_y, rot_z, wrap
 
 Array = NDArray[np.float64]
 
@@ -225,10 +225,6 @@ def _wrist_given_th4(R3t_R: Array, th4: float) -> tuple[float, float]:
     return th5, math.atan2(N[1, 0], N[0, 0])
 
 
-def _r03(q: Array) -> Array:
-    return rot_z(q[0]) @ rot_x(-math.pi / 2) @ rot_z(q[1] + q[2])
-
-
 def _wrapf(x: float) -> float:
     return math.pi - (math.pi - x) % (2.0 * math.pi)
 
@@ -260,7 +256,7 @@ def _select(dh: kinematics.DH, sols: Array, prev: Array, pred: Array, R: Array,
     p3, p4 = float(pred[3]), float(pred[4])
     qw = min(wrists, key=lambda w: (round(abs(_wrapf(w[1] - p4)), 12), abs(_wrapf(w[0] - p3))))
     if abs(math.sin(qw[1])) < _WRIST_FREE:  # th4 ill-defined: continue it, re-solve th5, th6
-        th5, th6 = _wrist_given_th4(_r03(qa).T @ R, p3)
+        th5, th6 = _wrist_given_th4(kinematics.r03(qa).T @ R, p3)
         qw = np.array([p3, th5, th6])
     return np.concatenate([qa, qw])
 

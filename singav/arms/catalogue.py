@@ -7,16 +7,18 @@ from pathlib import Path
 
 import pinocchio as pin
 
-from .arm import Arm
-from .robots import DH_ROBOTS, robot_spec, urdf_dir
+from singav.arms.arm import Arm
+from singav.arms.from_urdf import from_urdf
+from singav.arms.puma import PumaDH
+from singav.arms.robots import DH_ROBOTS, robot_spec, urdf_dir
 
 
 def _load_dh(name: str) -> Arm:
     spec = robot_spec(name)
     path = urdf_dir() / f"{name}.urdf"
     model = pin.buildModelFromUrdf(str(path))
-    return Arm(name, model, "tool", path, dh=spec.dh, q_min=spec.q_min, q_max=spec.q_max,
-               qd_max=spec.qd_max)
+    return Arm(name, model, "tool", path, family=PumaDH(spec.dh), q_min=spec.q_min,
+               q_max=spec.q_max, qd_max=spec.qd_max)
 
 
 #: example-robot-data's Kinova Jaco2 (j2s6s200): URDF inside the example-robot-data wheel.
@@ -32,18 +34,11 @@ def jaco2_urdf_path() -> Path:
 
 
 def _load_jaco2() -> Arm:
-    from .pattern import from_urdf
-
     return from_urdf(jaco2_urdf_path(), JACO2_TOOL, name="jaco2")
 
 
 _LOADERS: dict[str, Callable[[], Arm]] = {n: (lambda n=n: _load_dh(n)) for n in DH_ROBOTS}
 _LOADERS["jaco2"] = _load_jaco2
-
-
-def register(name: str, loader: Callable[[], Arm]) -> None:
-    """Register a named arm loader (used for arms built from URDFs of other packages)."""
-    _LOADERS[name] = loader
 
 
 def robots() -> list[str]:

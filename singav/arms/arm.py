@@ -1,4 +1,4 @@
-"""The :class:`Arm`: a 6-DOF PUMA-pattern arm, its limits, its Pinocchio model and kinematics."""
+"""The :class:`Arm`: a 6-DOF arm, its limits, its Pinocchio model and its family."""
 
 from __future__ import annotations
 
@@ -8,25 +8,26 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate, kinematics
-from .exceptions import UnreachablePose
-from .kinematics import DH
-from .pattern import PumaPattern, axes_and_points
+from singav import _validate, kinematics
+from singav.arms.family import ArmFamily
+from singav.exceptions import UnreachablePose
+from singav.kinematics import DH
 
 Array = NDArray[np.float64]
 
 
 class Arm:
-    """A 6-DOF arm with the PUMA pattern (z1 ⊥ z2, z2 ∥ z3, spherical wrist).
+    """A 6-DOF arm of one arm family (:mod:`singav.arms.family`).
 
     Joint configurations ``q`` are the six joint angles (rad); twists are ``[v; w]`` of the tool
-    point in the base frame (m/s, rad/s). Arms with a DH table (:attr:`dh` not ``None``) use the
-    paper's closed forms; the Pinocchio :attr:`model` is built from the same URDF and serves as
-    the reference and for the baselines.
+    point in the base frame (m/s, rad/s). The family gives the kinematics, the singular factors
+    and the separated inverse; the Pinocchio :attr:`model` is built from the same URDF and serves
+    as the reference and for the baselines.
 
     Attributes:
         name: robot name.
-        dh: modified-DH lengths (m), or ``None`` for an arm built from a URDF only.
+        family: the :class:`~singav.arms.family.ArmFamily` serving the arm.
+        dh: the family's modified-DH lengths (m) if it has a DH table, else ``None``.
         q_min, q_max: joint position limits (rad), shape (6,).
         qd_max: joint velocity limits (rad/s), shape (6,).
         urdf_path: the URDF the model was built from.
@@ -40,21 +41,19 @@ class Arm:
         tool_frame: str,
         urdf_path: Path,
         *,
-        dh: DH | None = None,
+        family: ArmFamily,
         q_min: ArrayLike | None = None,
         q_max: ArrayLike | None = None,
         qd_max: ArrayLike | None = None,
         joint_ids: tuple[int, ...] | None = None,
-        pattern: PumaPattern | None = None,
     ) -> None:
+        if not isinstance(family, ArmFamily):
+            raise ValueError(f"{name}: family must be an ArmFamily, got {type(family).__name__}")
         self.name = name
+        self.family = family
         self.model = model
         self.data = model.createData()
         self.urdf_path = Path(urdf_path)
-        self.dh = dh
-        self.pattern = pattern
-        if dh is None and pattern is None:
-            raise ValueError(f"{name}: an Arm needs a DH table or a checked PUMA pattern")
         if not model.existFrame(tool_frame):
             raise ValueError(f"{urdf_path}: no frame named {tool_frame!r}")
         self.tool_frame = tool_frame
@@ -79,10 +78,15 @@ class Arm:
         if np.any(self.qd_max <= 0):
             raise ValueError(f"{name}: qd_max must be > 0")
 
-    # DH lengths (m); raise AttributeError-like ValueError for URDF-only arms
+    @property
+    def dh(self) -> DH | None:
+        """The family's modified-DH lengths (m), or ``None`` for a family without a DH table."""
+        return getattr(self.family, "dh", None)
+
+    # DH lengths (m); ValueError for arms whose family has no DH table
     def _dh(self) -> DH:
         if self.dh is None:
-            raise ValueError(f"{self.name} has no DH table (built from a URDF)")
+            raise ValueError(f"{self.name} has no DH table (family {self.family.name})")
         return self.dh
 
     a1 = property(lambda self: self._dh().a1, doc="a1 (m)")
@@ -93,7 +97,8 @@ class Arm:
     d6 = property(lambda self: self._dh().d6, doc="d6 (m)")
 
     def __repr__(self) -> str:
-        return f"Arm({self.name!r}, dh={self.dh}, urdf={self.urdf_path.name})"
+        return (f"Arm({self.name!r}, family={self.family.name!r}, dh={self.dh}, "
+                f"urdf={self.urdf_path.name})")
 
     # ------------------------------------------------------------------ Pinocchio side
     def to_pinocchio(self, q: ArrayLike) -> Array:
@@ -129,52 +134,26 @@ class Arm:
             pin.LOCAL_WORLD_ALIGNED,
         )
 
-    # ------------------------------------------------------------------ kinematics
+    # ------------------------------------------------------------------ kinematics (family)
     def fk(self, q: ArrayLike) -> pin.SE3:
-        """Tool frame in the base frame (eqs. 2-3; Pinocchio for URDF-only arms)."""
-        if self.dh is None:
-            return self.pin_fk(q)
-        return kinematics.fk(self.dh, q)
+        """Tool frame in the base frame (eqs. 2-3 for a DH arm)."""
+        return self.family.fk(self, q)
 
     def jacobian(self, q: ArrayLike) -> Array:
         """Geometric Jacobian (6x6) at the tool point, rows [v; w] in the base frame."""
-        if self.dh is None:
-            return self.pin_jacobian(q)
-        return kinematics.jacobian(self.dh, q)
+        return self.family.jacobian(self, q)
 
     def wrist_blocks(self, q: ArrayLike) -> tuple[Array, Array, Array]:
-        """Blocks (J11, J21, J22) of the wrist-point Jacobian (eqs. 10-11)."""
-        return kinematics.wrist_blocks(self._dh(), q)
+        """Blocks (J11, J21, J22) of the wrist-point Jacobian (eqs. 10-11; DH arms)."""
+        blocks = getattr(self.family, "wrist_blocks", None)
+        if blocks is None:
+            raise ValueError(f"{self.name}: wrist blocks need a DH table (family "
+                             f"{self.family.name})")
+        return blocks(self, q)
 
     def factors(self, q: ArrayLike) -> Array:
-        """Singular factors [k1, k2, k3] (eq. 14) in (m, m, 1).
-
-        For an arm built from a URDF, the coordinate-free factors k1 = z2·(z1 × r1),
-        k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6) (docs/derivations.md, section 7), which equal
-        eq. (14) on a DH arm.
-        """
-        if self.dh is not None:
-            return kinematics.factors(self.dh, q)
-        from ._formulas import EDR
-        from ._kernels import separated_cf
-
-        Z, P, pw, pe = self.geometry(q)
-        diag = np.empty(6)
-        separated_cf(Z, P, pw, pe, self.pattern.a2, np.zeros(6), np.ones(6), EDR, 0,
-                     np.empty(6), diag)
-        return diag[:3].copy()
-
-    def geometry(self, q: ArrayLike) -> tuple[Array, Array, Array, Array]:
-        """(Z, P, p_w, p_e): joint axes (6, 3) and points on them (6, 3), wrist centre and tool
-        point (m), in the base frame, from Pinocchio's joint placements."""
-        if self.pattern is None:
-            raise ValueError(f"{self.name} has no PUMA pattern geometry (built from DH)")
-        qp = self.to_pinocchio(q)
-        Z, P = axes_and_points(self.model, self.data, qp, self.pattern.joint_ids)
-        pin.updateFramePlacement(self.model, self.data, self.tool_frame_id)
-        pw = self.data.oMi[self.pattern.joint_ids[4]].act(self.pattern.wrist_local)
-        pe = self.data.oMf[self.tool_frame_id].translation.copy()
-        return Z, P, pw, pe
+        """Singular factors [k1, k2, k3] (eq. 14 for a DH arm), units ``family.factor_units``."""
+        return self.family.factors(self, q)
 
     @staticmethod
     def euler_zyx(R: ArrayLike) -> Array:
@@ -187,24 +166,12 @@ class Arm:
         return kinematics.rotation_zyx(angles)
 
     def ik(self, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
-        """All closed-form IK solutions (eq. 5), shape (n, 6); n = 0 if unreachable.
+        """IK solutions, shape (n, 6); n = 0 if unreachable.
 
-        For an arm built from a URDF (no DH table) the one solution that Newton's method reaches
-        from ``q_ref`` (default 0) to 1e-12, or none.
+        A DH arm gives all closed-form solutions (eq. 5); another family the one that Newton's
+        method reaches from ``q_ref`` (default 0) to 1e-12, or none.
         """
-        if self.dh is not None:
-            return kinematics.ik(self.dh, pose, q_ref)
-        if not isinstance(pose, pin.SE3):
-            raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
-        q = np.zeros(6) if q_ref is None else _validate.vector(q_ref, 6, "q_ref").copy()
-        for _ in range(100):
-            err = pin.log6(self.pin_fk(q).actInv(pose)).vector
-            if np.linalg.norm(err) < 1e-12:
-                return kinematics.wrap(q)[None, :]
-            J = pin.computeFrameJacobian(self.model, self.data, self.to_pinocchio(q),
-                                         self.tool_frame_id, pin.LOCAL)
-            q = q + np.linalg.solve(J.T @ J + 1e-12 * np.eye(6), J.T @ err)
-        return np.zeros((0, 6))
+        return self.family.ik(self, pose, q_ref)
 
     def within_limits(self, q: ArrayLike) -> bool:
         """Whether ``q`` lies within [q_min, q_max]."""

@@ -1,24 +1,22 @@
 """Comparison at matched cost: each damped baseline tuned to EDR's smoothness, then its accuracy.
 
-A method can look smoother or more accurate only because its damping is tuned differently. Here
-each SVD-based family is scanned over its damping parameter and, in each singular window of the
-paper path (the boundary touch and the wrist crossing), the member is chosen that is *at least
-as smooth as EDR there* — peak |q̈| along the reference path (rad/s², finite differences at the
-path's 1 ms) no larger than EDR's — and *most accurate* among those (RMS twist error in the
-window: linear for the boundary, angular for the wrist). ``python -m singav.matched`` prints the
-table; docs/reproduction.md shows it.
-"""
+A method can look smoother or more accurate only because its damping is tuned differently. Here each
+SVD-based family is scanned over its damping parameter and, in each singular window of the paper
+path (the boundary touch and the wrist crossing), the member is chosen that is *at least as smooth
+as EDR there* — peak |q̈| along the reference path (rad/s², finite differences at the path's 1 ms)
+no larger than EDR's — and *most accurate* among those (RMS twist error in the window: linear for
+the boundary, angular for the wrist). ``singav matched`` prints the table; docs/reproduction.md
+shows it."""
 
 from __future__ import annotations
 
-import sys
 from typing import Any
 
 import numpy as np
 
-from . import scenarios
-from .simulate import along_path
-from .solver import solvers as build_solvers
+from singav.baselines.registry import solvers as build_solvers
+from singav.experiments import scenarios
+from singav.experiments.simulate import along_path
 
 #: (label, constructor keyword, scanned values): λ_max = ε for DLS and selective damping, as
 #: their defaults.
@@ -32,7 +30,7 @@ WINDOWS = {"boundary touch": ((2.8, 3.8), "linear"), "wrist crossing": ((13.5, 1
 
 
 def _build(arm, family: str, value: float):
-    from baselines import DLS, JParse, SelectiveDamping
+    from singav.baselines import DLS, JParse, SelectiveDamping
 
     if family == "dls":
         return DLS(arm, lambda_max=value, epsilon=value)
@@ -93,12 +91,3 @@ def markdown(tab: dict[str, Any]) -> str:
             lines.append(f"| {name} | {r['parameter']} | {r['peak_acc']:.4g} | {r['error']:.4g} |")
         lines.append("")
     return "\n".join(lines)
-
-
-def main() -> int:
-    print(markdown(matched_table()))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,4 @@
-"""Time and check every CasADi QP plugin on the baseline QP: ``python -m baselines.bench_qp``.
+"""Time and check every CasADi QP plugin on the baseline QP: ``singav qp-plugins``.
 
 For each arm and plugin, over ``n`` random configurations (default λ = 1e-3, no ``dt``):
 
@@ -14,16 +14,14 @@ For each arm and plugin, over ``n`` random configurations (default λ = 1e-3, no
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import casadi as ca
 import numpy as np
 
 import singav
-
-from .casadi_qp import PLUGINS, CasadiQP
-from .dls import dls_rates
+from singav.baselines.casadi_qp import PLUGINS, CasadiQP
+from singav.baselines.dls import dls_rates
 
 
 def bench(arm: singav.Arm, plugin: str, n: int, seed: int = 0) -> dict[str, float]:
@@ -63,22 +61,20 @@ def bench(arm: singav.Arm, plugin: str, n: int, seed: int = 0) -> dict[str, floa
             "err": err_good, "err_all": err_all, "viol": viol, "fail": fails}
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Print the table for both shipped arms."""
-    p = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    p.add_argument("-n", type=int, default=1000, help="problems per arm and plugin")
-    p.add_argument("--plugins", nargs="*", default=list(PLUGINS))
-    args = p.parse_args(argv)
+def print_table(n: int = 1000, plugins: list[str] | None = None) -> None:
+    """Print the table for both shipped DH arms (``singav qp-plugins``)."""
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    plugins = list(PLUGINS) if plugins is None else plugins
+    unknown = [p for p in plugins if p not in PLUGINS]
+    if unknown:
+        raise ValueError(f"unknown QP plugin(s) {unknown}; known: {', '.join(PLUGINS)}")
     print(f"{'arm':8} {'plugin':8} {'call µs':>8} {'solve µs':>8} {'err':>8} {'err all':>8} "
           f"{'viol':>8} {'fail':>5}", flush=True)
     for name in ("paper6r", "puma560"):
         arm = singav.load(name)
-        for plugin in args.plugins:
-            r = bench(arm, plugin, args.n)
+        for plugin in plugins:
+            r = bench(arm, plugin, n)
             print(f"{name:8} {plugin:8} {r['call_us']:8.1f} {r['solve_us']:8.1f} "
                   f"{r['err']:8.1e} {r['err_all']:8.1e} {r['viol']:8.1e} {r['fail']:5d}",
                   flush=True)
-
-
-if __name__ == "__main__":
-    main()

@@ -1,0 +1,97 @@
+"""The registry of every solver singav compares: the paper's method in its variants, then the
+baselines. Adding a baseline is its module plus one line in :data:`BASELINES`.
+
+Every entry builds a :class:`singav.VelocitySolver` for an arm. Each solver describes itself
+(``describe()``, ``bench_calls``, ``nominal_call_us``), so the experiment harness and the
+benchmark need no solver names of their own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+
+from singav.baselines.casadi_qp import CasadiQP
+from singav.baselines.direct import DirectInverse
+from singav.baselines.dls import DLS
+from singav.baselines.jparse import JParse
+from singav.baselines.sdls import SDLS
+from singav.baselines.selective import SelectiveDamping
+from singav.baselines.servo import ServoScaling
+
+from singav.arms.arm import Arm
+from singav.params import DampingParams
+from singav.separation import SeparationSolver
+from singav.solver import VelocitySolver
+
+SolverFactory = Callable[[Arm], VelocitySolver]
+
+#: The paper's method: registry name → (reciprocal, variant) of :class:`SeparationSolver`.
+SEPARATION: dict[str, tuple[str, str]] = {
+    "sep-exact": ("exact", "paper"),
+    "sep-dr": ("dr", "paper"),
+    "sep-edr": ("edr", "paper"),
+    "sep-dr-dir": ("dr", "direction"),
+    "sep-edr-dir": ("edr", "direction"),
+}
+
+#: The baselines: registry name → class, built with its documented defaults.
+BASELINES: dict[str, Callable[[Arm], VelocitySolver]] = {
+    "direct": DirectInverse,
+    "dls": DLS,
+    "selective": SelectiveDamping,
+    "sdls": SDLS,
+    "qp": CasadiQP,
+    "jparse": JParse,
+    "servo": ServoScaling,
+}
+
+
+def solver_factories(params: str | DampingParams = "paper") -> dict[str, SolverFactory]:
+    """Every solver by registry name: the separation variants with the damping ``params`` (a
+    preset name or :class:`~singav.DampingParams`), then the baselines."""
+    out: dict[str, SolverFactory] = {
+        name: (lambda arm, r=r, v=v: SeparationSolver(arm, reciprocal=r, params=params,
+                                                      variant=v))
+        for name, (r, v) in SEPARATION.items()}
+    out.update(BASELINES)
+    return out
+
+
+def names() -> list[str]:
+    """Registry names of every solver, in registry order."""
+    return [*SEPARATION, *BASELINES]
+
+
+def _as_names(names_: str | Iterable[str] | None) -> list[str] | None:
+    if names_ is None:
+        return None
+    if isinstance(names_, str):
+        return [names_]
+    try:
+        out = list(names_)
+    except TypeError:
+        raise ValueError(f"solver names must be a name or a list of names, got "
+                         f"{type(names_).__name__}") from None
+    if not all(isinstance(n, str) for n in out):
+        raise ValueError(f"solver names must be strings, got {out!r}")
+    return out
+
+
+def solvers(arm: Arm, names: str | Iterable[str] | None = None,
+            params: str | DampingParams = "paper") -> dict[str, VelocitySolver]:
+    """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
+    separation solvers use the damping ``params`` (default: the "paper" preset).
+
+    Raises:
+        ValueError: for an unknown solver name, listing the known ones, or an ``arm`` that is
+            not a :class:`singav.Arm`.
+    """
+    if not isinstance(arm, Arm):
+        raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
+    fac = solver_factories(params)
+    wanted = _as_names(names)
+    wanted = list(fac) if wanted is None else wanted
+    unknown = [n for n in wanted if n not in fac]
+    if unknown:
+        raise ValueError(f"unknown solver(s) {unknown}; known: {', '.join(fac)}")
+    return {n: fac[n](arm) for n in wanted}

@@ -1,0 +1,154 @@
+"""Flop counts of one separated step, by running the kernels in pure Python with a counting
+float, beside a textbook count for DLS-SVD."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from singav import kinematics
+
+#: Golub & Van Loan, Matrix Computations (4th ed., Fig. 8.6.1; 3rd ed. Table 5.4.1): the
+#: Golub-Kahan-Reinsch SVD of an m x n matrix costs ≈ 4m²n + 8mn² + 9n³ flops for U, Σ and V.
+SVD_FORMULA = "4 m^2 n + 8 m n^2 + 9 n^3 (Golub & Van Loan, Golub-Kahan-Reinsch, U, S, V)"
+#: geometric Jacobian of a 6R arm from chained transforms: per joint a 3x3 rotation product
+#: (27 mul + 18 add) and a position update R p + t (9 mul + 9 add), 6 joints; plus 6 columns
+#: z_i x (p_e - p_i) (3 sub + 6 mul + 3 sub); one sin/cos pair per joint.
+JACOBIAN_FLOPS = 6 * (45 + 18) + 6 * 12
+JACOBIAN_TRIG = 12
+#: DLS product q̇ = V diag(σ/(σ² + λ²)) Uᵀ ẋ: Uᵀ ẋ (36 mul + 30 add), gains (6 x mul, add,
+#: div), scaling (6 mul), V (...) (36 mul + 30 add), schedule (≈ 4).
+PRODUCT_FLOPS = 66 + 18 + 6 + 66 + 4
+
+
+# ----------------------------------------------------------------------------- flop counts
+class _Count:
+    """Tally of the operations of one run."""
+
+    def __init__(self) -> None:
+        self.ops: dict[str, int] = {}
+
+    def add(self, op: str) -> None:
+        self.ops[op] = self.ops.get(op, 0) + 1
+
+
+_TALLY = _Count()
+
+
+class CountingFloat(float):
+    """A float that tallies + - * / (and neg, abs, comparisons separately) into ``_TALLY``."""
+
+    def _op(self, name: str, value: float) -> CountingFloat:
+        _TALLY.add(name)
+        return CountingFloat(value)
+
+    def __add__(self, o): return self._op("add", float(self) + float(o))  # noqa: E704
+    def __radd__(self, o): return self._op("add", float(o) + float(self))  # noqa: E704
+    def __sub__(self, o): return self._op("sub", float(self) - float(o))  # noqa: E704
+    def __rsub__(self, o): return self._op("sub", float(o) - float(self))  # noqa: E704
+    def __mul__(self, o): return self._op("mul", float(self) * float(o))  # noqa: E704
+    def __rmul__(self, o): return self._op("mul", float(o) * float(self))  # noqa: E704
+    def __truediv__(self, o): return self._op("div", float(self) / float(o))  # noqa: E704
+    def __rtruediv__(self, o): return self._op("div", float(o) / float(self))  # noqa: E704
+    def __neg__(self): return self._op("neg", -float(self))  # noqa: E704
+    def __pos__(self): return self  # noqa: E704
+    def __abs__(self): return self._op("abs", abs(float(self)))  # noqa: E704
+
+    def _cmp(self, o, f):
+        _TALLY.add("cmp")
+        return f(float(self), float(o))
+
+    def __lt__(self, o): return self._cmp(o, float.__lt__)  # noqa: E704
+    def __le__(self, o): return self._cmp(o, float.__le__)  # noqa: E704
+    def __gt__(self, o): return self._cmp(o, float.__gt__)  # noqa: E704
+    def __ge__(self, o): return self._cmp(o, float.__ge__)  # noqa: E704
+    def __eq__(self, o): return self._cmp(o, float.__eq__)  # noqa: E704
+    def __ne__(self, o): return self._cmp(o, float.__ne__)  # noqa: E704
+    __hash__ = float.__hash__
+
+
+class _CountingMath:
+    """Stand-in for ``math``: sqrt counts as a flop, sin/cos/exp/expm1 as function calls."""
+
+    def __getattr__(self, name: str) -> Any:
+        real = getattr(math, name)
+        if not callable(real):
+            return real
+
+        def f(*args):
+            _TALLY.add("isfinite" if name == "isfinite" else name)
+            r = real(*(float(a) for a in args))
+            return CountingFloat(r) if isinstance(r, float) else r
+        return f
+
+
+def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
+               variant: str = "paper") -> dict[str, Any]:
+    """Operations of one closed-form step (``_dh_rates``) at ``q``, counted in pure Python.
+
+    The module globals of :mod:`singav._kernels` and :mod:`singav._formulas` are patched for
+    the duration of the count: ``math`` by a counting stand-in and every compiled function by
+    its ``py_func``, so the inner calls run (and count) in Python too. The rates are checked to
+    equal the compiled kernel's bit for bit.
+    """
+    from numba.core.registry import CPUDispatcher
+
+    from singav import _formulas, _kernels
+    from singav.separation import SeparationSolver
+
+    s = SeparationSolver(arm, kind, variant=variant)
+    saved: list[tuple[Any, str, Any]] = []
+    for mod in (_kernels, _formulas):
+        for name, obj in list(vars(mod).items()):
+            if isinstance(obj, CPUDispatcher):
+                saved.append((mod, name, obj))
+                setattr(mod, name, obj.py_func)
+        saved.append((mod, "math", mod.math))
+        mod.math = _CountingMath()
+    _TALLY.ops = {}
+    try:
+        c = [CountingFloat(x) for x in s._c]
+        out, diag = [0.0] * 6, [0.0] * 6
+        status = _kernels._dh_rates([CountingFloat(x) for x in q],
+                                    [CountingFloat(x) for x in twist], c, out, diag)
+        ops = dict(_TALLY.ops)
+    finally:
+        for mod, name, obj in saved:
+            setattr(mod, name, obj)
+    ref = s.joint_velocity(np.asarray(q, float), np.asarray(twist, float))
+    flops = sum(ops.get(k, 0) for k in ("add", "sub", "mul", "div", "sqrt"))
+    calls = {k: v for k, v in ops.items() if k in ("sin", "cos", "exp", "expm1", "log")}
+    return {"status": int(status), "flops": flops, "ops": ops, "function_calls": calls,
+            "function_calls_total": sum(calls.values()), "factors": [float(x) for x in diag[:3]],
+            "active": [bool(x > 0) for x in diag[3:]],
+            "equals_compiled": bool(np.array_equal(np.array(out, float), ref))}
+
+
+def inside_configuration(arm: Any, frac: float = 0.5) -> np.ndarray:
+    """A configuration with k_i = frac·ε_i for all three factors (inside every region)."""
+    from singav.params import resolve
+
+    eps = resolve("paper", arm).eps
+    q0 = np.array([0.3, 0.0, 0.0, 0.4, 0.0, -0.2])
+    return kinematics.with_factors(arm.dh, q0, *(frac * e for e in eps))
+
+
+def bench_flops(arm: Any) -> dict[str, Any]:
+    """Counted closed-form step inside/outside the regions vs the textbook DLS-SVD count."""
+    tw = np.array([0.1, -0.05, 0.08, 0.2, -0.1, 0.3])
+    q_in = inside_configuration(arm)
+    q_out = np.array([0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
+    inside, outside = count_step(arm, q_in, tw), count_step(arm, q_out, tw)
+    m = n = 6
+    svd = 4 * m * m * n + 8 * m * n * n + 9 * n**3
+    dls = JACOBIAN_FLOPS + svd + PRODUCT_FLOPS
+    return {"kernel": "_dh_rates, EDR, paper variant", "inside": inside, "outside": outside,
+            "q_inside": q_in.tolist(), "q_outside": q_out.tolist(),
+            "svd_formula": SVD_FORMULA, "svd_flops": svd, "jacobian_flops": JACOBIAN_FLOPS,
+            "jacobian_trig": JACOBIAN_TRIG, "product_flops": PRODUCT_FLOPS,
+            "dls_flops": dls,
+            "ratio_inside": dls / inside["flops"], "ratio_outside": dls / outside["flops"]}
+
+

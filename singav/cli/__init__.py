@@ -1,0 +1,78 @@
+"""The ``singav`` command line: one module per subcommand, each with ``add_arguments(parser)``
+and ``run(args)``.
+
+Only the chosen subcommand's work is imported: building the parser imports the light CLI
+modules alone, so ``singav --help`` does not load Meshcat, CasADi or matplotlib. A mistake on
+the command line or in the input (an unknown name, a value out of range, a file that cannot be
+written) is answered in one line with exit status 2; ``--debug`` shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+#: (subcommand, module under singav.cli, one-line help).
+COMMANDS: list[tuple[str, str, str]] = [
+    ("robots", "robots", "list the known robots and their singular factors at a pose"),
+    ("reproduce", "reproduce",
+     "run the paper's scenario for every solver: summary.json, figures, comparison table"),
+    ("compare", "compare", "run a stored scenario for every (or some) solver(s)"),
+    ("stats", "stats", "every solver along seeded random lines through singular configurations"),
+    ("matched", "matched",
+     "compare the SVD-based baselines with EDR at matched smoothness (paper scenario)"),
+    ("bench", "bench", "time every solver side by side; separation batch, JIT, flop counts"),
+    ("qp-plugins", "qp_plugins", "time and check every CasADi QP plugin on the baseline QP"),
+    ("animate", "animate", "write a self-contained Meshcat page of closed-loop runs"),
+    ("view", "view", "show the animation in a live Meshcat viewer (127.0.0.1)"),
+    ("urdf", "urdf", "regenerate (or --check) the shipped URDFs from their DH tables"),
+    ("scenarios", "scenarios", "list the stored scenarios or reconstruct their poses"),
+]
+
+
+def _version() -> str:
+    from singav import __version__
+
+    return __version__
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand (imports only the CLI modules)."""
+    parser = argparse.ArgumentParser(
+        prog="singav",
+        description="Singularity separation + exponential damped reciprocal for 6-DOF arms "
+        "(Cui et al., China Mechanical Engineering 28(11), 2017).",
+    )
+    parser.add_argument("--version", action="version", version=f"singav {_version()}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of an error instead of one line")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, module, help_ in COMMANDS:
+        p = sub.add_parser(name, help=help_, description=help_,
+                           formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        p.set_defaults(_module=module)
+        importlib.import_module(f"singav.cli.{module}").add_arguments(p)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``singav`` command line; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    from singav.exceptions import SingavError
+
+    try:
+        return int(importlib.import_module(f"singav.cli.{args._module}").run(args) or 0)
+    except (ValueError, SingavError, OSError) as exc:
+        if args.debug:
+            raise
+        print(f"singav {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

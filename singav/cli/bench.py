@@ -1,0 +1,32 @@
+"""``singav bench``: every solver timed side by side; separation batch, JIT, flop counts."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Options of ``singav bench``."""
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--quick", action="store_true",
+                   help="tiny repetition counts (smoke test; numbers only indicative)")
+    p.add_argument("--calls", type=int, default=None,
+                   help="timed calls per solver (default: the solver's own bench_calls)")
+    p.add_argument("--seed", type=int, default=0, help="seed of configurations and twists")
+    p.add_argument("--no-jit", action="store_true",
+                   help="skip the JIT measurement (two fresh subprocesses)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark and print its report (or JSON)."""
+    import json
+
+    from singav.bench.report import format_report, json_safe
+    from singav.bench.suite import run_all
+
+    r = run_all(quick=args.quick, seed=args.seed, jit=not args.no_jit, calls=args.calls)
+    if args.json:
+        print(json.dumps(json_safe(r), indent=1, allow_nan=False))
+    else:
+        print(format_report(r))
+    return 0

@@ -1,0 +1,155 @@
+"""Named test paths: the paper's section 4.1 line (reconstructed) and scenarios it lacks.
+
+Each scenario is a straight line in the eq. (4) pose coordinates x = (alpha, beta, gamma, Px,
+Py, Pz) (rad, m) from ``x0`` to ``xe`` with the trapezoidal time scaling (tf, ts), sampled at
+``dt``, and the initial joint configuration ``q0`` of the IK branch it is tracked on. The poses
+are data (``singav/data/scenarios.json``), each with its provenance: the paper's x0, xe are
+lost, so every pose here is *reconstructed* by the construction described in the entry's
+``construction`` field (``docs/scenarios.md``) and reproduced by :func:`reconstruct`.
+
+Reproduce the stored poses (prints JSON; ``--write`` updates the data file)::
+
+    singav scenarios --reconstruct [NAME ...] [--write]
+
+(:mod:`singav.experiments.reconstruct`); random lines through singular configurations are in
+:mod:`singav.experiments.random_lines`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from functools import cache
+from importlib import resources
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from singav import kinematics
+from singav.arms.arm import Arm
+from singav.arms.catalogue import load, robots
+from singav.exceptions import UnreachablePose
+from singav.experiments.trajectory import (
+    StraightLine,
+    Trajectory,
+    track_ik,
+    trapezoid,
+)
+
+Array = NDArray[np.float64]
+
+_DATA = "scenarios.json"
+
+
+class Scenario(NamedTuple):
+    """A straight-line test path (see the module docstring). Units: rad, m, s.
+
+    name, robot (a :func:`singav.load` name), x0, xe (6,), tf, ts, dt (s), q0 (6,) the start of
+    the tracked IK branch, description, provenance ("reconstructed: ..." or "generated: ..."),
+    expected (the properties the path was built to have), construction (how it was built).
+    """
+
+    name: str
+    robot: str
+    x0: Array
+    xe: Array
+    tf: float
+    ts: float
+    dt: float
+    q0: Array
+    description: str
+    provenance: str
+    expected: dict[str, Any]
+    construction: dict[str, Any]
+
+    def line(self) -> StraightLine:
+        """The pose line (evaluate it at any time with ``.at(t)``)."""
+        return StraightLine(self.x0, self.xe, self.tf, self.ts)
+
+    def trajectory(self, dt: float | None = None) -> Trajectory:
+        """The path sampled every ``dt`` (default: the scenario's own dt)."""
+        return self.line().sample(self.dt if dt is None else dt)
+
+    def available(self) -> bool:
+        """Whether singav can load the scenario's robot."""
+        return self.robot in robots()
+
+    def arm(self) -> Arm:
+        """The scenario's robot (:func:`singav.load`)."""
+        return load(self.robot)
+
+    def track(self, arm: Arm | None = None, dt: float | None = None) -> tuple[Trajectory, Array]:
+        """(trajectory, joint path) on the scenario's IK branch (:func:`track_ik` from q0)."""
+        arm = self.arm() if arm is None else arm
+        traj = self.trajectory(dt)
+        return traj, track_ik(arm, traj, self.q0)
+
+
+@cache
+def _table() -> dict[str, Any]:
+    return json.loads(resources.files("singav.data").joinpath(_DATA).read_text())
+
+
+def _from_entry(name: str, e: dict[str, Any]) -> Scenario:
+    return Scenario(name, e["robot"], np.array(e["x0"], float), np.array(e["xe"], float),
+                    float(e["tf"]), float(e["ts"]), float(e["dt"]), np.array(e["q0"], float),
+                    e["description"], e["provenance"], dict(e.get("expected", {})),
+                    dict(e.get("construction", {})))
+
+
+def names() -> list[str]:
+    """Names of the stored scenarios."""
+    return [k for k in _table() if not k.startswith("_")]
+
+
+def get(name: str) -> Scenario:
+    """The stored scenario ``name``.
+
+    Raises:
+        ValueError: for an unknown name, listing the known ones.
+    """
+    tab = _table()
+    if name.startswith("_") or name not in tab:
+        raise ValueError(f"unknown scenario {name!r}; known scenarios: {', '.join(names())}")
+    return _from_entry(name, tab[name])
+
+
+# --------------------------------------------------------------------------- shared helpers
+def s_at(t: float, tf: float, ts: float) -> float:
+    """Path parameter s ∈ [0, 1] of the trapezoid at time ``t`` (s)."""
+    return float(trapezoid(np.array([t]), tf, ts).s[0])
+
+
+def branch_start(arm: Arm, line: StraightLine, dt: float, t_star: float,
+                q_star: ArrayLike) -> Array | None:
+    """The IK solution at x0 whose tracked branch passes through ``q_star`` (joints 2, 3 and
+    th1 mod π) at ``t_star``; ``None`` if none does. Prefers th5 > 0 at the start."""
+    traj = line.sample(dt)
+    i = int(np.argmin(np.abs(traj.t - t_star)))
+    cands = arm.ik(traj.pose(0))
+    cands = sorted(cands, key=lambda c: -c[4])
+    for c in cands:
+        try:
+            c = arm.nearest_solution(c[None, :], np.zeros(6))
+            Q = track_ik(arm, traj, c)
+        except UnreachablePose:
+            continue
+        dq = kinematics.wrap(Q[i, :3] - np.asarray(q_star)[:3])
+        dq[0] = min(abs(dq[0]), abs(kinematics.wrap(dq[0] + math.pi)))
+        if np.max(np.abs(dq)) < 0.05:
+            return c
+    return None
+
+
+def t_of_s(s: float, tf: float, ts: float) -> float:
+    """Inverse of the trapezoid s(t)."""
+    v = 1.0 / (tf - ts)
+    a = v / ts
+    if s < 0.5 * a * ts * ts:
+        return math.sqrt(2.0 * s / a)
+    if s > 1.0 - 0.5 * a * ts * ts:
+        return tf - math.sqrt(2.0 * (1.0 - s) / a)
+    return s / v + 0.5 * ts
+
+
