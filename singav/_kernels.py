@@ -85,7 +85,7 @@ def _dh_rates(q, tw, c, out, diag):
     s23, c23 = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3  # angle addition: two trig calls fewer
     s4, c4 = math.sin(q[3]), math.cos(q[3])
     s5, c5 = math.sin(q[4]), math.cos(q[4])
-    k1, k2, k3 = factors_from_trig(a1, a2, a3, d4, c2, s3, c3, s23, c23, s5)
+    k1, k2, k3 = factors_from_trig(a1, a2, a3, d4, c2, s3, c3, s23, c23, s5)  # eq. (14)
     # eq. (15): the twist in frame {3}, 3v = 0R3^T v, 0R3 = Rz(th1) Rx(-90°) Rz(th23)
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
     t = c1 * vx + s1 * vy
@@ -179,7 +179,7 @@ def separated_cf(Z, P, pw, pe, a2, tw, p, kind, variant, out, diag):
     if not _finite6(tw):
         return 1
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
-    # v_w = v_e - w x (pe - pw)
+    # eq. (15) coordinate-free: the wrist-centre velocity v_w = v_e - w x (pe - pw)
     cx, cy, cz = _cross(wx, wy, wz, pe[0] - pw[0], pe[1] - pw[1], pe[2] - pw[2])
     vx, vy, vz = vx - cx, vy - cy, vz - cz
     z1x, z1y, z1z = Z[0, 0], Z[0, 1], Z[0, 2]
@@ -188,12 +188,13 @@ def separated_cf(Z, P, pw, pe, a2, tw, p, kind, variant, out, diag):
     r1x, r1y, r1z = pw[0] - P[0, 0], pw[1] - P[0, 1], pw[2] - P[0, 2]
     r2x, r2y, r2z = pw[0] - P[1, 0], pw[1] - P[1, 1], pw[2] - P[1, 2]
     r3x, r3y, r3z = pw[0] - P[2, 0], pw[1] - P[2, 1], pw[2] - P[2, 2]
-    # shoulder: thd1 = z2·v_w / D1, D1 = z2·(z1 × r1) = k1
+    # eqs. (16), (24) coordinate-free: shoulder thd1 = z2·v_w / D1, D1 = z2·(z1 × r1) = k1
     b1x, b1y, b1z = _cross(z1x, z1y, z1z, r1x, r1y, r1z)
     k1 = z2x * b1x + z2y * b1y + z2z * b1z
     thd1 = _rho(kind, k1, p[0], p[1], diag, 0) * (z2x * vx + z2y * vy + z2z * vz)
     vpx, vpy, vpz = vx - thd1 * b1x, vy - thd1 * b1y, vz - thd1 * b1z
-    # elbow: c2 = z2 × r2, c3 = z3 × r3, D2 = z2·(c2 × c3) = z2·(r2 × r3) (z3·z2)
+    # eqs. (17)-(18), (24) coordinate-free: elbow c2 = z2 × r2, c3 = z3 × r3,
+    # D2 = z2·(c2 × c3) = z2·(r2 × r3) (z3·z2)
     c2x, c2y, c2z = _cross(z2x, z2y, z2z, r2x, r2y, r2z)
     c3x, c3y, c3z = _cross(z3x, z3y, z3z, r3x, r3y, r3z)
     ux, uy, uz = P[2, 0] - P[1, 0], P[2, 1] - P[1, 1], P[2, 2] - P[1, 2]
@@ -216,8 +217,8 @@ def separated_cf(Z, P, pw, pe, a2, tw, p, kind, variant, out, diag):
         n2 = c3x * c3x + c3y * c3y + c3z * c3z
         thd3 = ((vpx * c3x + vpy * c3y + vpz * c3z)
                 - (c2x * c3x + c2y * c3y + c2z * c3z) * thd2) / n2
-    # wrist: w_r = w - thd1 z1 - thd2 z2 - thd3 z3; thd4 = w_r·(z5 × z6)/D3, D3 = z4·(z5 × z6)
-    # = -k3
+    # eqs. (19)-(21), (24) coordinate-free: wrist w_r = w - thd1 z1 - thd2 z2 - thd3 z3;
+    # thd4 = w_r·(z5 × z6)/D3, D3 = z4·(z5 × z6) = -k3
     wrx = wx - thd1 * z1x - thd2 * z2x - thd3 * z3x
     wry = wy - thd1 * z1y - thd2 * z2y - thd3 * z3y
     wrz = wz - thd1 * z1z - thd2 * z2z - thd3 * z3z
@@ -239,8 +240,3 @@ def separated_cf(Z, P, pw, pe, a2, tw, p, kind, variant, out, diag):
     if not _finite6(out):
         return 2
     return 0
-
-
-def empty_diag(n: int | None = None) -> np.ndarray:
-    """Scratch array for the diagnostics [k1, k2, k3, λ1, λ2, λ3]."""
-    return np.empty(6) if n is None else np.empty((n, 6))

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 import singav
-
-DH_ARMS = ("paper6r", "puma560")
+from singav.arms.robots import DH_ROBOTS as DH_ARMS
 
 
 @pytest.fixture(scope="session", params=DH_ARMS)

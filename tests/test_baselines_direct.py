@@ -8,7 +8,6 @@ from conftest import singular_configuration
 from singav.baselines import DirectInverse
 from singav.baselines.direct import direct_rates
 from test_baselines_support import (
-    BAD_VECTORS,
     SINGULAR_CASES,
     assert_equals_solve,
     regular_configurations,
@@ -51,15 +50,6 @@ def test_threshold_is_relative_to_sigma_max():
     assert np.all(np.isfinite(direct_rates(J2, np.ones(6))))
     with pytest.raises(singav.SingularConfiguration):
         direct_rates(np.zeros((6, 6)), np.ones(6))
-
-
-@pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
-def test_bad_inputs_raise_value_error(paper6r, bad):
-    solver = DirectInverse(paper6r)
-    with pytest.raises(ValueError):
-        solver.joint_velocity(bad, np.zeros(6))
-    with pytest.raises(ValueError):
-        solver.joint_velocity(np.zeros(6), bad)
 
 
 def test_bad_jacobian_and_parameters(paper6r):

@@ -9,7 +9,6 @@ from singav.baselines import DLS
 from singav.baselines._base import damping_schedule
 from singav.baselines.dls import EPSILON, LAMBDA_MAX, dls_rates
 from test_baselines_support import (
-    BAD_VECTORS,
     SINGULAR_CASES,
     assert_equals_solve,
     regular_configurations,
@@ -86,15 +85,6 @@ def test_constant_lambda_is_epsilon_inf(paper6r):
 def test_defaults(paper6r):
     s = DLS(paper6r)
     assert (s.lambda_max, s.epsilon, s.name) == (LAMBDA_MAX, EPSILON, "dls")
-
-
-@pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
-def test_bad_inputs_raise_value_error(paper6r, bad):
-    solver = DLS(paper6r)
-    with pytest.raises(ValueError):
-        solver.joint_velocity(bad, np.zeros(6))
-    with pytest.raises(ValueError):
-        solver.joint_velocity(np.zeros(6), bad)
 
 
 @pytest.mark.parametrize("kw", [{"lambda_max": -0.1}, {"lambda_max": np.nan},

@@ -8,7 +8,6 @@ from conftest import singular_configuration
 from singav.baselines import JParse
 from singav.baselines.jparse import GAMMA, jparse_matrix, jparse_rates
 from test_baselines_support import (
-    BAD_VECTORS,
     SINGULAR_CASES,
     assert_equals_solve,
     regular_configurations,
@@ -85,15 +84,6 @@ def test_defaults(paper6r):
     assert (s.gamma, s.gain_position, s.gain_angular, s.name) == (0.1, 1.0, 1.0, "jparse")
     assert JParse(paper6r, singular_direction_gain=2.0).gain_angular == 2.0
     assert JParse(paper6r, singular_direction_gain_angular=3.0).gain_angular == 3.0
-
-
-@pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
-def test_bad_inputs_raise_value_error(paper6r, bad):
-    solver = JParse(paper6r)
-    with pytest.raises(ValueError):
-        solver.joint_velocity(bad, np.zeros(6))
-    with pytest.raises(ValueError):
-        solver.joint_velocity(np.zeros(6), bad)
 
 
 @pytest.mark.parametrize("kw", [{"gamma": 0.0}, {"gamma": 1.0}, {"gamma": -0.1},

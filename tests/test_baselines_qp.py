@@ -9,7 +9,6 @@ from conftest import singular_configuration
 from singav.baselines import DLS, CasadiQP
 from singav.baselines.casadi_qp import LAMBDA, PLUGIN, qp_matrices
 from test_baselines_support import (
-    BAD_VECTORS,
     SINGULAR_CASES,
     regular_configurations,
     synthetic,
@@ -170,14 +169,6 @@ def test_other_plugins(puma560, plugin):
 def test_defaults(paper6r, qps):
     s = qps["paper6r"]
     assert (s.plugin, s.lambda_, s.dt, s.name) == (PLUGIN, LAMBDA, None, "qp")
-
-
-@pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
-def test_bad_inputs_raise_value_error(paper6r, qps, bad):
-    with pytest.raises(ValueError):
-        qps["paper6r"].joint_velocity(bad, np.zeros(6))
-    with pytest.raises(ValueError):
-        qps["paper6r"].joint_velocity(np.zeros(6), bad)
 
 
 @pytest.mark.parametrize("kw", [{"plugin": "hpipm"}, {"plugin": "nonexistent"},

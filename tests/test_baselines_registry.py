@@ -1,4 +1,4 @@
-"""The registry baselines.ALL and the shared interface of every baseline."""
+"""The solver registry and the contract every registered solver keeps."""
 
 from __future__ import annotations
 
@@ -28,14 +28,33 @@ def test_each_builds_and_satisfies_the_protocol(arm, name):
     assert repr(s).startswith(type(s).__name__)
 
 
-@pytest.mark.parametrize("name", NAMES)
-def test_each_refuses_bad_inputs(paper6r, name):
-    s = baselines.ALL[name](paper6r)
-    for bad in BAD_VECTORS:
-        with pytest.raises(ValueError):
-            s.joint_velocity(bad, np.zeros(6))
-        with pytest.raises(ValueError):
-            s.joint_velocity(np.zeros(6), bad)
+@pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
+@pytest.mark.parametrize("name", baselines.names())
+def test_every_registered_solver_refuses_bad_inputs(paper6r, name, bad):
+    s = baselines.solvers(paper6r, [name])[name]
+    with pytest.raises(ValueError):
+        s.joint_velocity(bad, np.zeros(6))
+    with pytest.raises(ValueError):
+        s.joint_velocity(np.zeros(6), bad)
+
+
+@pytest.mark.parametrize("name", baselines.names())
+def test_every_registered_solver_describes_itself(paper6r, name):
+    s = baselines.solvers(paper6r, name)[name]
+    d = s.describe()
+    assert d and all(isinstance(k, str) for k in d)
+    assert isinstance(s.bench_calls, int) and s.bench_calls > 0
+    assert s.nominal_call_us > 0
+
+
+def test_registry_refuses_unknown_names_and_types(paper6r):
+    with pytest.raises(ValueError, match="unknown solver"):
+        baselines.solvers(paper6r, ["dls", "nope"])
+    with pytest.raises(ValueError, match="singav.Arm"):
+        baselines.solvers(None)
+    with pytest.raises(ValueError, match="names"):
+        baselines.solvers(paper6r, 3)
+    assert list(baselines.solvers(paper6r, "dls")) == ["dls"]
 
 
 def test_exports():

@@ -7,7 +7,7 @@ import pytest
 from conftest import singular_configuration
 from singav.baselines import SDLS
 from singav.baselines.sdls import GAMMA_MAX, clamp_max_abs, sdls_step, sdls_terms
-from test_baselines_support import BAD_VECTORS, SINGULAR_CASES, regular_configurations, synthetic
+from test_baselines_support import SINGULAR_CASES, regular_configurations, synthetic
 
 
 def reference_step(J, e, gamma_max):
@@ -112,15 +112,6 @@ def test_dt_maps_rates_to_steps(paper6r):
 def test_clamp_max_abs():
     np.testing.assert_allclose(clamp_max_abs([0.1, -0.2], 0.5), [0.1, -0.2])
     np.testing.assert_allclose(clamp_max_abs([1.0, -2.0], 0.5), [0.25, -0.5])
-
-
-@pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
-def test_bad_inputs_raise_value_error(paper6r, bad):
-    solver = SDLS(paper6r)
-    with pytest.raises(ValueError):
-        solver.joint_velocity(bad, np.zeros(6))
-    with pytest.raises(ValueError):
-        solver.joint_velocity(np.zeros(6), bad)
 
 
 @pytest.mark.parametrize("kw", [{"gamma_max": 0.0}, {"gamma_max": -1.0}, {"gamma_max": np.inf},

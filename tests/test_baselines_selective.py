@@ -9,7 +9,6 @@ from singav.baselines import SelectiveDamping
 from singav.baselines.dls import dls_rates
 from singav.baselines.selective import selective_damping, selective_rates
 from test_baselines_support import (
-    BAD_VECTORS,
     SINGULAR_CASES,
     assert_equals_solve,
     regular_configurations,
@@ -77,15 +76,6 @@ def test_differs_from_dls_only_in_damped_directions():
     alpha = U.T @ twist
     assert np.all(np.abs(sel[:3] - alpha[:3] / SIGMA[:3]) < 1e-9 * np.abs(alpha[:3] / SIGMA[:3]))
     assert np.all(np.abs(dls[:3]) < np.abs(alpha[:3] / SIGMA[:3]))  # DLS damps every σ_i
-
-
-@pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
-def test_bad_inputs_raise_value_error(paper6r, bad):
-    solver = SelectiveDamping(paper6r)
-    with pytest.raises(ValueError):
-        solver.joint_velocity(bad, np.zeros(6))
-    with pytest.raises(ValueError):
-        solver.joint_velocity(np.zeros(6), bad)
 
 
 @pytest.mark.parametrize("kw", [{"lambda_max": -1.0}, {"epsilon": 0.0}, {"epsilon": np.inf},

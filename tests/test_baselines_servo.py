@@ -14,7 +14,6 @@ from singav.baselines.servo import (
     servo_scale,
 )
 from test_baselines_support import (
-    BAD_VECTORS,
     SINGULAR_CASES,
     assert_equals_solve,
     regular_configurations,
@@ -99,15 +98,6 @@ def test_direction_probe(arm):
 def test_defaults(paper6r):
     s = ServoScaling(paper6r)
     assert (s.kappa_low, s.kappa_hard, s.leaving_multiplier, s.step_scale) == (17, 30, 2, 0.01)
-
-
-@pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
-def test_bad_inputs_raise_value_error(paper6r, bad):
-    solver = ServoScaling(paper6r)
-    with pytest.raises(ValueError):
-        solver.joint_velocity(bad, np.zeros(6))
-    with pytest.raises(ValueError):
-        solver.joint_velocity(np.zeros(6), bad)
 
 
 @pytest.mark.parametrize("kw", [{"kappa_low": 30.0}, {"kappa_low": 40.0, "kappa_hard": 30.0},

@@ -34,8 +34,9 @@ def _table() -> dict:
     return json.loads(resources.files("singav.data").joinpath("robots.json").read_text())
 
 
-#: Robots defined by a DH table and shipped as URDF under ``urdf/``.
-DH_ROBOTS: tuple[str, ...] = ("paper6r", "puma560")
+#: Robots defined by a DH table and shipped as URDF under ``urdf/``: the entries of
+#: ``robots.json`` (the one list of their names).
+DH_ROBOTS: tuple[str, ...] = tuple(k for k in _table() if not k.startswith("_"))
 
 
 def robot_spec(name: str) -> RobotSpec:

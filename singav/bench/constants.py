@@ -1,6 +1,9 @@
 """Constants of ``singav bench``: arms, the timed solver, batch sizes, memory per row."""
 
-ARMS = ("paper6r", "puma560")
+from singav.arms.robots import DH_ROBOTS
+
+#: The arms timed side by side: the shipped DH robots.
+ARMS = DH_ROBOTS
 SEP = "sep-edr"
 BATCH_N = (10**3, 10**4, 10**5, 10**6)
 #: bytes per configuration of ``joint_velocity`` on (N, 6): q and twist in (2 x 48), rates out

@@ -20,6 +20,7 @@ import casadi as ca
 import numpy as np
 
 import singav
+from singav.arms.robots import DH_ROBOTS
 from singav.baselines.casadi_qp import PLUGINS, CasadiQP
 from singav.baselines.dls import dls_rates
 
@@ -71,7 +72,7 @@ def print_table(n: int = 1000, plugins: list[str] | None = None) -> None:
         raise ValueError(f"unknown QP plugin(s) {unknown}; known: {', '.join(PLUGINS)}")
     print(f"{'arm':8} {'plugin':8} {'call µs':>8} {'solve µs':>8} {'err':>8} {'err all':>8} "
           f"{'viol':>8} {'fail':>5}", flush=True)
-    for name in ("paper6r", "puma560"):
+    for name in DH_ROBOTS:
         arm = singav.load(name)
         for plugin in plugins:
             r = bench(arm, plugin, n)

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from singav.baselines.registry import solvers as build_solvers
-from singav.experiments import scenarios
+from singav.experiments import metrics, scenarios
 from singav.experiments.simulate import along_path
 
 #: (label, constructor keyword, scanned values): λ_max = ε for DLS and selective damping, as
@@ -48,7 +48,7 @@ def _cost_and_error(s, traj, Q, J, sl: slice, kind: str) -> tuple[float, float]:
     acc = float(np.abs(np.diff(QD, axis=0))[pair].max() / dt)
     e = np.einsum("nij,nj->ni", J[sl][ok], QD[ok]) - traj.twist[sl][ok]
     part = e[:, :3] if kind == "linear" else e[:, 3:]
-    rms = float(np.sqrt(np.mean(np.sum(part**2, axis=1))))
+    rms = metrics.rms_norm(part)
     return acc, rms * (1e3 if kind == "linear" else np.degrees(1.0))
 
 

@@ -68,10 +68,22 @@ def error_metrics(pos_m: ArrayLike, ori_rad: ArrayLike, mask: ArrayLike | None =
         return {}
     return {
         "pos_err_peak_mm": _f(pos.max()),
-        "pos_err_rms_mm": _f(np.sqrt(np.mean(pos**2))),
+        "pos_err_rms_mm": _f(rms(pos)),
         "ori_err_peak_deg": _f(ori.max()),
-        "ori_err_rms_deg": _f(np.sqrt(np.mean(ori**2))),
+        "ori_err_rms_deg": _f(rms(ori)),
     }
+
+
+def rms(x: ArrayLike) -> float:
+    """Root mean square of the entries of ``x`` (its unit)."""
+    x = np.asarray(x, float)
+    return float(np.sqrt(np.mean(x**2)))
+
+
+def rms_norm(rows: ArrayLike) -> float:
+    """Root mean square of the Euclidean norms of the rows of ``rows`` (N, k) (their unit)."""
+    rows = np.asarray(rows, float)
+    return float(np.sqrt(np.mean(np.sum(rows**2, axis=1))))
 
 
 def least_singular_directions(J: ArrayLike) -> tuple[Array, Array]:

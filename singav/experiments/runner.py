@@ -67,18 +67,17 @@ def _path_metrics(run: PathRun, J: Array, u6: Array, TW: Array, K: Array, eps,
     split = metrics.twist_error_split(J[ok], run.QD[ok], TW[ok], u6[ok])
     lin, ang = split["linear"], split["angular"]
     m["twist_err_lin_peak_mm_s"] = float(lin.max() * 1e3)
-    m["twist_err_lin_rms_mm_s"] = float(np.sqrt(np.mean(lin**2)) * 1e3)
+    m["twist_err_lin_rms_mm_s"] = metrics.rms(lin) * 1e3
     m["twist_err_ang_peak_deg_s"] = float(np.degrees(ang.max()))
-    m["twist_err_ang_rms_deg_s"] = float(np.degrees(np.sqrt(np.mean(ang**2))))
-    m["twist_err_singular_dir_rms"] = float(np.sqrt(np.mean(split["singular"] ** 2)))
-    m["twist_err_other_rms"] = float(np.sqrt(np.mean(split["other"] ** 2)))
+    m["twist_err_ang_rms_deg_s"] = float(np.degrees(metrics.rms(ang)))
+    m["twist_err_singular_dir_rms"] = metrics.rms(split["singular"])
+    m["twist_err_other_rms"] = metrics.rms(split["other"])
     inside = np.abs(K[ok]) <= np.asarray(eps)
     for i, name in enumerate(plots.REGIONS):
         if inside[:, i].any():
-            m[f"{name}_region_twist_err_lin_rms_mm_s"] = float(
-                np.sqrt(np.mean(lin[inside[:, i]] ** 2)) * 1e3)
+            m[f"{name}_region_twist_err_lin_rms_mm_s"] = metrics.rms(lin[inside[:, i]]) * 1e3
             m[f"{name}_region_twist_err_ang_rms_deg_s"] = float(
-                np.degrees(np.sqrt(np.mean(ang[inside[:, i]] ** 2))))
+                np.degrees(metrics.rms(ang[inside[:, i]])))
     m.update(metrics.timing_metrics(run.step_ns))
     return m
 

@@ -67,10 +67,9 @@ def random_line_stats(robot: str = "paper6r", n: int = 12, seed: int = 0,
                 e = np.einsum("nij,nj->ni", J[ok], r.QD[ok]) - traj.twist[ok]
                 ins = inside[ok].any(axis=1)
                 if ins.any():
-                    row["region_lin_err_rms_mm_s"] = float(
-                        np.sqrt(np.mean(np.sum(e[ins, :3] ** 2, axis=1))) * 1e3)
+                    row["region_lin_err_rms_mm_s"] = metrics.rms_norm(e[ins, :3]) * 1e3
                     row["region_ang_err_rms_deg_s"] = float(
-                        np.degrees(np.sqrt(np.mean(np.sum(e[ins, 3:] ** 2, axis=1)))))
+                        np.degrees(metrics.rms_norm(e[ins, 3:])))
             per[name].append(row)
         if progress:
             print(f"line {k + 1}/{len(lines)} ({sc.expected['kind']}) done", file=log)
