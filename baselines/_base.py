@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav.solver import check_inputs
+from singav.exceptions import SolverFailure
 
 if TYPE_CHECKING:
     from singav.arm import Arm
@@ -74,29 +74,49 @@ def apply_gains(U: Array, gains: Array, Vt: Array, twist: Array) -> Array:
     return Vt.T @ (gains * (U.T @ twist))
 
 
-def check_twist(twist: ArrayLike) -> Array:
-    """Validate a twist as a finite (6,) array (``ValueError`` otherwise)."""
-    return _validate.vector(twist, 6, "twist")
+def check_twist(twist: ArrayLike, name: str = "twist") -> Array:
+    """Validate a twist (m/s, rad/s) as a real, finite (6,) array with every
+    ``|component| ≤ singav._validate.TWIST_MAX`` (``ValueError`` naming ``name`` otherwise)."""
+    return _validate.twist(twist, name)
 
 
 def check_nonnegative(x: float, name: str) -> float:
-    """``x`` as float if finite and ≥ 0, else ``ValueError``."""
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number ≥ 0, got {x!r}") from None
-    return _validate.positive(v, name, allow_zero=True)
+    """``x`` as float if real, finite and ≥ 0, else ``ValueError``."""
+    return _validate.positive(x, name, allow_zero=True)
 
 
 def check_positive(x: float, name: str, *, allow_inf: bool = False) -> float:
-    """``x`` as float if > 0 (finite unless ``allow_inf``), else ``ValueError``."""
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number > 0, got {x!r}") from None
+    """``x`` as float if real and > 0 (finite unless ``allow_inf``), else ``ValueError``."""
+    v = _validate.real_number(x, name)
     if allow_inf and v == np.inf:
         return v
     return _validate.positive(v, name)
+
+
+def check_arm(arm: object) -> Arm:
+    """``arm`` itself if it is a :class:`singav.Arm`, else ``ValueError`` (e.g. for ``None``)."""
+    from singav import Arm
+
+    if not isinstance(arm, Arm):
+        raise ValueError(f"arm must be a singav.Arm (e.g. singav.load('puma560')), "
+                         f"got {type(arm).__name__}")
+    return arm
+
+
+def check_rates(qd: ArrayLike, solver: str) -> Array:
+    """The solver's joint rates (rad/s) as a finite float64 (6,) array.
+
+    The last guard of :meth:`PinocchioSolver.joint_velocity`: inputs are validated before
+    (:data:`singav._validate.ANGLE_MAX`, :data:`singav._validate.TWIST_MAX`), so a non-finite
+    result is a failure of the solver, not of the input.
+
+    Raises:
+        SolverFailure: if ``qd`` is not a (6,) array of finite numbers.
+    """
+    out = np.asarray(qd, dtype=np.float64)
+    if out.shape != (6,) or not np.all(np.isfinite(out)):
+        raise SolverFailure(f"{solver} returned non-finite or malformed joint rates {out}")
+    return out
 
 
 class PinocchioSolver:
@@ -113,7 +133,7 @@ class PinocchioSolver:
     name: str = "pinocchio"
 
     def __init__(self, arm: Arm, *, name: str | None = None) -> None:
-        self.arm = arm
+        self.arm = check_arm(arm)
         if name is not None:
             self.name = str(name)
 
@@ -124,11 +144,18 @@ class PinocchioSolver:
     def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
         """Joint rates (rad/s, (6,)) for the tool twist ``[v; w]`` (m/s, rad/s) at ``q`` (rad).
 
+        Every baseline returns finite rates or raises.
+
         Raises:
-            ValueError: if ``q`` or ``twist`` is not a finite (6,) array.
+            ValueError: if ``q`` or ``twist`` is not a real, finite (6,) array, or is beyond
+                the accepted magnitudes (``|q_i| ≤`` :data:`singav._validate.ANGLE_MAX` rad,
+                ``|twist_i| ≤`` :data:`singav._validate.TWIST_MAX`), naming the argument.
+            singav.SingavError: a solver failure not caused by the input (e.g.
+                :class:`singav.SolverFailure`, :class:`singav.SingularConfiguration` of the
+                undamped inverse).
         """
-        q, twist = check_inputs(q, twist)
-        return self._solve(self.jacobian(q), twist, q)
+        q, twist = _validate.angles(q, "q"), check_twist(twist)
+        return check_rates(self._solve(self.jacobian(q), twist, q), self.name)
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:  # pragma: no cover
         raise NotImplementedError

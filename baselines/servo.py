@@ -7,6 +7,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from singav import _validate
+
 from ._base import Array, PinocchioSolver, check_positive, check_twist, svd
 
 if TYPE_CHECKING:
@@ -117,9 +119,9 @@ class ServoScaling(PinocchioSolver):
         MoveIt's probe: step ``step_scale · u_6`` through ``J⁺``, compare κ, fix the sign of
         u_6, then test ``u_6 · twist > 0``. ``J`` defaults to the Pinocchio Jacobian at ``q``.
         """
+        q, twist = _validate.angles(q, "q"), check_twist(twist)
         J = self.jacobian(q) if J is None else J
-        return self._towards(np.asarray(q, dtype=np.float64), *svd(J),
-                             np.asarray(twist, dtype=np.float64))
+        return self._towards(q, *svd(J), twist)
 
     def _towards(self, q: Array, U: Array, s: Array, Vt: Array, twist: Array) -> bool:
         u6 = U[:, -1].copy()
@@ -138,9 +140,9 @@ class ServoScaling(PinocchioSolver):
 
     def scale_factor(self, q: ArrayLike, twist: ArrayLike, J: ArrayLike | None = None) -> float:
         """The velocity scale (dimensionless, [0, 1]) applied at ``q`` (rad) for ``twist``."""
+        q, twist = _validate.angles(q, "q"), check_twist(twist)
         J = self.jacobian(q) if J is None else J
-        return self._scale(np.asarray(q, dtype=np.float64), *svd(J),
-                           np.asarray(twist, dtype=np.float64))
+        return self._scale(q, *svd(J), twist)
 
     def solve_jacobian(self, J: ArrayLike, twist: ArrayLike, towards: bool = True) -> Array:
         """Joint rates (rad/s) for the twist with the given Jacobian and direction flag."""

@@ -1,4 +1,21 @@
-"""Input validation shared by every public function (shape, dtype, finiteness)."""
+"""Input validation shared by every public function (type, shape, finiteness, magnitude).
+
+Accepted numbers are real: integer and floating arrays (and sequences of Python numbers).
+Complex values are refused rather than cast (numpy would drop the imaginary part with only a
+warning), and so are booleans, strings, bytes and other non-numeric objects.
+
+Magnitude bounds (singav's own choice, not the paper's):
+
+* :data:`ANGLE_MAX` = 1e6 rad on joint angles. Above it the angle's rounding (its ulp,
+  1.2e-10 rad at 1e6) grows past the kinematics' own accuracy, and beyond 2⁵³ ≈ 9e15 rad
+  an angle is not even resolved to 1 rad; ``math.sin`` refuses inf. Every kinematic function
+  therefore refuses ``|q_i| > ANGLE_MAX`` the same way (:func:`angles`).
+* :data:`TWIST_MAX` = 1e150 (m/s, rad/s) on commanded twists. The solvers form products of
+  at most two twist-sized factors with Jacobian entries and gains (``‖ẋ‖²``, ``Jᵀẋ``,
+  ``σ⁻¹ uᵀẋ``); below 1e150 none of them overflows float64 (max ≈ 1.8e308), so a finite
+  twist within the bound gives finite intermediate values. Larger twists would overflow and
+  are refused (:func:`twist`); no physical command comes near the bound.
+"""
 
 from __future__ import annotations
 
@@ -7,31 +24,63 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+#: Largest accepted |joint angle| (rad); see the module docstring.
+ANGLE_MAX = 1e6
+#: Largest accepted |twist component| (m/s for v, rad/s for w); see the module docstring.
+TWIST_MAX = 1e150
+
+_REAL_KINDS = frozenset("iuf")  # signed/unsigned integers, floating point
+
+
+def real_array(x: ArrayLike, name: str, shape: str) -> NDArray[np.float64]:
+    """``x`` as a float64 array, refusing complex, boolean, string and object input.
+
+    Args:
+        x: the input.
+        name: argument name used in the error message.
+        shape: the expected shape, as text for the message (e.g. ``"(6,)"``).
+
+    Raises:
+        ValueError: naming ``name`` if ``x`` is not real numeric data.
+    """
+    if type(x) is np.ndarray and x.dtype == np.float64:  # fast path (the common case)
+        return x
+    try:
+        raw = np.asarray(x)
+    except (TypeError, ValueError) as exc:  # e.g. ragged sequences
+        raise ValueError(f"{name} must be a real array of shape {shape}: {exc}") from None
+    kind = raw.dtype.kind
+    if kind == "c":
+        raise ValueError(f"{name} must be real, got complex values (dtype {raw.dtype})")
+    if kind == "O":  # Python objects: convertible only if each is a real number
+        try:
+            return np.asarray(raw, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{name} must be a real array of shape {shape}: {exc}") from None
+    if kind not in _REAL_KINDS:
+        raise ValueError(f"{name} must be a real array of shape {shape}, got dtype {raw.dtype}")
+    return np.asarray(raw, dtype=np.float64)
+
 
 def vector(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     """Return ``x`` as a float64 array of shape ``(n,)``.
 
     Raises:
-        ValueError: naming ``name`` if the shape is not exactly ``(n,)`` (no broadcasting)
-            or if an entry is NaN or infinite.
+        ValueError: naming ``name`` if ``x`` is not real numeric data (:func:`real_array`), if
+            the shape is not exactly ``(n,)`` (no broadcasting) or if an entry is NaN or
+            infinite.
     """
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real array of shape ({n},): {exc}") from None
+    a = real_array(x, name, f"({n},)")
     if a.shape != (n,):
         raise ValueError(f"{name} must have shape ({n},), got {a.shape}")
-    if not math.isfinite(a.sum()) and not np.all(np.isfinite(a)):  # finite sum: finite entries
+    if not all(map(math.isfinite, a.tolist())):  # faster than numpy for a few entries
         raise ValueError(f"{name} must be finite, got {a}")
     return a
 
 
 def batch(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     """Return ``x`` as a float64 array of shape ``(N, n)`` (N ≥ 0); checks as :func:`vector`."""
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real array of shape (N, {n}): {exc}") from None
+    a = real_array(x, name, f"(N, {n})")
     if a.ndim != 2 or a.shape[1] != n:
         raise ValueError(f"{name} must have shape (N, {n}), got {a.shape}")
     if not np.all(np.isfinite(a)):
@@ -41,15 +90,15 @@ def batch(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
 
 def vector_or_batch(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     """Accept shape ``(n,)`` or ``(N, n)``; same checks as :func:`vector`."""
-    a = np.asarray(x, dtype=np.float64) if not isinstance(x, np.ndarray) else x
+    a = real_array(x, name, f"({n},) or (N, {n})")
     if a.ndim == 1:
         return vector(a, n, name)
     return batch(a, n, name)
 
 
 def matrix(x: ArrayLike, shape: tuple[int, int], name: str) -> NDArray[np.float64]:
-    """Return ``x`` as a finite float64 array of exactly ``shape``."""
-    a = np.asarray(x, dtype=np.float64)
+    """Return ``x`` as a finite float64 array of exactly ``shape``; checks as :func:`vector`."""
+    a = real_array(x, name, str(shape))
     if a.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {a.shape}")
     if not np.all(np.isfinite(a)):
@@ -57,9 +106,62 @@ def matrix(x: ArrayLike, shape: tuple[int, int], name: str) -> NDArray[np.float6
     return a
 
 
+def angles(q: ArrayLike, name: str = "q", n: int = 6) -> NDArray[np.float64]:
+    """Joint angles (rad) as a float64 array of shape ``(n,)`` with ``|q_i| ≤ ANGLE_MAX``.
+
+    Raises:
+        ValueError: as :func:`vector`, or naming ``name`` and the joint if an angle exceeds
+            :data:`ANGLE_MAX` in magnitude.
+    """
+    a = vector(q, n, name)
+    return _bounded(a, ANGLE_MAX, name, "rad", "joint")
+
+
+def angle_batch(q: ArrayLike, name: str = "q", n: int = 6) -> NDArray[np.float64]:
+    """Joint angles (rad) of shape ``(N, n)``; checks as :func:`batch` and :func:`angles`."""
+    a = batch(q, n, name)
+    return _bounded(a, ANGLE_MAX, name, "rad", "entry")
+
+
+def twist(x: ArrayLike, name: str = "twist") -> NDArray[np.float64]:
+    """A twist ``[v; w]`` (m/s, rad/s) as a float64 (6,) array with ``|x_i| ≤ TWIST_MAX``.
+
+    Raises:
+        ValueError: as :func:`vector`, or naming ``name`` and the component if it exceeds
+            :data:`TWIST_MAX` in magnitude (the solvers' products of it would overflow).
+    """
+    a = vector(x, 6, name)
+    return _bounded(a, TWIST_MAX, name, "m/s or rad/s", "component")
+
+
+def _bounded(a: NDArray[np.float64], bound: float, name: str, unit: str,
+             what: str) -> NDArray[np.float64]:
+    """``a`` unchanged if every ``|a_i| ≤ bound``, else ``ValueError`` naming the index."""
+    if a.size and (max(map(abs, a.tolist())) if a.ndim == 1 else float(np.max(np.abs(a)))) > bound:
+        i = np.unravel_index(int(np.argmax(np.abs(a))), a.shape)
+        where = ", ".join(str(int(k)) for k in i)
+        raise ValueError(f"{name}[{where}] ({what} {int(i[-1]) + 1}) = {float(a[i])!r} exceeds "
+                         f"the accepted magnitude {bound:g} {unit}")
+    return a
+
+
+def real_number(x: float, name: str) -> float:
+    """``x`` as a Python float; complex, boolean, string and non-numeric input is refused.
+
+    Raises:
+        ValueError: naming ``name`` unless ``x`` is a real (integer or floating) scalar.
+    """
+    if isinstance(x, (bool, np.bool_, complex, np.complexfloating, str, bytes)):
+        raise ValueError(f"{name} must be a real number, got {x!r}")
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, got {x!r}") from None
+
+
 def positive(x: float, name: str, *, allow_zero: bool = False) -> float:
-    """Return ``x`` as float if it is finite and > 0 (≥ 0 with ``allow_zero``)."""
-    v = float(x)
+    """Return ``x`` as float if it is real, finite and > 0 (≥ 0 with ``allow_zero``)."""
+    v = real_number(x, name)
     ok = np.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)
     if not ok:
         rel = "≥ 0" if allow_zero else "> 0"

@@ -97,8 +97,13 @@ class Arm:
 
     # ------------------------------------------------------------------ Pinocchio side
     def to_pinocchio(self, q: ArrayLike) -> Array:
-        """Pinocchio configuration of the six joint angles ``q`` (continuous joints → cos, sin)."""
-        q = _validate.vector(q, 6, "q")
+        """Pinocchio configuration of the six joint angles ``q`` (continuous joints → cos, sin).
+
+        Raises:
+            ValueError: for angles that are not real, finite and within ``±1e6`` rad
+                (:func:`singav._validate.angles`), as in :mod:`singav.kinematics`.
+        """
+        q = _validate.angles(q, "q")
         if self._identity_q:
             return q.copy()
         qp = pin.neutral(self.model)
@@ -196,7 +201,9 @@ class Arm:
             return kinematics.ik(self.dh, pose, q_ref)
         if not isinstance(pose, pin.SE3):
             raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
-        q = np.zeros(6) if q_ref is None else _validate.vector(q_ref, 6, "q_ref").copy()
+        kinematics.check_rotations(pose.rotation, "pose.rotation")
+        _validate.vector(pose.translation, 3, "pose.translation")
+        q = np.zeros(6) if q_ref is None else _validate.angles(q_ref, "q_ref").copy()
         for _ in range(100):
             err = pin.log6(self.pin_fk(q).actInv(pose)).vector
             if np.linalg.norm(err) < 1e-12:

@@ -7,6 +7,10 @@ Conventions (see ``docs/conventions.md``):
 * Units: m, rad, s. Twists are ``[v; w]`` of the tool point in the base frame
   (Pinocchio's ``LOCAL_WORLD_ALIGNED``).
 * Orientation coordinates (eq. 4): Z-Y-X Euler angles, R = Rz(alpha) Ry(beta) Rx(gamma).
+* Input checks (singav's own, not the paper's): every function refuses non-real, non-finite
+  and absurdly large angles (``|q_i| > singav._validate.ANGLE_MAX = 1e6`` rad) with a
+  ``ValueError`` naming the argument and joint, and the inverse kinematics refuses a rotation
+  that is not orthonormal with determinant +1 to :data:`ROTATION_TOL`.
 """
 
 from __future__ import annotations
@@ -25,6 +29,13 @@ from ._formulas import singular_factors
 DH_ALPHA = (0.0, -math.pi / 2, 0.0, -math.pi / 2, math.pi / 2, -math.pi / 2)
 
 Array = NDArray[np.float64]
+
+#: Largest accepted deviation ``max |RᵀR - I|`` (and ``|det R - 1|``) of a rotation given to the
+#: inverse kinematics. Products of float64 rotations stay orthonormal to ~1e-15 per factor;
+#: eq. (5) reads individual entries of R, so a matrix further off would give angles whose FK
+#: misses the requested rotation by about as much, or 8 "solutions" of a matrix that is no
+#: rotation at all. singav's own bound.
+ROTATION_TOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -79,7 +90,7 @@ def rot_z(t: float) -> Array:
 
 def rotation_zyx(angles: ArrayLike) -> Array:
     """Inverse of eq. (4): R = Rz(alpha) Ry(beta) Rx(gamma) from ``(alpha, beta, gamma)`` (rad)."""
-    a, b, g = _validate.vector(angles, 3, "angles")
+    a, b, g = _validate.angles(angles, "angles", 3)
     return rot_z(a) @ rot_y(b) @ rot_x(g)
 
 
@@ -98,9 +109,33 @@ def euler_zyx(R: ArrayLike) -> Array:
 
 def euler_rate_matrix(angles: ArrayLike) -> Array:
     """E(alpha, beta, gamma) with w = E (d alpha, d beta, d gamma) for Z-Y-X angles (rad)."""
-    a, b, _ = _validate.vector(angles, 3, "angles")
+    a, b, _ = _validate.angles(angles, "angles", 3)
     ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
     return np.array([[0.0, -sa, ca * cb], [0.0, ca, sa * cb], [1.0, 0.0, -sb]])
+
+
+def check_rotations(R: ArrayLike, name: str = "R") -> Array:
+    """``R`` as a float64 array of shape (..., 3, 3) of proper rotations (to :data:`ROTATION_TOL`).
+
+    Raises:
+        ValueError: naming ``name`` (and the pose index of a batch) if ``R`` is not real and
+            finite, not 3x3, or a matrix is not orthonormal with det +1.
+    """
+    a = _validate.real_array(R, name, "(3, 3) or (N, 3, 3)")
+    if a.ndim < 2 or a.shape[-2:] != (3, 3):
+        raise ValueError(f"{name} must have shape (3, 3) or (N, 3, 3), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite")
+    m = a.reshape(-1, 3, 3)
+    ortho = np.max(np.abs(np.einsum("nji,njk->nik", m, m) - np.eye(3)), axis=(1, 2))
+    det = np.linalg.det(m)
+    bad = np.flatnonzero(~((ortho <= ROTATION_TOL) & (np.abs(det - 1.0) <= ROTATION_TOL)))
+    if bad.size:
+        i = int(bad[0])
+        where = f"{name}[{i}]" if a.ndim == 3 else name
+        raise ValueError(f"{where} is not a rotation: max |RᵀR - I| = {ortho[i]:.3g}, "
+                         f"det R = {det[i]:.15g} (tolerance {ROTATION_TOL:g})")
+    return a
 
 
 def wrap(q: ArrayLike) -> Array:
@@ -112,7 +147,7 @@ def wrap(q: ArrayLike) -> Array:
 # --------------------------------------------------------------------------- forward
 def dh_frames(dh: DH, q: ArrayLike) -> list[pin.SE3]:
     """0T_i for i = 1..6 as the product of the modified-DH link transforms (eq. 1)."""
-    q = _validate.vector(q, 6, "q")
+    q = _validate.angles(q, "q")
     T = pin.SE3.Identity()
     out = []
     for i, (alpha, a, d) in enumerate(dh.table()):
@@ -143,7 +178,7 @@ def _orientation(q: Array) -> Array:
 
 def wrist_position(dh: DH, q: ArrayLike) -> Array:
     """Eq. (3): wrist-centre position p_w in the base frame (m)."""
-    q = _validate.vector(q, 6, "q")
+    q = _validate.angles(q, "q")
     s1, c1 = math.sin(q[0]), math.cos(q[0])
     s2, c2 = math.sin(q[1]), math.cos(q[1])
     s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
@@ -154,7 +189,7 @@ def wrist_position(dh: DH, q: ArrayLike) -> Array:
 
 def fk(dh: DH, q: ArrayLike) -> pin.SE3:
     """Eqs. (2)-(3): pose of the tool frame (wrist centre + d6 along z6) in the base frame."""
-    q = _validate.vector(q, 6, "q")
+    q = _validate.angles(q, "q")
     R = _orientation(q)
     return pin.SE3(R, wrist_position(dh, q) + dh.d6 * R[:, 2])
 
@@ -162,7 +197,7 @@ def fk(dh: DH, q: ArrayLike) -> pin.SE3:
 # --------------------------------------------------------------------------- jacobian
 def joint_axes(q: ArrayLike) -> Array:
     """Joint axes z1..z6 in the base frame (eq. 8) as the columns of a (3, 6) array."""
-    q = _validate.vector(q, 6, "q")
+    q = _validate.angles(q, "q")
     R = np.eye(3)
     Z = np.empty((3, 6))
     for i in range(6):
@@ -177,7 +212,7 @@ def wrist_blocks(dh: DH, q: ArrayLike) -> tuple[Array, Array, Array]:
     J11 (3x3, m/rad) maps (thd1, thd2, thd3) to the wrist-centre velocity;
     J21 = [z1 z2 z3], J22 = [z4 z5 z6] map joint rates to the angular velocity (base frame).
     """
-    q = _validate.vector(q, 6, "q")
+    q = _validate.angles(q, "q")
     s1, c1 = math.sin(q[0]), math.cos(q[0])
     s2, c2 = math.sin(q[1]), math.cos(q[1])
     s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
@@ -215,7 +250,7 @@ def jacobian(dh: DH, q: ArrayLike) -> Array:
 
 def factors(dh: DH, q: ArrayLike) -> Array:
     """Singular factors [k1, k2, k3] of eq. (14), in (m, m, 1)."""
-    q = _validate.vector(q, 6, "q")
+    q = _validate.angles(q, "q")
     return np.array(singular_factors(dh.a1, dh.a2, dh.a3, dh.d4, q[1], q[2], q[4]))
 
 
@@ -241,10 +276,12 @@ def ik_candidates(dh: DH, R: ArrayLike, p: ArrayLike, q_ref: ArrayLike | None = 
     s5 → 0. The L3 of the available text has a sign typo; this uses
     L3 = (a2 c3 + a3) X + (a2 s3 - d4) pz (docs/conventions.md).
     """
-    R = np.asarray(R, dtype=np.float64).reshape(-1, 3, 3)
+    R = check_rotations(R, "R").reshape(-1, 3, 3)
     p = _validate.batch(p, 3, "p")
+    if len(R) != len(p):
+        raise ValueError(f"R and p must hold the same number of poses, got {len(R)} and {len(p)}")
     n = len(p)
-    ref = np.zeros((n, 6)) if q_ref is None else _validate.batch(q_ref, 6, "q_ref")
+    ref = np.zeros((n, 6)) if q_ref is None else _validate.angle_batch(q_ref, "q_ref")
     a1, a2, a3, d3, d4 = dh.a1, dh.a2, dh.a3, dh.d3, dh.d4
     pw = p - dh.d6 * R[:, :, 2]
     px, py, pz = pw[:, 0], pw[:, 1], pw[:, 2]
@@ -303,9 +340,10 @@ def ik(dh: DH, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
     """
     if not isinstance(pose, pin.SE3):
         raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
-    R = _validate.matrix(pose.rotation, (3, 3), "pose.rotation")
+    R = check_rotations(_validate.matrix(pose.rotation, (3, 3), "pose.rotation"),
+                        "pose.rotation")
     p = _validate.vector(pose.translation, 3, "pose.translation")
-    ref = None if q_ref is None else _validate.vector(q_ref, 6, "q_ref")[None, :]
+    ref = None if q_ref is None else _validate.angles(q_ref, "q_ref")[None, :]
     C, _ = ik_candidates(dh, R[None], p[None], ref)
     sols = C[0][~np.isnan(C[0, :, 0])]
     uniq: list[Array] = []

@@ -14,6 +14,44 @@ from importlib import resources
 
 import numpy as np
 
+from . import _validate
+
+#: Accepted range of a region half-width ε_i (unit of k_i: m for k1, k2; 1 for k3).
+#: singav's own bounds, chosen so that every derived number stays finite: the lower end is
+#: ``singav._kernels.SINGULAR_TOL`` (1e-12), the |k| below which the exact reciprocal already
+#: declares the configuration singular, so a narrower region damps nothing that matters; the
+#: upper end 1e3 exceeds every factor of any arm (k1, k2 are at most the arm's reach, a few m;
+#: |k3| ≤ 1), so a wider region changes nothing either. Within these ranges the reciprocal
+#: bound of :func:`singav.reciprocals.peak_reciprocal` is at most ≈ 1e12 (finite), where
+#: ε = λ0 = 1e-300 used to divide by zero and 1e308 to give NaN.
+EPS_RANGE = (1e-12, 1e3)
+#: Accepted range of a standard damping λ0_i > 0 (unit of k_i); λ0_i = 0 (no damping) is also
+#: accepted. The same bounds and reasons as :data:`EPS_RANGE`.
+LAM0_RANGE = (1e-12, 1e3)
+
+
+def check_damping(eps: float, lam0: float, where: str) -> tuple[float, float]:
+    """``(ε, λ0)`` as floats if ε ∈ :data:`EPS_RANGE` and λ0 = 0 or λ0 ∈ :data:`LAM0_RANGE`.
+
+    Args:
+        eps: region half-width (unit of the factor).
+        lam0: standard damping (unit of the factor).
+        where: names the pair in the message, e.g. ``"k2"``.
+
+    Raises:
+        ValueError: naming ``where`` and the violated range (also for non-real input).
+    """
+    e = _validate.real_number(eps, f"eps ({where})")
+    v = _validate.real_number(lam0, f"lam0 ({where})")
+    lo, hi = EPS_RANGE
+    if not (math.isfinite(e) and lo <= e <= hi):
+        raise ValueError(f"eps ({where}) must be finite and in [{lo:g}, {hi:g}], got {eps!r}")
+    lo, hi = LAM0_RANGE
+    if not (v == 0.0 or (math.isfinite(v) and lo <= v <= hi)):
+        raise ValueError(f"lam0 ({where}) must be 0 or finite and in [{lo:g}, {hi:g}], "
+                         f"got {lam0!r}")
+    return e, v
+
 
 @dataclass(frozen=True)
 class DampingParams:
@@ -21,8 +59,13 @@ class DampingParams:
 
     Units: k1, k2 in m, k3 = sin θ5 dimensionless; ``eps[i]`` and ``lam0[i]`` in the unit of k_i.
 
+    Accepted ranges (singav's own, see :data:`EPS_RANGE`): ``1e-12 ≤ ε_i ≤ 1e3`` and
+    ``λ0_i = 0`` or ``1e-12 ≤ λ0_i ≤ 1e3``; within them every reciprocal and rate bound is
+    finite.
+
     Raises:
-        ValueError: unless every ε > 0 and λ0 ≥ 0 (finite), three of each.
+        ValueError: unless eps and lam0 hold three values each within the accepted ranges,
+            naming the index and factor.
     """
 
     eps: tuple[float, float, float]
@@ -30,17 +73,17 @@ class DampingParams:
     name: str = "custom"
 
     def __post_init__(self) -> None:
-        eps = tuple(float(e) for e in self.eps)
-        lam0 = tuple(float(v) for v in self.lam0)
+        try:
+            eps, lam0 = tuple(self.eps), tuple(self.lam0)
+        except TypeError:
+            raise ValueError("eps and lam0 must be sequences of three numbers (k1, k2, k3)"
+                             ) from None
         if len(eps) != 3 or len(lam0) != 3:
             raise ValueError("eps and lam0 need three values each (k1, k2, k3)")
-        for i, (e, v) in enumerate(zip(eps, lam0, strict=True)):
-            if not (math.isfinite(e) and e > 0.0):
-                raise ValueError(f"eps[{i}] (k{i + 1}) must be finite and > 0, got {e!r}")
-            if not (math.isfinite(v) and v >= 0.0):
-                raise ValueError(f"lam0[{i}] (k{i + 1}) must be finite and >= 0, got {v!r}")
-        object.__setattr__(self, "eps", eps)
-        object.__setattr__(self, "lam0", lam0)
+        pairs = [check_damping(e, v, f"[{i}], k{i + 1}")
+                 for i, (e, v) in enumerate(zip(eps, lam0, strict=True))]
+        object.__setattr__(self, "eps", tuple(e for e, _ in pairs))
+        object.__setattr__(self, "lam0", tuple(v for _, v in pairs))
 
     def as_array(self) -> np.ndarray:
         """[ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] as passed to the compiled kernels."""

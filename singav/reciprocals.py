@@ -23,6 +23,7 @@ from numba import vectorize
 from numpy.typing import ArrayLike, NDArray
 
 from . import _formulas as F
+from .params import check_damping
 
 _sig = ["float64(float64, float64)"]
 
@@ -89,9 +90,20 @@ def peak_reciprocal(kind: str, eps: float, lam0: float) -> float:
     grows and the second falls with |k|; they cross at the root k* of
     (λ0/ε²) k² + c k - λ0 = 0, so |ρ(k)| ≤ 1/k* for |k| ≤ ε, and |ρ| = 1/|k| < 1/ε ≤ 1/k*
     outside. Returns 1/k* (inf if λ0 = 0: no damping).
+
+    Evaluated without cancellation or overflow as 1/k* = (c + sqrt(c² + 4r²)) / (2 r ε) with
+    r = λ0/ε (the root k* = ε (sqrt(c² + 4r²) - c)/(2r) rationalised); finite (≤ ≈ 1e12) for
+    every ε, λ0 > 0 in the ranges of :class:`~singav.params.DampingParams`.
+
+    Raises:
+        ValueError: for ``kind`` not "dr"/"edr", or ε, λ0 outside
+            :data:`singav.params.EPS_RANGE` / :data:`singav.params.LAM0_RANGE` (λ0 = 0 allowed).
     """
+    if kind not in ("dr", "edr"):
+        raise ValueError(f"kind must be 'dr' or 'edr', got {kind!r}")
+    eps, lam0 = check_damping(eps, lam0, "peak_reciprocal")
     if lam0 == 0.0:
         return math.inf
-    c = {"dr": DR_PEAK, "edr": EDR_PEAK}[kind]
-    kstar = (-c + math.sqrt(c * c + 4.0 * lam0 * lam0 / (eps * eps))) * eps * eps / (2.0 * lam0)
-    return 1.0 / kstar
+    c = DR_PEAK if kind == "dr" else EDR_PEAK
+    r = lam0 / eps
+    return (c + math.hypot(c, 2.0 * r)) / (2.0 * r) / eps

@@ -233,7 +233,7 @@ class SeparationSolver:
 
         The formulas of the module docstring (DH arms with d6 = 0: v_w = v).
         """
-        twist = _validate.vector(twist, 6, "twist")
+        twist = _validate.twist(twist)  # |twist_i| ≤ TWIST_MAX keeps the bound finite
         d = self.arm._dh()
         if d.d6 != 0.0:
             raise ValueError("rate_bound assumes d6 = 0 (tool point at the wrist centre)")

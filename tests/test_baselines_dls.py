@@ -48,7 +48,7 @@ def test_schedule():
 
 
 @pytest.mark.parametrize("sigma6", [0.0, 1e-9, 0.01, 0.03, 0.049])
-def test_formula_on_synthetic_jacobian(sigma6):
+def test_formula_on_synthetic_jacobian(paper6r, sigma6):
     rng = np.random.default_rng(4)
     sigma = np.array([1.8, 1.2, 0.7, 0.3, 0.1, sigma6])
     J, U, V = synthetic(sigma, rng)
@@ -58,7 +58,7 @@ def test_formula_on_synthetic_jacobian(sigma6):
     # component along every v_i: σ_i/(σ_i² + λ²) u_iᵀ ẋ, one λ for all i
     np.testing.assert_allclose(V.T @ qd, sigma / (sigma**2 + lam2) * (U.T @ twist),
                                rtol=1e-9, atol=1e-12)
-    np.testing.assert_allclose(DLS(_DummyArm()).solve_jacobian(J, twist), qd, rtol=1e-12)
+    np.testing.assert_allclose(DLS(paper6r).solve_jacobian(J, twist), qd, rtol=1e-12)
     # the same as the normal equations (JᵀJ + λ²I)⁻¹ Jᵀ ẋ
     np.testing.assert_allclose(qd, np.linalg.solve(J.T @ J + lam2 * np.eye(6), J.T @ twist),
                                rtol=1e-7, atol=1e-9)
@@ -111,7 +111,3 @@ def test_bad_jacobian():
         dls_rates(np.ones((6, 5)), np.ones(6))
     with pytest.raises(ValueError):
         dls_rates(np.full((6, 6), np.inf), np.ones(6))
-
-
-class _DummyArm:
-    name = "dummy"
