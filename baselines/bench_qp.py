@@ -29,7 +29,7 @@ from .dls import dls_rates
 def bench(arm: singav.Arm, plugin: str, n: int, seed: int = 0) -> dict[str, float]:
     """Timing (µs, medians) and accuracy of one plugin on ``n`` random problems."""
     rng = np.random.default_rng(seed)
-    qp = CasadiQP(arm, plugin=plugin)
+    qp = CasadiQP(arm, plugin=plugin, fallback=False)  # the plugin alone
     err_good = err_all = viol = 0.0
     t_call: list[float] = []
     t_solve: list[float] = []

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -12,6 +12,7 @@ from singav import _validate
 from singav.exceptions import SolverFailure
 
 from ._base import Array, PinocchioSolver, check_nonnegative, check_positive, check_twist
+from ._boxqp import box_qp
 
 if TYPE_CHECKING:
     from singav.arm import Arm
@@ -22,6 +23,9 @@ LAMBDA = 1e-3
 FEAS_TOL = 1e-6
 #: Default QP plugin (see :class:`CasadiQP` for the measurement behind the choice).
 PLUGIN = "daqp"
+#: DAQP's default primal feasibility tolerance (``DEFAULT_PRIM_TOL`` of DAQP's constants.h),
+#: used when the options do not set ``{"daqp": {"primal_tol": ...}}``.
+DAQP_PRIMAL_TOL = 1e-6
 
 _QUIET = {"print_iter": False, "print_header": False, "print_info": False}
 
@@ -38,6 +42,44 @@ PLUGIN_OPTIONS: dict[str, dict[str, Any]] = {
     "piqp": {"piqp": {"verbose": False}},
 }
 PLUGINS = tuple(PLUGIN_OPTIONS)
+
+
+class QPSolution(NamedTuple):
+    """How :class:`CasadiQP` obtained its last result (:attr:`CasadiQP.last`).
+
+    Attributes:
+        x: the returned joint rates (rad/s), within the bounds exactly.
+        source: ``"plugin"`` (the plugin's point, within ``feas_tol``), ``"clipped"`` (the
+            plugin's point clipped to the bounds, its violation within the plugin's own
+            tolerance, then refined) or ``"fallback"`` (:func:`baselines._boxqp.box_qp`).
+        violation: largest bound violation (rad/s) of the plugin's point (inf if it failed).
+        tolerance: largest accepted violation (rad/s) for clipping (see :class:`CasadiQP`).
+        status: the plugin's return status (or the exception text).
+    """
+
+    x: Array
+    source: str
+    violation: float
+    tolerance: float
+    status: str
+
+
+def daqp_tolerance(H: ArrayLike, primal_tol: float = DAQP_PRIMAL_TOL) -> Array:
+    """Bound violation (rad/s) per variable that DAQP accepts with primal tolerance ``primal_tol``.
+
+    DAQP factors ``H = RᵀR`` and works in ``u = R x + R⁻ᵀ g``; a bound ``x_i ≤ b`` becomes the
+    half-space ``r_iᵀ u ≤ …`` with ``r_i`` row ``i`` of ``R⁻¹``, normalised to unit length
+    (``normalize_Rinv`` in DAQP's utils.c), and is declared satisfied to ``primal_tol`` in
+    that normalised form. Back in x this is a violation of up to
+    ``primal_tol · ‖r_i‖ = primal_tol · sqrt((H⁻¹)_ii)``: large for an ill-conditioned H, e.g.
+    ≈ 7e-4 rad/s for λ = 1e-3 at a singularity (``(H⁻¹)_ii ≤ 1/(2λ²)``). Position bounds
+    (``A = I``) are normalised the same way. Returns inf where H is not positive definite.
+    """
+    H = np.asarray(H, dtype=np.float64)
+    w, V = np.linalg.eigh(H)
+    if not w[0] > 0.0:
+        return np.full(H.shape[0], np.inf)
+    return primal_tol * np.sqrt((V * V) @ (1.0 / w))
 
 
 def qp_matrices(J: ArrayLike, twist: ArrayLike, lambda_: float) -> tuple[Array, Array]:
@@ -81,8 +123,34 @@ class CasadiQP(PinocchioSolver):
     table is in ``docs/baselines.md``. ``hpipm`` segfaults on this problem (project design
     notes) and is not offered.
 
-    Every returned solution is also checked independently: a point violating the bounds by more
-    than ``feas_tol`` raises :class:`singav.SolverFailure` even if the plugin reports success.
+    Every returned solution is checked independently and lies within the bounds exactly
+    (singav's own safeguard, not part of the cited methods):
+
+    1. a reported success violating the bounds by at most ``feas_tol`` is returned clipped to
+       them (``source = "plugin"``);
+    2. a larger violation that is still within the plugin's own tolerance is clipped as well
+       (``"clipped"``). For DAQP that tolerance is ``feas_tol + primal_tol · sqrt((H⁻¹)_ii)``
+       per joint (:func:`daqp_tolerance`): DAQP checks its bounds after normalising them in
+       the Cholesky coordinates of H, so near a singularity (H ≈ 2λ² I in the singular
+       direction) it accepts violations of 1e-6 … 5e-4 rad/s, as found at 2-9 of 102,900
+       near-singular puma560 inputs (``python -m baselines.search_qp``; regression cases in
+       ``tests/test_baselines_qp.py``). Clipping moves the point by at most that tolerance,
+       but the rest of DAQP's point is off by as much (up to 4e-4 rad/s measured), which
+       would show as jitter near singularities; so the clipped point is then refined to the
+       exact optimum by :func:`baselines._boxqp.box_qp` (1-3 active-set steps from there; the
+       clipped point itself is returned if that does not converge). Other plugins:
+       ``feas_tol`` only;
+    3. otherwise (a larger violation, a failed status, a non-finite point or an exception),
+       the fallback solves the same QP exactly with :func:`baselines._boxqp.box_qp` (primal
+       active set on the box, feasible iterates; needs λ > 0), started from the plugin's
+       clipped point (``"fallback"``);
+    4. only if the bounds themselves are contradictory (with ``dt``: a position limit farther
+       than ``qd_max · dt``, so no rate is feasible) or the fallback does not converge, it
+       raises :class:`singav.SolverFailure`. A feasible request never aborts.
+
+    :attr:`last` records how the last result was obtained (:class:`QPSolution`). With
+    ``fallback=False`` steps 3-4 raise :class:`singav.SolverFailure` instead (the plugin's
+    own reliability, as measured by ``baselines.bench_qp`` and ``baselines.search_qp``).
 
     Args:
         arm: the arm (its ``qd_max`` (rad/s), ``q_min``, ``q_max`` (rad) are the limits).
@@ -91,17 +159,24 @@ class CasadiQP(PinocchioSolver):
         dt: time step (s, > 0) for the position limits; ``None`` (default) imposes none.
         plugin: one of :data:`PLUGINS`; default ``"daqp"``.
         options: extra plugin options merged over :data:`PLUGIN_OPTIONS` [plugin].
-        feas_tol: accepted bound violation (rad/s, > 0) of a reported success; default 1e-6.
-            A larger violation raises :class:`singav.SolverFailure`.
+        feas_tol: bound violation (rad/s, > 0) of a reported success accepted from any
+            plugin (then clipped); default 1e-6.
+        fallback: solve with :func:`baselines._boxqp.box_qp` when the plugin fails (default
+            True); False raises :class:`singav.SolverFailure` instead.
     """
 
     name = "qp"
 
     def __init__(self, arm: Arm, *, lambda_: float = LAMBDA, dt: float | None = None,
                  plugin: str = PLUGIN, options: dict[str, Any] | None = None,
-                 feas_tol: float = FEAS_TOL) -> None:
+                 feas_tol: float = FEAS_TOL, fallback: bool = True) -> None:
         super().__init__(arm)
         self.feas_tol = check_positive(feas_tol, "feas_tol")
+        if not isinstance(fallback, bool):
+            raise ValueError(f"fallback must be True or False, got {fallback!r}")
+        self.fallback = fallback
+        #: How the last result was obtained (None before the first call).
+        self.last: QPSolution | None = None
         self.lambda_ = check_nonnegative(lambda_, "lambda_")
         self.dt = None if dt is None else check_positive(dt, "dt")
         if plugin not in PLUGIN_OPTIONS:
@@ -109,8 +184,13 @@ class CasadiQP(PinocchioSolver):
         if not ca.has_conic(plugin):  # pragma: no cover - all ship with the casadi wheels
             raise ValueError(f"QP plugin {plugin!r} is not available in this casadi build")
         self.plugin = plugin
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options must be a dict, got {type(options).__name__}")
         opts: dict[str, Any] = {"error_on_fail": False, **PLUGIN_OPTIONS[plugin],
                                 **(options or {})}
+        #: DAQP's primal tolerance (see :func:`daqp_tolerance`); None for other plugins.
+        self._primal_tol = (float(opts.get("daqp", {}).get("primal_tol", DAQP_PRIMAL_TOL))
+                            if plugin == "daqp" else None)
         a_sp = ca.Sparsity.diag(6) if self.dt is not None else ca.Sparsity(0, 6)
         self._solver = ca.conic("singav_qp", plugin, {"h": ca.Sparsity.dense(6, 6), "a": a_sp},
                                 opts)
@@ -165,8 +245,16 @@ class CasadiQP(PinocchioSolver):
         """Solve with H, g (and the position bounds lba, uba if ``dt``); checked result.
 
         Calls the conic through its buffer (:meth:`_buffer`), or with ``casadi.DM`` keyword
-        arguments if :attr:`_solver` was replaced. Not thread-safe (one buffer per solver).
+        arguments if :attr:`_solver` was replaced; then the checks of the class docstring.
+        Not thread-safe (one buffer per solver).
         """
+        lo = -self.arm.qd_max if lba is None else np.maximum(-self.arm.qd_max, lba)
+        hi = self.arm.qd_max if uba is None else np.minimum(self.arm.qd_max, uba)
+        if np.any(lo > hi):
+            j = int(np.flatnonzero(lo > hi)[0])
+            raise SolverFailure(
+                f"QP infeasible: joint {j + 1} needs a rate in [{lo[j]:.6g}, {hi[j]:.6g}] rad/s "
+                "(position limit beyond reach within dt at the velocity limit)")
         solver, buf, ev, args, _, xbuf = self._fast
         try:
             if solver is self._solver:
@@ -185,20 +273,37 @@ class CasadiQP(PinocchioSolver):
                                    uba=empty if uba is None else ca.DM(uba))
                 stats = self._solver.stats()
                 x = np.asarray(res["x"], dtype=np.float64).reshape(6)
-        except RuntimeError as exc:  # casadi raises on ill-posed input (e.g. lba > uba)
-            raise SolverFailure(f"QP ({self.plugin}) failed: {exc}") from None
-        if not stats.get("success", False):
-            raise SolverFailure(
-                f"QP ({self.plugin}) failed: {stats.get('return_status', 'unknown status')}")
-        if not np.all(np.isfinite(x)):
-            raise SolverFailure(f"QP ({self.plugin}) returned non-finite rates {x}")
-        # independent feasibility check (some plugins report success on a violating point)
-        lo = -self.arm.qd_max if lba is None else np.maximum(-self.arm.qd_max, lba)
-        hi = self.arm.qd_max if uba is None else np.minimum(self.arm.qd_max, uba)
-        worst = float(np.max(np.maximum(lo - x, x - hi)))
-        if worst > self.feas_tol:
-            raise SolverFailure(f"QP ({self.plugin}) reported success but violates the bounds "
-                                f"by {worst:.3g} rad/s")
+            ok = bool(stats.get("success", False))
+            status = str(stats.get("return_status", "unknown status"))
+        except RuntimeError as exc:  # casadi raises on ill-posed input
+            x, ok, status = np.full(6, np.nan), False, str(exc)
+        finite = bool(np.all(np.isfinite(x)))
+        worst = float(np.max(np.maximum(lo - x, x - hi))) if finite else np.inf
+        if ok and worst <= self.feas_tol:
+            return self._done(x if worst <= 0.0 else np.clip(x, lo, hi), "plugin", worst,
+                              self.feas_tol, status)
+        tol = self.feas_tol
+        if ok and finite and self._primal_tol is not None:  # only computed when needed
+            tol_i = self.feas_tol + daqp_tolerance(H, self._primal_tol)
+            if np.all(np.maximum(lo - x, x - hi) <= tol_i):
+                x = np.clip(x, lo, hi)
+                res = box_qp(H, g, lo, hi, x0=x)  # refine: DAQP's point is off by ~tol_i
+                return self._done(res.x if res.converged else x, "clipped", worst,
+                                  float(np.max(tol_i)), status)
+            tol = float(np.max(tol_i))
+        why = (f"reported success but violates the bounds by {worst:.3g} rad/s" if ok and finite
+               else f"returned non-finite rates {x}" if ok else f"failed: {status}")
+        if not self.fallback:
+            raise SolverFailure(f"QP ({self.plugin}) {why}")
+        res = box_qp(H, g, lo, hi, x0=np.clip(x, lo, hi) if finite else None)
+        if not res.converged:
+            raise SolverFailure(f"QP ({self.plugin}) {why}, and the box-QP fallback did not "
+                                f"converge (KKT residual {res.kkt:.3g} after {res.iterations} "
+                                "iterations)")
+        return self._done(res.x, "fallback", worst, tol, status)
+
+    def _done(self, x: Array, source: str, worst: float, tol: float, status: str) -> Array:
+        self.last = QPSolution(x, source, worst, tol, status)
         return x
 
     def __repr__(self) -> str:
