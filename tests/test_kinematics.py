@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -162,3 +164,62 @@ def test_bad_configuration_raises(arm, bad):
 def test_ik_rejects_non_se3(arm):
     with pytest.raises(ValueError, match="pose"):
         arm.ik(np.eye(4))
+
+
+@pytest.fixture(scope="module")
+def jaco2() -> singav.Arm:
+    return singav.load("jaco2")  # a URDF arm without DH table: Pinocchio / coordinate-free path
+
+
+@pytest.mark.parametrize("bad", [np.full(6, 1e308), np.array([0, 0, 0, 0, -1e7, 0]),
+                                 np.ones(6) + 1j, np.ones(6, dtype=bool), ["0.1"] * 6],
+                         ids=["1e308", "beyond-1e6", "complex", "bool", "text"])
+def test_every_kinematic_function_refuses_bad_angles_alike(arm, jaco2, bad):
+    """The same ValueError from the closed forms, the Pinocchio side and the URDF path."""
+    fns = [arm.fk, arm.jacobian, arm.factors, arm.wrist_blocks, arm.pin_fk, arm.pin_jacobian,
+           arm.to_pinocchio, jaco2.fk, jaco2.factors, jaco2.jacobian, jaco2.geometry,
+           lambda q: kinematics.dh_frames(arm.dh, q),
+           lambda q: kinematics.wrist_position(arm.dh, q), kinematics.joint_axes]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # refused, not cast or overflowed with a warning
+        for f in fns:
+            with pytest.raises(ValueError, match=r"^q\b"):
+                f(bad)
+        with pytest.raises(ValueError, match=r"^q_ref\b"):
+            arm.ik(arm.fk(np.zeros(6)), q_ref=bad)
+
+
+def test_angle_bound_accepts_up_to_1e6(arm):
+    """|q| ≤ 1e6 rad is accepted and agrees with Pinocchio (the angles are reduced alike)."""
+    q = np.array([1e6, -1e6, 999999.5, 0.25, -1e6, 1e6])
+    np.testing.assert_allclose(arm.fk(q).homogeneous, arm.pin_fk(q).homogeneous, atol=1e-10)
+    np.testing.assert_allclose(arm.jacobian(q), arm.pin_jacobian(q), atol=1e-10)
+    assert np.all(np.isfinite(arm.factors(q)))
+
+
+@pytest.mark.parametrize("R", [np.diag([1.0, 2.0, 1.0]), np.diag([1.0, 1.0, -1.0]),
+                               np.eye(3) + 1e-6, np.zeros((3, 3))],
+                         ids=["stretched", "reflection", "perturbed", "zero"])
+def test_ik_refuses_non_rotations(arm, jaco2, R):
+    pose = pin.SE3.Identity()
+    pose.rotation = R
+    pose.translation = arm.fk(arm.random_configurations(1, 0)[0]).translation
+    for a in (arm, jaco2):
+        with pytest.raises(ValueError, match="not a rotation"):
+            a.ik(pose)
+    with pytest.raises(ValueError, match=r"R\[1\] is not a rotation"):
+        kinematics.ik_candidates(arm.dh, np.stack([np.eye(3), R]), np.zeros((2, 3)))
+
+
+def test_ik_accepts_rotations_within_rounding(arm):
+    """A rotation off by 1e-12 (far inside ROTATION_TOL) still gives exact solutions."""
+    q = arm.random_configurations(1, 3)[0]
+    pose = arm.fk(q)
+    assert kinematics.ROTATION_TOL == 1e-9
+    R = pose.rotation.copy()
+    R[0, 0] += 1e-12
+    pose.rotation = R
+    sols = arm.ik(pose)
+    assert len(sols) > 0
+    for s in sols:
+        np.testing.assert_allclose(arm.fk(s).translation, pose.translation, atol=1e-9)

@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from singav.params import DampingParams, preset, presets, resolve
+from singav._validate import TWIST_MAX
+from singav.params import EPS_RANGE, LAM0_RANGE, DampingParams, preset, presets, resolve
+from singav.reciprocals import peak_reciprocal
 
 
 def test_paper_preset_in_metres():
@@ -53,6 +55,39 @@ def test_unknown_preset():
 def test_invalid_params(eps, lam0):
     with pytest.raises(ValueError):
         DampingParams(eps, lam0)
+
+
+@pytest.mark.parametrize(
+    "eps,lam0,match",
+    [((1e-300,) * 3, (1e-300,) * 3, r"eps \(\[0\], k1\)"),
+     ((1e308,) * 3, (1e308,) * 3, r"eps \(\[0\], k1\)"),
+     ((1, 1, 1), (1, 1e-13, 1), r"lam0 \(\[1\], k2\)"),
+     ((1, 1, 1), (1, 1, 1e4), r"lam0 \(\[2\], k3\)"),
+     ((1, 1, 1 + 1j), (1, 1, 1), r"eps \(\[2\], k3\) must be a real number"),
+     ((1, 1, True), (1, 1, 1), "real number"),
+     ((1, 1, "1"), (1, 1, 1), "real number"),
+     (1.0, (1, 1, 1), "sequences")],
+)
+def test_params_outside_the_documented_ranges(eps, lam0, match):
+    with pytest.raises(ValueError, match=match):
+        DampingParams(eps, lam0)
+
+
+def test_range_ends_accepted_and_bounds_finite(paper6r):
+    """At every corner of the accepted ranges the reciprocal and rate bounds are finite."""
+    from singav.separation import SeparationSolver
+
+    lo, hi = EPS_RANGE
+    for e in (lo, hi):
+        for v in (0.0, LAM0_RANGE[0], LAM0_RANGE[1]):
+            p = DampingParams((e,) * 3, (v,) * 3)
+            for kind in ("dr", "edr"):
+                B = peak_reciprocal(kind, e, v)
+                assert B == math.inf if v == 0.0 else (0.0 < B < 1e13)
+                if v > 0.0:
+                    s = SeparationSolver(paper6r, reciprocal=kind, params=p)
+                    tw = np.full(6, TWIST_MAX)
+                    assert np.all(np.isfinite(s.rate_bound(tw)))
 
 
 def test_frozen_and_resolve():

@@ -93,3 +93,22 @@ def test_edr_peak_constant():
     x = np.linspace(1.0, 1.3, 300001)
     g = -np.expm1(-x * x) / x
     assert g.max() <= R.EDR_PEAK < g.max() + 1e-11
+
+
+def test_peak_reciprocal_closed_form_and_refusals():
+    """The rationalised form equals the root formula 1/k* (evaluated in 50-digit decimal
+    arithmetic, free of its cancellation at small λ0/ε) to 1e-14, and bad kinds or
+    out-of-range parameters raise instead of dividing by zero or giving NaN."""
+    from decimal import Decimal, getcontext
+
+    getcontext().prec = 50
+    for kind, c in (("dr", R.DR_PEAK), ("edr", R.EDR_PEAK)):
+        for eps, lam0 in ((0.05, 0.5), (1.5e-3, 5e-4), (1.0, 1e-3), (1e3, 1e-12), (1e-12, 1e3)):
+            C, E, L = Decimal(c), Decimal(eps), Decimal(lam0)
+            kstar = (-C + (C * C + 4 * L * L / (E * E)).sqrt()) * E * E / (2 * L)
+            assert R.peak_reciprocal(kind, eps, lam0) == pytest.approx(float(1 / kstar),
+                                                                      rel=1e-14)
+    for args in (("xdr", 1.0, 1.0), ("edr", 1e-300, 1e-300), ("edr", 1e308, 1e308),
+                 ("dr", 1.0, -1.0), ("dr", float("nan"), 1.0), ("edr", 1.0, 1j)):
+        with pytest.raises(ValueError):
+            R.peak_reciprocal(*args)
