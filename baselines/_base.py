@@ -13,6 +13,7 @@ is dimensionless.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -113,8 +114,8 @@ def check_rates(qd: ArrayLike, solver: str) -> Array:
     Raises:
         SolverFailure: if ``qd`` is not a (6,) array of finite numbers.
     """
-    out = np.asarray(qd, dtype=np.float64)
-    if out.shape != (6,) or not np.all(np.isfinite(out)):
+    out = qd if type(qd) is np.ndarray and qd.dtype == np.float64 else np.asarray(qd, float)
+    if out.shape != (6,) or not all(map(math.isfinite, out.tolist())):
         raise SolverFailure(f"{solver} returned non-finite or malformed joint rates {out}")
     return out
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import casadi as ca
@@ -277,8 +278,8 @@ class CasadiQP(PinocchioSolver):
             status = str(stats.get("return_status", "unknown status"))
         except RuntimeError as exc:  # casadi raises on ill-posed input
             x, ok, status = np.full(6, np.nan), False, str(exc)
-        finite = bool(np.all(np.isfinite(x)))
-        worst = float(np.max(np.maximum(lo - x, x - hi))) if finite else np.inf
+        finite = all(map(math.isfinite, x.tolist()))  # faster than numpy for 6 entries
+        worst = max((lo - x).tolist() + (x - hi).tolist()) if finite else math.inf
         if ok and worst <= self.feas_tol:
             return self._done(x if worst <= 0.0 else np.clip(x, lo, hi), "plugin", worst,
                               self.feas_tol, status)
