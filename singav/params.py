@@ -14,7 +14,10 @@ from importlib import resources
 
 import numpy as np
 
-from singav.reciprocals import EDR_PEAK
+from singav.reciprocals import EDR_PEAK, EPS_RANGE, LAM0_RANGE, check_damping
+
+__all__ = ["EPS_RANGE", "LAM0_RANGE", "DampingParams", "check_damping", "default_for", "preset",
+           "presets", "resolve"]
 
 
 @dataclass(frozen=True)
@@ -23,8 +26,13 @@ class DampingParams:
 
     Units: k1, k2 in m, k3 = sin θ5 dimensionless; ``eps[i]`` and ``lam0[i]`` in the unit of k_i.
 
+    Accepted ranges (singav's own, see :data:`EPS_RANGE`): ``1e-12 ≤ ε_i ≤ 1e3`` and
+    ``λ0_i = 0`` or ``1e-12 ≤ λ0_i ≤ 1e3``; within them every reciprocal and rate bound is
+    finite.
+
     Raises:
-        ValueError: unless every ε > 0 and λ0 ≥ 0 (finite), three of each.
+        ValueError: unless eps and lam0 hold three values each within the accepted ranges,
+            naming the index and factor.
     """
 
     eps: tuple[float, float, float]
@@ -32,17 +40,17 @@ class DampingParams:
     name: str = "custom"
 
     def __post_init__(self) -> None:
-        eps = tuple(float(e) for e in self.eps)
-        lam0 = tuple(float(v) for v in self.lam0)
+        try:
+            eps, lam0 = tuple(self.eps), tuple(self.lam0)
+        except TypeError:
+            raise ValueError("eps and lam0 must be sequences of three numbers (k1, k2, k3)"
+                             ) from None
         if len(eps) != 3 or len(lam0) != 3:
             raise ValueError("eps and lam0 need three values each (k1, k2, k3)")
-        for i, (e, v) in enumerate(zip(eps, lam0, strict=True)):
-            if not (math.isfinite(e) and e > 0.0):
-                raise ValueError(f"eps[{i}] (k{i + 1}) must be finite and > 0, got {e!r}")
-            if not (math.isfinite(v) and v >= 0.0):
-                raise ValueError(f"lam0[{i}] (k{i + 1}) must be finite and >= 0, got {v!r}")
-        object.__setattr__(self, "eps", eps)
-        object.__setattr__(self, "lam0", lam0)
+        pairs = [check_damping(e, v, f"[{i}], k{i + 1}")
+                 for i, (e, v) in enumerate(zip(eps, lam0, strict=True))]
+        object.__setattr__(self, "eps", tuple(e for e, _ in pairs))
+        object.__setattr__(self, "lam0", tuple(v for _, v in pairs))
 
     def as_array(self) -> np.ndarray:
         """[ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] as passed to the compiled kernels."""

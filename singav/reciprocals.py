@@ -23,6 +23,44 @@ from numba import vectorize
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _formulas as F
+from singav import _validate
+
+#: Accepted range of a region half-width ε_i (unit of k_i: m for k1, k2; 1 for k3).
+#: singav's own bounds, chosen so that every derived number stays finite: the lower end is
+#: ``singav._kernels.SINGULAR_TOL`` (1e-12), the |k| below which the exact reciprocal already
+#: declares the configuration singular, so a narrower region damps nothing that matters; the
+#: upper end 1e3 exceeds every factor of any arm (k1, k2 are at most the arm's reach, a few m;
+#: |k3| ≤ 1), so a wider region changes nothing either. Within these ranges the reciprocal
+#: bound of :func:`singav.reciprocals.peak_reciprocal` is at most ≈ 1e12 (finite), where
+#: ε = λ0 = 1e-300 used to divide by zero and 1e308 to give NaN.
+EPS_RANGE = (1e-12, 1e3)
+#: Accepted range of a standard damping λ0_i > 0 (unit of k_i); λ0_i = 0 (no damping) is also
+#: accepted. The same bounds and reasons as :data:`EPS_RANGE`.
+LAM0_RANGE = (1e-12, 1e3)
+
+
+def check_damping(eps: float, lam0: float, where: str) -> tuple[float, float]:
+    """``(ε, λ0)`` as floats if ε ∈ :data:`EPS_RANGE` and λ0 = 0 or λ0 ∈ :data:`LAM0_RANGE`.
+
+    Args:
+        eps: region half-width (unit of the factor).
+        lam0: standard damping (unit of the factor).
+        where: names the pair in the message, e.g. ``"k2"``.
+
+    Raises:
+        ValueError: naming ``where`` and the violated range (also for non-real input).
+    """
+    e = _validate.real_number(eps, f"eps ({where})")
+    v = _validate.real_number(lam0, f"lam0 ({where})")
+    lo, hi = EPS_RANGE
+    if not (math.isfinite(e) and lo <= e <= hi):
+        raise ValueError(f"eps ({where}) must be finite and in [{lo:g}, {hi:g}], got {eps!r}")
+    lo, hi = LAM0_RANGE
+    if not (v == 0.0 or (math.isfinite(v) and lo <= v <= hi)):
+        raise ValueError(f"lam0 ({where}) must be 0 or finite and in [{lo:g}, {hi:g}], "
+                         f"got {lam0!r}")
+    return e, v
+
 
 _sig = ["float64(float64, float64)"]
 
@@ -89,9 +127,20 @@ def peak_reciprocal(kind: str, eps: float, lam0: float) -> float:
     grows and the second falls with |k|; they cross at the root k* of
     (λ0/ε²) k² + c k - λ0 = 0, so |ρ(k)| ≤ 1/k* for |k| ≤ ε, and |ρ| = 1/|k| < 1/ε ≤ 1/k*
     outside. Returns 1/k* (inf if λ0 = 0: no damping).
+
+    Evaluated without cancellation or overflow as 1/k* = (c + sqrt(c² + 4r²)) / (2 r ε) with
+    r = λ0/ε (the root k* = ε (sqrt(c² + 4r²) - c)/(2r) rationalised); finite (≤ ≈ 1e12) for
+    every ε, λ0 > 0 in the ranges of :class:`~singav.params.DampingParams`.
+
+    Raises:
+        ValueError: for ``kind`` not "dr"/"edr", or ε, λ0 outside
+            :data:`singav.params.EPS_RANGE` / :data:`singav.params.LAM0_RANGE` (λ0 = 0 allowed).
     """
+    if kind not in ("dr", "edr"):
+        raise ValueError(f"kind must be 'dr' or 'edr', got {kind!r}")
+    eps, lam0 = check_damping(eps, lam0, "peak_reciprocal")
     if lam0 == 0.0:
         return math.inf
-    c = {"dr": DR_PEAK, "edr": EDR_PEAK}[kind]
-    kstar = (-c + math.sqrt(c * c + 4.0 * lam0 * lam0 / (eps * eps))) * eps * eps / (2.0 * lam0)
-    return 1.0 / kstar
+    c = DR_PEAK if kind == "dr" else EDR_PEAK
+    r = lam0 / eps
+    return (c + math.hypot(c, 2.0 * r)) / (2.0 * r) / eps

@@ -210,6 +210,6 @@ class SeparationSolver:
         The formulas of the module docstring (the arm's family evaluates them; DH arms with
         d6 = 0: v_w = v).
         """
-        twist = _validate.vector(twist, 6, "twist")
+        twist = _validate.twist(twist)  # |twist_i| ≤ TWIST_MAX keeps the bound finite
         return self.arm.family.rate_bound(self.arm, twist, self.reciprocal_bounds(),
                                           self.variant)

@@ -102,8 +102,13 @@ class Arm:
 
     # ------------------------------------------------------------------ Pinocchio side
     def to_pinocchio(self, q: ArrayLike) -> Array:
-        """Pinocchio configuration of the six joint angles ``q`` (continuous joints → cos, sin)."""
-        q = _validate.vector(q, 6, "q")
+        """Pinocchio configuration of the six joint angles ``q`` (continuous joints → cos, sin).
+
+        Raises:
+            ValueError: for angles that are not real, finite and within ``±1e6`` rad
+                (:func:`singav._validate.angles`), as in :mod:`singav.kinematics`.
+        """
+        q = _validate.angles(q, "q")
         if self._identity_q:
             return q.copy()
         qp = pin.neutral(self.model)

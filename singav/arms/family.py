@@ -26,7 +26,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav.kinematics import wrap
+from singav.kinematics import check_rotations, wrap
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -119,7 +119,9 @@ class ArmFamily(ABC):
         override it)."""
         if not isinstance(pose, pin.SE3):
             raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
-        q = np.zeros(6) if q_ref is None else _validate.vector(q_ref, 6, "q_ref").copy()
+        check_rotations(pose.rotation, "pose.rotation")
+        _validate.vector(pose.translation, 3, "pose.translation")
+        q = np.zeros(6) if q_ref is None else _validate.angles(q_ref, "q_ref").copy()
         for _ in range(100):
             err = pin.log6(arm.pin_fk(q).actInv(pose)).vector
             if np.linalg.norm(err) < 1e-12:

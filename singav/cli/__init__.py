@@ -24,6 +24,8 @@ COMMANDS: list[tuple[str, str, str]] = [
      "compare the SVD-based baselines with EDR at matched smoothness (paper scenario)"),
     ("bench", "bench", "time every solver side by side; separation batch, JIT, flop counts"),
     ("qp-plugins", "qp_plugins", "time and check every CasADi QP plugin on the baseline QP"),
+    ("qp-search", "qp_search", "seeded search for QP inputs the plugin gets wrong near singular"
+     " configurations"),
     ("animate", "animate", "write a self-contained Meshcat page of closed-loop runs"),
     ("view", "view", "show the animation in a live Meshcat viewer (127.0.0.1)"),
     ("urdf", "urdf", "regenerate (or --check) the shipped URDFs from their DH tables"),
