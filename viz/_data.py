@@ -107,7 +107,8 @@ def resample(t: Array, values: Array, ts: Array) -> Array:
 class RunFrames:
     """What one solver's arm shows at each animation frame (F frames).
 
-    geom: {geometry index: (F, 4, 4) placements in the arm's base frame}.
+    geom: {geometry index: (F, 4, 4) placements (m) in the arm's base frame; the meshes'
+        vertices already carry the URDF's scale}.
     markers: (F, 3, 3) positions (m) of the shoulder, elbow and wrist markers.
     factors: (F, 3) singular factors [k1 (m), k2 (m), k3], or ``None`` for arms without them.
     tool: (F, 3) tool-point positions (m). trace: (N, 3) tool positions at every sample of t.
@@ -128,6 +129,14 @@ def arm_factors(arm, q: Array) -> Array | None:
         if getattr(arm, "dh", True) is None:
             return None
         raise
+
+
+def sample_factors(arm, q: Array) -> Array | None:
+    """(N, 3) factors [k1 (m), k2 (m), k3] at every row of ``q`` (N, 6) (rad), or ``None`` for
+    an arm without closed-form factors."""
+    if arm_factors(arm, q[0]) is None:
+        return None
+    return np.array([arm.factors(qi) for qi in q], dtype=float)
 
 
 def run_frames(arm, geom_model: pin.GeometryModel, q_samples: Array, q_frames: Array
@@ -154,10 +163,8 @@ def run_frames(arm, geom_model: pin.GeometryModel, q_samples: Array, q_frames: A
         pin.forwardKinematics(model, data, arm.to_pinocchio(q))
         pin.updateFramePlacements(model, data)
         pin.updateGeometryPlacements(model, data, geom_model, gdata)
-        for i, go in enumerate(geom_model.geometryObjects):
-            T = gdata.oMg[i].homogeneous.copy()
-            T[:3, :3] = T[:3, :3] @ np.diag(go.meshScale)
-            geom[i][k] = T
+        for i in range(len(geom_model.geometryObjects)):  # meshes come scaled: no meshScale
+            geom[i][k] = gdata.oMg[i].homogeneous
         for m, j in enumerate(MARKER_JOINTS):
             markers[k, m] = data.oMi[joint_ids[j]].translation
         tool[k] = data.oMf[arm.tool_frame_id].translation

@@ -6,7 +6,7 @@ Scene layout (paths under the visualizer's ``/meshcat`` root)::
                                   origin (the orbit controls turn about the origin)
       legend                      static text: what the marker colours mean, under the arms
       solvers/<name>              one arm per solver, translated by (0, offset, 0)
-        robot/visuals/<geometry>  the URDF's visual geometry (Pinocchio's MeshcatVisualizer)
+        robot/visuals/<geometry>  the URDF's visual geometry (meshes as triangle meshes)
         markers/<region>          sphere at the shoulder / elbow / wrist, colour from |k_i|/eps_i
         tool, target              small spheres at the actual and desired tool point
         trace, desired            lines: the actual tool path and the desired path
@@ -25,6 +25,7 @@ import pinocchio as pin
 from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
+from ._animation import CompactAnimation
 from ._camera import VIEW_ANGLES, set_camera, view_direction
 from ._data import (
     REGIONS,
@@ -34,6 +35,7 @@ from ._data import (
     region_label,
 )
 from ._layout import LEGEND, MARKER_RADIUS, SceneRun, label_rotation, layout_scene
+from ._meshes import triangle_mesh
 from ._page import OfflineWindow
 
 __all__ = ["OfflineWindow", "SceneRun", "build_scene", "line", "text_label"]
@@ -91,17 +93,37 @@ def line(points: Array, colour: int) -> mg.Line:
                    mg.LineBasicMaterial(color=colour))
 
 
+class _MeshVisualizer(MeshcatVisualizer):
+    """Pinocchio's MeshcatVisualizer sending meshes as binary triangle meshes (from the
+    geometry Pinocchio loaded, already scaled) instead of embedding the mesh files."""
+
+    def __init__(self, model, collision_model, visual_model, cache: dict) -> None:
+        super().__init__(model, collision_model, visual_model)
+        self._cache = cache
+
+    def loadMeshFromFile(self, geometry_object):  # noqa: N802 (Pinocchio's name)
+        key = f"{geometry_object.meshPath}|{list(geometry_object.meshScale)}"
+        if key not in self._cache:
+            self._cache[key] = triangle_mesh(geometry_object.geometry)
+        obj = self._cache[key]
+        return obj if obj is not None else super().loadMeshFromFile(geometry_object)
+
+
 # --------------------------------------------------------------------------- the scene
 def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
                 runs: list[SceneRun], desired_frames: Array | None, desired: Array | None,
-                epsilon: Array, warn_ratio: float, fps: float, n_frames: int,
+                epsilon: Array, warn_ratio: float, times: Array,
                 camera: bool = True) -> Animation:
     """Fill ``vis`` with the static scene and return the animation of the runs.
 
     Everything animated is a group node (transforms, ``visible``): groups survive later
     ``set_object`` calls, so the animation binds whatever the order the browser gets commands
     in. Marker colours are therefore discrete: one sphere per colour level, one shown at a time.
+
+    ``times`` (F,) are the frames' instants (s), not necessarily evenly spaced: keyframe i is at
+    animation time ``times[i] - times[0]`` (the clip's rate is 1 frame/s, keys in s).
     """
+    n_frames = len(times)
     view = view_direction(*VIEW_ANGLES)
     actives_of = {r.node: active_regions(r.frames.factors, epsilon)
                   for r in runs if r.frames.factors is not None}
@@ -119,7 +141,7 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
     if camera:
         set_camera(vis, lay.camera)
 
-    anim = Animation(default_framerate=fps)
+    anim = CompactAnimation(default_framerate=1)  # keys are animation times in s
     label_size = lay.label_size
     legend = root["legend"]
     for j, text in enumerate(LEGEND):
@@ -129,13 +151,14 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
     levels = [marker_colour(1.0, warn_ratio)] + [
         marker_colour(warn_ratio ** (j / (N_LEVELS - 1)) * (1 + 1e-9), warn_ratio)
         for j in range(N_LEVELS)]
+    meshes: dict[str, mg.Geometry | None] = {}  # one conversion per mesh for all the arms
     for k, r in enumerate(runs):
         colour = PALETTE[k % len(PALETTE)]
         node = root["solvers"][r.node]
         node.set_transform(tf.translation_matrix([0.0, r.offset, 0.0]))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # Pinocchio warns about unused collision groups
-            pv = MeshcatVisualizer(arm.model, None, geom_model)
+            pv = _MeshVisualizer(arm.model, None, geom_model, meshes)
             pv.initViewer(viewer=vis)
             pv.loadViewerModel(rootNodeName=f"singav/solvers/{r.node}/robot")
         names = {i: pv.getViewerNodeName(go, pin.GeometryType.VISUAL)
@@ -176,7 +199,7 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
                 lab.set_property("visible", key == actives[0])
 
         for i in range(n_frames):
-            with anim.at_frame(vis, i) as frame:
+            with anim.at_frame(vis, float(times[i] - times[0])) as frame:
                 for g in moving:
                     frame[names[g]].set_transform(r.frames.geom[g][i])
                 base = frame[f"singav/solvers/{r.node}"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
+from typing import NamedTuple
 
 import meshcat
 import numpy as np
@@ -14,31 +15,63 @@ from numpy.typing import ArrayLike
 from singav.params import preset
 
 from . import _data
-from ._scene import OfflineWindow, SceneRun, build_scene
+from ._frames import FramePlan, plan_frames
+from ._meshes import load_visual_model
+from ._page import OfflineWindow
+from ._scene import SceneRun, build_scene
 
 #: Paper thresholds (k1 [m], k2 [m], k3 = sin(theta5) [1]), from the "paper" damping preset.
 PAPER_EPSILON = preset("paper").eps
 #: Upper bound on the page size (bytes); the frame rate is lowered to stay below it.
 MAX_HTML_BYTES = 19_000_000
+#: Lowest coarse frame rate (1/s) the page size control goes down to.
+MIN_FPS = 1.0
 
 
 def visual_model(arm) -> pin.GeometryModel:
-    """The arm's visual geometry, loaded from its URDF (``arm.urdf_path``)."""
-    return pin.buildGeomFromUrdf(arm.model, str(arm.urdf_path), pin.GeometryType.VISUAL)
+    """The arm's visual geometry from its URDF (``arm.urdf_path``), meshes found wherever they
+    live (URDF folder and parents, ``ROS_PACKAGE_PATH``, example-robot-data) and stand-ins for
+    missing ones, with a warning naming each (see :mod:`viz._meshes`)."""
+    return load_visual_model(arm.model, arm.urdf_path).geom_model
 
 
-def prepare(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: ArrayLike | None,
-            epsilon: ArrayLike, fps: float, spacing: float | None, warn_ratio: float):
-    """Check the inputs and evaluate everything the scene shows.
+class Inputs(NamedTuple):
+    """Checked inputs of an animation and what does not depend on the frame rate.
 
-    Returns (geometry model, scene runs, desired positions at the frames or None, desired,
-    epsilon, frame times).
+    t: (N,) s. runs: {name: (N, 6) rad}. desired: (N, 3) m or None. epsilon: (3,) m, m, 1.
+    spacing: m or None. warn_ratio: > 1. geom_model: the arm's visual geometry.
+    factors: {name: (N, 3) [k1 (m), k2 (m), k3] at every sample, or None}.
     """
+
+    t: np.ndarray
+    runs: dict[str, np.ndarray]
+    desired: np.ndarray | None
+    epsilon: np.ndarray
+    spacing: float | None
+    warn_ratio: float
+    geom_model: pin.GeometryModel
+    factors: dict[str, np.ndarray | None]
+
+
+class Prepared(NamedTuple):
+    """Everything the scene shows at one choice of frames (see :func:`prepare`)."""
+
+    geom_model: pin.GeometryModel
+    runs: list[SceneRun]
+    desired_frames: np.ndarray | None
+    desired: np.ndarray | None
+    epsilon: np.ndarray
+    plan: FramePlan
+
+
+def check_inputs(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: ArrayLike | None,
+                 epsilon: ArrayLike, spacing: float | None, warn_ratio: float) -> Inputs:
+    """Check the inputs (ValueError naming the bad one), load the geometry, compute the
+    factors at every sample."""
     t = _data.check_times(t)
     qs = _data.check_runs(runs, len(t))
     desired = _data.check_desired(desired, len(t))
     epsilon = _data.check_epsilon(epsilon)
-    fps = _data.check_positive(fps, "fps")
     warn_ratio = _data.check_positive(warn_ratio, "warn_ratio")
     if warn_ratio <= 1.0:
         raise ValueError(f"warn_ratio must be > 1, got {warn_ratio!r}")
@@ -46,11 +79,21 @@ def prepare(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: ArrayLike
         spacing = float(spacing)
         if not np.isfinite(spacing) or spacing < 0.0:
             raise ValueError(f"spacing must be finite and >= 0 (m), got {spacing!r}")
-    ts = _data.frame_times(t, fps)
-    gm = visual_model(arm)
+    factors = {n: _data.sample_factors(arm, q) for n, q in qs.items()}
+    return Inputs(t, qs, desired, epsilon, spacing, warn_ratio, visual_model(arm), factors)
+
+
+def prepare(arm, inputs: Inputs, fps: float) -> Prepared:
+    """Choose the frames (:func:`viz._frames.plan_frames` at coarse rate ``fps``) and evaluate
+    everything the scene shows at them."""
+    fps = _data.check_positive(fps, "fps")
+    t, qs, desired, gm = inputs.t, inputs.runs, inputs.desired, inputs.geom_model
+    plan = plan_frames(t, inputs.factors, inputs.epsilon, fps)
+    ts = plan.times
     names = list(qs)
     nodes = _data.node_names(names)
     frames = [_data.run_frames(arm, gm, qs[n], _data.resample(t, qs[n], ts)) for n in names]
+    spacing = inputs.spacing
     if spacing is None:  # side by side: the y extent of the motion plus a margin
         ys = np.concatenate([np.concatenate([f.markers[:, :, 1].ravel(), f.trace[:, 1]])
                              for f in frames])
@@ -61,18 +104,17 @@ def prepare(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: ArrayLike
     scene_runs = [SceneRun(n, nd, float(o), f)
                   for n, nd, o, f in zip(names, nodes, offsets, frames, strict=True)]
     desired_frames = _data.resample(t, desired, ts) if desired is not None else None
-    return gm, scene_runs, desired_frames, desired, epsilon, ts
+    return Prepared(gm, scene_runs, desired_frames, desired, inputs.epsilon, plan)
 
 
-def populate(vis: meshcat.Visualizer, arm, t, runs, desired, epsilon, fps, spacing,
-             warn_ratio, play: bool, repetitions: int) -> np.ndarray:
-    """Build the scene and its animation in ``vis``; returns the frame times (s)."""
-    gm, scene_runs, desired_frames, desired, eps, ts = prepare(
-        arm, t, runs, desired, epsilon, fps, spacing, warn_ratio)
-    anim = build_scene(vis, arm, gm, scene_runs, desired_frames, desired, eps, warn_ratio,
-                       fps, len(ts))
+def populate(vis: meshcat.Visualizer, arm, inputs: Inputs, fps: float, play: bool,
+             repetitions: int) -> FramePlan:
+    """Build the scene and its animation in ``vis``; returns the frames shown."""
+    p = prepare(arm, inputs, fps)
+    anim = build_scene(vis, arm, p.geom_model, p.runs, p.desired_frames, p.desired, p.epsilon,
+                       inputs.warn_ratio, p.plan.times)
     vis.set_animation(anim, play=play, repetitions=repetitions)
-    return ts
+    return p.plan
 
 
 def animate(
@@ -92,8 +134,9 @@ def animate(
     """Write a self-contained Meshcat page animating the runs of several solvers.
 
     One arm per solver stands side by side along y (``spacing`` apart), drawn from the URDF's
-    primitive visual geometry; each shows its tool trace (a line in the solver's colour), the
-    desired path (dark line) with the desired point moving along it, and spheres at the
+    visual geometry (meshes or primitives; a mesh not found is replaced by a stand-in with a
+    warning, see :func:`visual_model`); each shows its tool trace (a line in the solver's
+    colour), the desired path (dark line) with the desired point moving along it, spheres at the
     shoulder (joint 2), elbow (joint 3) and wrist centre (joint 5) whose colour tells how close
     the arm is to each singular region: pure red inside (|k_i| <= eps_i), orange just outside,
     through yellow, to green at |k_i| >= warn_ratio * eps_i (log scale). A label over each arm
@@ -108,8 +151,10 @@ def animate(
         desired: (N, 3) desired tool positions (m) in the base frame, or ``None``.
         epsilon: region thresholds (eps1 [m], eps2 [m], eps3 [1]) for [k1, k2, k3].
         out: file to write (parent directories are created); ``None`` returns the HTML text.
-        fps: animation frame rate (frames/s of animation time); t is resampled linearly. It is
-            lowered (with a warning) if the page would exceed ~19 MB.
+        fps: coarse frame rate (frames/s of animation time) outside the singular regions;
+            inside each region visited, frames at 4x this rate, at least 12 per visit (see
+            :mod:`viz._frames`); t is resampled linearly. It is lowered (with a warning) if the
+            page would exceed ~19 MB.
         spacing: distance (m) between neighbouring arms along y; ``None`` picks one from the
             motion's y extent; 0 overlays the arms (not recommended: they hide each other).
         warn_ratio: |k_i| / eps_i (> 1) from which a marker is fully green.
@@ -123,17 +168,17 @@ def animate(
         ValueError: bad shapes, t not strictly increasing, NaN/inf, bad epsilon/fps/spacing.
     """
     fps = _data.check_positive(fps, "fps")
+    inputs = check_inputs(arm, t, runs, desired, epsilon, spacing, warn_ratio)
     while True:
         vis = meshcat.Visualizer(window=OfflineWindow())
-        populate(vis, arm, t, runs, desired, epsilon, fps, spacing, warn_ratio, play,
-                 repetitions)
+        populate(vis, arm, inputs, fps, play, repetitions)
         html = vis.static_html()
         size = len(html.encode("utf-8"))
-        if size <= MAX_HTML_BYTES or fps <= 1.0:
+        if size <= MAX_HTML_BYTES or fps <= MIN_FPS:
             break
-        new_fps = max(1.0, fps * 0.9 * MAX_HTML_BYTES / size)
+        new_fps = max(MIN_FPS, fps * 0.9 * MAX_HTML_BYTES / size)
         warnings.warn(f"animation page would be {size / 1e6:.1f} MB at {fps:g} fps; "
-                      f"using {new_fps:.3g} fps", stacklevel=2)
+                      f"using {new_fps:.3g} fps outside the singular regions", stacklevel=2)
         fps = new_fps
     if out is None:
         return html

@@ -20,7 +20,8 @@ import numpy as np
 import zmq
 from numpy.typing import ArrayLike
 
-from .export import PAPER_EPSILON, populate
+from . import _data
+from .export import PAPER_EPSILON, check_inputs, populate
 
 _SERVER_SCRIPT = Path(__file__).with_name("_server.py")
 
@@ -198,13 +199,12 @@ def serve(
     Raises:
         ValueError: bad inputs (checked before the server starts). RuntimeError: no server.
     """
-    from .export import prepare
-
-    prepare(arm, t, runs, desired, epsilon, fps, spacing, warn_ratio)  # fail before starting
+    fps = _data.check_positive(fps, "fps")
+    inputs = check_inputs(arm, t, runs, desired, epsilon, spacing, warn_ratio)  # fail first
     viewer = start_server(host, port, timeout)
     try:
-        viewer.frame_times = populate(viewer.visualizer, arm, t, runs, desired, epsilon, fps,
-                                      spacing, warn_ratio, play, repetitions)
+        viewer.frame_times = populate(viewer.visualizer, arm, inputs, fps, play,
+                                      repetitions).times
     except BaseException:
         viewer.close()
         raise
