@@ -181,6 +181,7 @@ def resolved_urdf(urdf_path: str | Path) -> tuple[str, tuple[str, ...]]:
     if robot.tag != "robot":
         raise ValueError(f"urdf_path {str(path)!r}: root element is <{robot.tag}>, not <robot>")
     missing: list[str] = []
+    notes: dict[str, list[str]] = {}
     for link in robot.findall("link"):
         for visual in link.findall("visual"):
             geometry = visual.find("geometry")
@@ -208,9 +209,11 @@ def resolved_urdf(urdf_path: str | Path) -> tuple[str, tuple[str, ...]]:
             if origin is not None:
                 visual.insert(0, origin)
             visual.append(g)
-            warnings.warn(f"mesh {filename!r} of link {link.get('name')!r} not found (URDF "
-                          f"{str(path)!r}, ROS_PACKAGE_PATH, example-robot-data); showing "
-                          f"{what} instead", UserWarning, stacklevel=3)
+            notes.setdefault(filename, []).append(f"link {link.get('name')!r}: {what}")
+    for filename, uses in notes.items():  # one warning per missing mesh
+        warnings.warn(f"mesh {filename!r} not found (URDF {str(path)!r} and its folders, "
+                      f"ROS_PACKAGE_PATH, example-robot-data); shown instead: "
+                      f"{'; '.join(uses)}", UserWarning, stacklevel=3)
     return ET.tostring(robot, encoding="unicode"), tuple(missing)
 
 

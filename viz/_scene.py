@@ -163,16 +163,22 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
             pv.loadViewerModel(rootNodeName=f"singav/solvers/{r.node}/robot")
         names = {i: pv.getViewerNodeName(go, pin.GeometryType.VISUAL)
                  for i, go in enumerate(geom_model.geometryObjects)}
-        for i, go in enumerate(geom_model.geometryObjects):  # fixed parts: placed once
-            if go.parentJoint == 0:
-                vis[names[i]].set_transform(r.frames.geom[i][0])
+        # Every part starts at its frame-0 placement (fixed parts stay there). The page sends
+        # the animation before the objects, so a static transform applied after the first
+        # animation update must already hold the right value: three.js writes a track's value
+        # only when it changes, never again for a constant track (a link on a fixed axis).
+        for i in range(len(geom_model.geometryObjects)):
+            vis[names[i]].set_transform(r.frames.geom[i][0])
         moving = [i for i, go in enumerate(geom_model.geometryObjects) if go.parentJoint != 0]
         node["trace"].set_object(line(r.frames.trace, colour))
         node["tool"].set_object(mg.Sphere(0.016), mg.MeshBasicMaterial(color=colour))
+        node["tool"].set_transform(tf.translation_matrix(r.frames.tool[0]))
         if desired is not None:
             node["desired"].set_object(line(desired, DESIRED_COLOUR))
             node["target"].set_object(mg.Sphere(0.011),
                                       mg.MeshBasicMaterial(color=DESIRED_COLOUR))
+            if desired_frames is not None:
+                node["target"].set_transform(tf.translation_matrix(desired_frames[0]))
         text_label(node["title"], r.name, label_size, view)
         node["title"].set_transform(tf.translation_matrix(
             [0.0, 0.0, lay.label_z + lay.title_dz]))
@@ -186,6 +192,8 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
                 np.clip(np.log(np.maximum(ratio, 1.0)) / np.log(warn_ratio), 0.0, 1.0)
                 * (N_LEVELS - 1))).astype(int)
             for m, region in enumerate(REGIONS):
+                node["markers"][region].set_transform(
+                    tf.translation_matrix(r.frames.markers[0, m]))
                 for j, rgb in enumerate(levels):
                     sphere = node["markers"][region][f"level{j}"]
                     sphere.set_object(mg.Sphere(MARKER_RADIUS), mg.MeshBasicMaterial(
