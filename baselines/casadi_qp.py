@@ -116,7 +116,7 @@ class CasadiQP(PinocchioSolver):
     27(4), 2011); solvers from CasADi (Andersson et al., Math. Prog. Comp. 11, 2019).
 
     Plugin: default ``"daqp"`` (dual active-set, Arnström, Bemporad & Axehill, IEEE TAC 2022).
-    Measured with ``python -m singav.bench.qp_plugins -n 1000`` (1000 random configurations per arm,
+    Measured with ``singav qp-plugins -n 1000`` (1000 random configurations per arm,
     2-core AMD EPYC): the bare conic call takes ≈ 25 µs median and a full
     :meth:`joint_velocity` ≈ 150 µs with ``casadi.DM`` arguments (most of it their conversion;
     less through the buffer now used, see ``singav bench``); it agrees
