@@ -346,6 +346,135 @@ def reconstruct_puma(n_psi: int = 24) -> dict[str, Any]:
     }
 
 
+def _arm_q123(arm: Arm, positions: Array, q_ref: Array) -> Array:
+    """Joints 1-3 (rad) reaching the wrist-centre ``positions`` (N, 3) (m) on the arm branch
+    continuing ``q_ref`` (d6 = 0: the orientation does not move the wrist centre)."""
+    out = np.empty((len(positions), 3))
+    prev = np.asarray(q_ref, float)[:3]
+    for i, p in enumerate(positions):
+        sols = arm.ik(pin.SE3(np.eye(3), p))
+        if len(sols) == 0:
+            raise UnreachablePose(f"{arm.name}: wrist centre {p} out of reach")
+        prev = min(sols, key=lambda s: float(np.linalg.norm(kinematics.wrap(s[:3] - prev))))[:3]
+        out[i] = prev
+    return out
+
+
+def _wrist_miss_axis(arm: Arm, line: StraightLine, s_star: float, q123: Array,
+                     h: float = 1e-4) -> Array:
+    """Unit axis (base frame) about which tilting the pose at s* moves z6 off z4 at right
+    angles to their relative motion (singav's construction of a near miss, not the paper's).
+
+    At a wrist-singular pose z6 = ±z4; along the line z6 turns with the path's angular velocity
+    w_l = E(e) de/ds and z4 with the arm's w_3 = dq1/ds z1 + (dq2 + dq3)/ds z2 (per unit s).
+    Their relative motion at s* is m = (w_l - w_3) × z4 (⊥ z4); a rotation of δ about m/|m|
+    moves z6 by δ along ±z4 × m, perpendicular to both, so |z4 × z6| ≈ δ at its minimum s*.
+    """
+    x = line.x_at_s(np.array([s_star - h, s_star + h]))
+    qm, qp = _arm_q123(arm, x[:, 3:], q123)
+    dq = (qp - qm) / (2.0 * h)
+    Z = kinematics.joint_axes(np.r_[q123, 0.0, 0.0, 0.0])
+    w3 = dq[0] * Z[:, 0] + (dq[1] + dq[2]) * Z[:, 1]
+    e = line.x_at_s(s_star)[:3]
+    wl = kinematics.euler_rate_matrix(e) @ (line.xe[:3] - line.x0[:3])
+    m = np.cross(wl - w3, Z[:, 3])
+    n = float(np.linalg.norm(m))
+    if n == 0.0:
+        raise ValueError("the line does not move z6 relative to z4 at s*: no miss direction")
+    return m / n
+
+
+def _tilted_line(line: StraightLine, s_star: float, axis: Array, delta: float) -> StraightLine:
+    """``line`` with its Euler-angle part moved so that at s* it passes exp(δ axis) R(e(s*))
+    (same Euler direction, same positions)."""
+    d = line.xe[:3] - line.x0[:3]
+    R = kinematics.rotation_zyx(line.x_at_s(s_star)[:3])
+    e = kinematics.euler_zyx(pin.exp3(delta * np.asarray(axis, float)) @ R)
+    e = line.x_at_s(s_star)[:3] + kinematics.wrap(e - line.x_at_s(s_star)[:3])
+    return StraightLine(np.r_[e - s_star * d, line.x0[3:]],
+                        np.r_[e + (1.0 - s_star) * d, line.xe[3:]], line.tf, line.ts)
+
+
+def reconstruct_paper_nearmiss(k3_min: float = 1e-3, window_s: float = 0.5) -> dict[str, Any]:
+    """The ``paper`` line moved to pass the wrist singularity at a small miss (reconstructed).
+
+    Same positions (hence the boundary touch at 3.3 s), tf, ts, dt and Euler direction as the
+    stored ``paper`` entry; only the orientation at s2 = s(15.4 s) is tilted off the
+    wrist-singular pose R* by δ about the axis of :func:`_wrist_miss_axis`, so that z6 passes
+    z4 at right angles to their relative motion. δ is found by bisection so that the smallest
+    |k3| = |z4 × z6| = |sin th5| over the 1 ms samples within ``window_s`` of 15.4 s equals
+    ``k3_min``. Of the two sides (±δ) the first whose tracked path stays within the joint limits
+    without a jump is kept (θ4 swings by about +π; the other side would run θ4 into its limit).
+    k3 keeps its sign: th5 stays on one continuous branch.
+    """
+    if not (math.isfinite(k3_min) and 0.0 < k3_min < 0.05):
+        raise ValueError(f"k3_min must be in (0, 0.05), got {k3_min!r}")
+    base = get("paper")
+    arm = base.arm()
+    line = base.line()
+    t2 = 15.4
+    s2 = _s_at(t2, base.tf, base.ts)
+    q123 = np.array(base.construction["wrist_singular_arm_q123"])
+    axis = _wrist_miss_axis(arm, line, s2, q123)
+    t = t2 + np.arange(-round(window_s / base.dt), round(window_s / base.dt) + 1) * base.dt
+    win = line.at(t)
+    Q3 = _arm_q123(arm, win.position, q123)
+    Z4 = np.array([kinematics.joint_axes(np.r_[q, 0.0, 0.0, 0.0])[:, 3] for q in Q3])
+
+    def k3_of(delta: float) -> Array:
+        R = _tilted_line(line, s2, axis, delta).at(t).rotation
+        return np.linalg.norm(np.cross(Z4, R[:, :, 2]), axis=1)
+
+    for side in (1.0, -1.0):
+        lo, hi = 0.0, 10.0 * k3_min
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            if k3_of(side * mid).min() < k3_min:
+                lo = mid
+            else:
+                hi = mid
+        delta = side * hi
+        nl = _tilted_line(line, s2, axis, delta)
+        traj = nl.sample(base.dt)
+        q0 = arm.nearest_solution(arm.ik(traj.pose(0)), base.q0)
+        try:
+            Q = track_ik(arm, traj, q0)
+        except UnreachablePose:
+            continue
+        if np.abs(np.diff(Q, axis=0)).max() < 0.1:  # continuous: no 2π shift at a limit
+            break
+    else:
+        raise RuntimeError("paper-nearmiss: neither side stays within the joint limits")
+    k = k3_of(delta)
+    return {
+        "robot": "paper6r",
+        "description": ("The paper line of section 4.1 with a near miss at the wrist: touches "
+                        "the boundary singularity (k2 = 0) at t = 3.3 s and passes the wrist "
+                        f"singularity at t = 15.4 s with min |k3| = {k3_min:g} (th5 keeps its "
+                        "sign; th4 and th6 swing by about pi); tf = 20 s, ts = 2 s, 1 kHz."),
+        "provenance": ("reconstructed: not the paper's poses (lost); the stored 'paper' line "
+                       "with its orientation tilted off the wrist-singular pose by "
+                       "singav.scenarios.reconstruct_paper_nearmiss() (docs/scenarios.md)"),
+        "tf": base.tf, "ts": base.ts, "dt": base.dt,
+        "x0": [float(v) for v in nl.x0], "xe": [float(v) for v in nl.xe],
+        "q0": [float(v) for v in q0],
+        "expected": {"boundary_touch_t": 3.3, "boundary_k2_max": 1e-5,
+                     "wrist_min_t": float(t[int(np.argmin(k))]), "k3_min": k3_min,
+                     "wrist_crossings_t": [], "k1_min_gt": 0.015},
+        "construction": {
+            "method": "reconstruct_paper_nearmiss", "base": "paper", "s_wrist": s2,
+            "tilt_axis": [float(v) for v in axis], "tilt_rad": float(delta),
+            "k3_min": k3_min, "window_s": window_s,
+            "why_k3_min": ("1e-3 reads as 0 on the paper's Fig. 3 scale (|k3| up to about 0.5) "
+                           "and lies 50 times inside eps3 = 0.05, yet the miss is resolved at "
+                           "1 kHz: th4 swings by about pi, half of it within +-31 ms (miss / "
+                           "relative turn rate 0.033 rad/s), peak exact rate 33 rad/s, at most "
+                           "0.033 rad per sample; a smaller miss shortens the swing in "
+                           "proportion"),
+        },
+    }
+
+
 def _jaco2_arm() -> Arm:
     """The Jaco2 arm: ``singav.load("jaco2")`` when available, else built here from
     example-robot-data's URDF (same file and tool frame) for the reconstruction only."""
@@ -418,6 +547,7 @@ RECONSTRUCT = {
     "shoulder": reconstruct_shoulder,
     "puma-wrist-elbow": reconstruct_puma,
     "jaco2": reconstruct_jaco2,
+    "paper-nearmiss": reconstruct_paper_nearmiss,
 }
 
 

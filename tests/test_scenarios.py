@@ -159,3 +159,56 @@ def test_random_lines(name):
             assert abs(ev.k1_min_time - ts) < 0.02
         else:
             assert abs(ev.factors[-1, 1]) < 1e-6
+
+
+# --------------------------------------------------------------------------- paper-nearmiss
+@pytest.fixture(scope="module")
+def nearmiss():
+    sc, arm, traj, Q = _tracked("paper-nearmiss")
+    return sc, arm, traj, Q, tr.events(arm, traj, Q)
+
+
+def test_nearmiss_settings_and_branch(nearmiss):
+    sc, arm, traj, Q, _ = nearmiss
+    base = scenarios.get("paper")
+    assert sc.provenance.startswith("reconstructed")
+    assert (sc.robot, sc.tf, sc.ts, sc.dt) == (base.robot, base.tf, base.ts, base.dt)
+    assert np.array_equal(sc.x0[3:], base.x0[3:]) and np.array_equal(sc.xe[3:], base.xe[3:])
+    # the exact wrist swing peaks near 33 rad/s (0.033 rad per 1 ms sample); a family or 2π
+    # jump would be ≥ 0.1 rad
+    _check_common(sc, arm, traj, Q, max_step=0.05)
+
+
+def test_nearmiss_event_times(nearmiss):
+    sc, arm, traj, Q, ev = nearmiss
+    assert abs(ev.boundary_time - 3.30) <= 0.05 and abs(ev.boundary_k2) <= 1e-5
+    assert len(ev.elbow_crossings) == 0
+    i = int(np.argmin(np.abs(ev.factors[:, 2])))
+    assert abs(traj.t[i] - 15.40) <= 0.05
+    assert traj.t[i] == pytest.approx(sc.expected["wrist_min_t"], abs=1e-9)
+    assert ev.k1_min > 0.015 and len(ev.shoulder_crossings) == 0
+
+
+def test_nearmiss_min_k3_and_one_th5_branch(nearmiss):
+    sc, arm, traj, Q, ev = nearmiss
+    k3 = ev.factors[:, 2]
+    # sin th5 from the tracked joints equals the construction's |z4 × z6| minimum (bisection
+    # to rounding) on the same 1 ms samples
+    assert np.abs(k3).min() == pytest.approx(sc.expected["k3_min"], rel=1e-9)
+    assert np.allclose(k3, np.sin(Q[:, 4]), atol=1e-15)
+    assert len(ev.wrist_crossings) == 0 and (np.all(k3 > 0) or np.all(k3 < 0))
+    # far from the singular set |k3| is large on the Fig. 3 scale, at 15.4 s it reads as 0
+    assert np.abs(k3).max() > 300 * np.abs(k3).min()
+    # the wrist swing: th4 turns by about π within ±0.5 s of the miss (≈ π - 0.17 rad here,
+    # the rest is the path's own slow turn) — not the smooth crossing of the "paper" path
+    i = int(np.argmin(np.abs(k3)))
+    assert 2.8 < abs(Q[i + 500, 3] - Q[i - 500, 3]) < np.pi + 0.2
+
+
+def test_nearmiss_reconstruct_reproduces_stored_poses():
+    sc = scenarios.get("paper-nearmiss")
+    e = scenarios.reconstruct("paper-nearmiss")
+    for key in ("x0", "xe", "q0"):
+        assert np.allclose(e[key], getattr(sc, key), rtol=0, atol=1e-12), key
+    assert e["expected"] == sc.expected
+    assert e["construction"]["method"] == sc.construction["method"]
