@@ -559,15 +559,16 @@ def reconstruct(name: str) -> dict[str, Any]:
 
 
 # --------------------------------------------------------------------------- random lines
-def _singular_q(arm: Arm, kind: str, rng: np.random.Generator) -> Array:
-    """A random configuration within the limits, exactly singular in k3, k1 or k2."""
+def _singular_q(arm: Arm, kind: str, rng: np.random.Generator, k2: float = 0.0) -> Array:
+    """A random configuration within the limits, exactly singular in k3, k1 or k2 (for
+    "elbow": at k2 = ``k2`` (m) instead, th3 = atan2(-d4, a3) + asin(k2 / hypot(a3, d4)))."""
     d = arm.dh
     for _ in range(1000):
         q = arm.random_configurations(1, rng)[0]
         if kind == "wrist":
             q[4] = 0.0
         elif kind == "elbow":
-            q[2] = math.atan2(-d.d4, d.a3)
+            q[2] = math.atan2(-d.d4, d.a3) + math.asin(k2 / math.hypot(d.a3, d.d4))
         elif kind == "shoulder":
             P = d.a2 + d.a3 * math.cos(q[2]) - d.d4 * math.sin(q[2])
             Qv = d.a3 * math.sin(q[2]) + d.d4 * math.cos(q[2])
@@ -582,9 +583,30 @@ def _singular_q(arm: Arm, kind: str, rng: np.random.Generator) -> Array:
     raise RuntimeError(f"{arm.name}: no {kind} singular configuration within the limits")
 
 
+def _check_miss(miss: ArrayLike | None) -> tuple[float, float, float] | None:
+    if miss is None:
+        return None
+    m = np.asarray(miss, dtype=float)
+    if m.shape != (3,) or not np.all(np.isfinite(m)) or np.any(m < 0.0):
+        raise ValueError(f"miss must be three finite values >= 0 (k1 m, k2 m, k3), got {miss!r}")
+    if m[2] >= 1.0:
+        raise ValueError(f"miss[2] (k3 = sin th5) must be < 1, got {m[2]!r}")
+    return float(m[0]), float(m[1]), float(m[2])
+
+
+def _continuous(arm: Arm, line: StraightLine, q0: Array, dt: float, max_step: float) -> bool:
+    """Whether the line tracks from ``q0`` at ``dt`` with no joint step above ``max_step``."""
+    try:
+        Q = track_ik(arm, line.sample(dt), q0)
+    except UnreachablePose:
+        return False
+    return bool(np.abs(np.diff(Q, axis=0)).max() < max_step)
+
+
 def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float = 1.0,
                  dt: float = DT, kinds: tuple[str, ...] = ("wrist", "shoulder", "elbow"),
-                 max_tries: int = 200, check_dt: float = 0.05) -> list[Scenario]:
+                 max_tries: int = 200, check_dt: float = 0.05,
+                 miss: ArrayLike | None = None) -> list[Scenario]:
     """``n`` seeded random straight lines through singular configurations of ``arm``.
 
     Line i meets the singularity ``kinds[i % len(kinds)]`` exactly: "wrist" and "shoulder"
@@ -594,15 +616,29 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
     (k2 = 0 at tf). Directions are random (position 5-25 cm, Euler angles 0.3-1.2 rad); a line
     is kept if it is reachable within the limits on one continuous branch through the singular
     configuration (checked every ``check_dt`` s). Deterministic for a given seed.
+
+    ``miss`` (singav's own extension; default ``None``: the exact lines above): three miss
+    distances (k1 in m, k2 in m, k3 = sin th5) > 0 turn the lines into near misses. A
+    "shoulder" line is moved off axis 1 so that min |k1| = miss[0] at s* (d3 = 0: shifted by
+    miss[0] in the arm's plane and crossing it at right angles; d3 ≠ 0: tangent to the cylinder
+    r = hypot(d3, miss[0]) instead of r = |d3|); an "elbow" line ends at k2 = miss[1]; a
+    "wrist" line has its orientation tilted at s* by asin(miss[2]) off the wrist-singular pose
+    (:func:`_wrist_miss_axis`), so |k3| ≈ miss[2] at its minimum and th5 keeps its sign. Near
+    misses are also checked for continuity at ``dt`` (no joint step above 0.2 rad), since the
+    wrist and shoulder swings are faster than ``check_dt`` resolves. A zero entry keeps that
+    kind exact. The random draws are the same with and without ``miss``, until a line is
+    rejected that the other would keep.
     """
     if arm.dh is None:
         raise ValueError(f"{arm.name}: random_lines needs a DH arm (closed-form IK)")
+    m = _check_miss(miss)
     rng = np.random.default_rng(seed)
     out: list[Scenario] = []
     for i in range(n):
         kind = kinds[i % len(kinds)]
+        mk = 0.0 if m is None else m[{"shoulder": 0, "elbow": 1, "wrist": 2}.get(kind, 0)]
         for _ in range(max_tries):
-            qs = _singular_q(arm, kind, rng)
+            qs = _singular_q(arm, kind, rng, k2=mk if kind == "elbow" else 0.0)
             xs = pose_coordinates(arm.fk(qs))
             dp = rng.normal(size=3)
             if kind == "shoulder" and arm.dh.d3 != 0.0:
@@ -610,6 +646,12 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
                 # outside it (k1 touches 0 instead of changing sign)
                 rh = np.r_[xs[3:5], 0.0] / np.hypot(xs[3], xs[4])
                 dp -= (dp @ rh) * rh
+                if mk > 0.0:  # tangent to r = hypot(d3, miss) instead: min |k1| = miss
+                    xs[3:5] += (math.hypot(arm.dh.d3, mk) - abs(arm.dh.d3)) * rh[:2]
+            elif kind == "shoulder" and mk > 0.0:  # off axis 1 by mk in the arm's plane
+                nh = np.array([math.cos(qs[0]), math.sin(qs[0]), 0.0])
+                dp -= (dp @ nh) * nh
+                xs[3:5] += mk * nh[:2]
             dp *= rng.uniform(0.05, 0.25) / np.linalg.norm(dp)
             de = rng.normal(size=3)
             de *= rng.uniform(0.3, 1.2) / np.linalg.norm(de)
@@ -618,15 +660,35 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
             x0, xe = xs - s_star * D, xs + (1.0 - s_star) * D
             line = StraightLine(x0, xe, tf, ts)
             t_star = tf if kind == "elbow" else _t_of_s(s_star, tf, ts)
-            q0 = _q0_through(arm, line, check_dt, t_star, qs)
-            if q0 is None:
-                continue
+            if kind == "wrist" and mk > 0.0:
+                found = None
+                try:
+                    axis = _wrist_miss_axis(arm, line, s_star, qs[:3])
+                except (ValueError, UnreachablePose):
+                    continue
+                for side in (1.0, -1.0):
+                    cand = _tilted_line(line, s_star, axis, side * math.asin(mk))
+                    q0 = _q0_through(arm, cand, check_dt, t_star, qs)
+                    if q0 is not None and _continuous(arm, cand, q0, dt, 0.2):
+                        found = cand, q0
+                        break
+                if found is None:
+                    continue
+                line, q0 = found
+                x0, xe = line.x0, line.xe
+            else:
+                q0 = _q0_through(arm, line, check_dt, t_star, qs)
+                if q0 is None or (mk > 0.0 and not _continuous(arm, line, q0, dt, 0.2)):
+                    continue
             name = f"random-{arm.name}-{seed}-{i}"
+            what = f"a {kind} singularity" if mk == 0.0 else f"near a {kind} singularity " \
+                f"(miss {mk:g})"
             out.append(Scenario(
                 name, arm.name, x0, xe, float(tf), float(ts), float(dt), q0,
-                f"random line through a {kind} singularity at t = {t_star:.6g} s",
-                f"generated: singav.scenarios.random_lines(seed={seed}), line {i}",
-                {"kind": kind, "t_singular": t_star}, {"q_singular": qs.tolist()}))
+                f"random line through {what} at t = {t_star:.6g} s",
+                f"generated: singav.scenarios.random_lines(seed={seed}"
+                + ("" if m is None else f", miss={list(m)}") + f"), line {i}",
+                {"kind": kind, "t_singular": t_star, "miss": mk}, {"q_singular": qs.tolist()}))
             break
         else:
             raise RuntimeError(f"{arm.name}: no valid {kind} line in {max_tries} tries")

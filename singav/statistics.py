@@ -30,14 +30,16 @@ from .trajectory import track_ik
 def random_line_stats(robot: str = "paper6r", n: int = 12, seed: int = 0,
                       solver_names: list[str] | None = None, dt: float = 0.01,
                       params: str = "paper", progress: bool = False,
-                      log=sys.stderr) -> dict[str, Any]:
+                      log=sys.stderr, miss: tuple[float, float, float] | None = None,
+                      ) -> dict[str, Any]:
     """Run every solver along ``n`` seeded random singular lines of ``robot``; aggregate.
 
     ``params``: damping preset of the separation solvers; the singular regions of the error
-    columns are those of the same preset.
+    columns are those of the same preset. ``miss``: near-miss distances (k1 m, k2 m, k3) of
+    the lines (:func:`singav.scenarios.random_lines`; ``None``: through the singularities).
     """
     arm = load(robot)
-    lines = random_lines(arm, n, seed, dt=dt)
+    lines = random_lines(arm, n, seed, dt=dt, miss=miss)
     sv = build_solvers(arm, solver_names, params=params)
     eps = np.array(preset(params, arm).eps)
     per: dict[str, list[dict[str, float]]] = {name: [] for name in sv}
@@ -85,7 +87,8 @@ def random_line_stats(robot: str = "paper6r", n: int = 12, seed: int = 0,
                 agg[f"{key}_p90"] = float(np.percentile(vals, 90))
         table[name] = agg
     return {"robot": robot, "n_lines": len(lines), "skipped": skipped, "seed": seed, "dt": dt,
-            "kinds": kinds, "damping": params, "eps": [float(e) for e in eps], "solvers": table}
+            "kinds": kinds, "damping": params, "eps": [float(e) for e in eps],
+            "miss": None if miss is None else [float(v) for v in miss], "solvers": table}
 
 
 COLUMNS = [
@@ -100,7 +103,8 @@ COLUMNS = [
 def markdown(stats: dict[str, Any]) -> str:
     """The statistics as a Markdown table, one row per solver."""
     head = ["method"] + [c for c, _ in COLUMNS]
-    out = [f"{stats['n_lines']} random singular lines on `{stats['robot']}` (seed "
+    near = "" if stats.get("miss") is None else f"near-miss (miss {stats['miss']}) "
+    out = [f"{stats['n_lines']} random {near}singular lines on `{stats['robot']}` (seed "
            f"{stats['seed']}, dt = {stats['dt']} s, kinds {sorted(set(stats['kinds']))}); "
            f"damping preset `{stats['damping']}`.", "",
            "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -127,11 +131,14 @@ def add_arguments(p) -> None:
     p.add_argument("--solvers", nargs="+", default=None, metavar="NAME", help="default: all")
     p.add_argument("--params", default="paper", help="damping preset: paper or default")
     p.add_argument("--out", type=Path, default=Path("out/stats"), help="output directory")
+    p.add_argument("--miss", nargs=3, type=float, default=None, metavar=("K1_M", "K2_M", "K3"),
+                   help="near-miss lines: miss distances in k1 (m), k2 (m), k3 (sin th5)")
 
 
 def run(args) -> int:
     stats = random_line_stats(args.robot, args.n, args.seed, args.solvers, args.dt,
-                              args.params, progress=True)
+                              args.params, progress=True,
+                              miss=None if args.miss is None else tuple(args.miss))
     write(stats, args.out)
     print(markdown(stats))
     print(f"wrote {args.out}/stats.json and stats.md")

@@ -212,3 +212,36 @@ def test_nearmiss_reconstruct_reproduces_stored_poses():
         assert np.allclose(e[key], getattr(sc, key), rtol=0, atol=1e-12), key
     assert e["expected"] == sc.expected
     assert e["construction"]["method"] == sc.construction["method"]
+
+
+@pytest.mark.parametrize("name", ["paper6r", "puma560"])
+def test_random_near_miss_lines(name):
+    """With ``miss`` each line passes its singularity at the given distance: min |k_i| = miss_i
+    at the line's t_singular, no sign change of that factor, one continuous branch."""
+    arm = singav.load(name)
+    miss = (2e-3, 1e-3, 1e-3)
+    for sc in scenarios.random_lines(arm, 3, seed=1, dt=2e-3, miss=miss):
+        traj = sc.trajectory()
+        Q = tr.track_ik(arm, traj, sc.q0)
+        assert _fk_error(arm, traj, Q, stride=10) < 1e-10
+        assert np.abs(np.diff(Q, axis=0)).max() < 0.2
+        ev = tr.events(arm, traj, Q)
+        kind, ts = sc.expected["kind"], sc.expected["t_singular"]
+        j = {"shoulder": 0, "elbow": 1, "wrist": 2}[kind]
+        k = np.abs(ev.factors[:, j])
+        i = int(np.argmin(k))
+        if kind == "elbow":  # ends at k2 = miss (asin: exact)
+            assert k[-1] == pytest.approx(miss[1], rel=1e-9)
+        else:  # the minimum at t* (one sample); the wrist tilt is first order in the miss
+            assert abs(traj.t[i] - ts) <= sc.dt
+            assert k[i] == pytest.approx(miss[j], rel=1e-2 if kind == "wrist" else 1e-6)
+        if kind == "wrist":  # th5 keeps its sign
+            assert len(ev.wrist_crossings) == 0
+        assert len(ev.shoulder_crossings) == 0
+
+
+def test_random_lines_refuse_a_bad_miss():
+    arm = singav.load("paper6r")
+    for bad in ((1e-3, 1e-3), (1e-3, -1e-3, 1e-3), (0.0, 0.0, 1.0), (np.nan, 0.0, 0.0)):
+        with pytest.raises(ValueError, match="miss"):
+            scenarios.random_lines(arm, 1, miss=bad)
