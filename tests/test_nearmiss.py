@@ -79,3 +79,35 @@ def test_edr_continuous_jumps_shrink_with_the_step(window):
         Q = track_ik(arm, traj, q_start)
         j.append(np.nanmax(np.abs(np.diff(along_path(s, traj, Q).QD, axis=0))))
     assert j[1] / j[0] < 0.35
+
+
+def test_squared_schedule_prototype():
+    """singav.nearmiss.SquaredScheduleEDR: the direct inverse outside every region; inside the
+    wrist region only, λ0 (1 - r²)² ≤ λ0 (1 - r²) damps less, so |q̇4| is at least the linear
+    schedule's (|ρ_EDR| grows as λ falls) and at most the direct inverse's."""
+    import singav
+    from singav.nearmiss import SquaredScheduleEDR
+    from singav.params import preset
+    from singav.separation import SeparationSolver
+
+    arm = singav.load("paper6r")
+    sq, lin = SquaredScheduleEDR(arm), SeparationSolver(arm, "edr", params="default")
+    direct = SeparationSolver(arm, "exact")
+    eps = np.array(preset("default", arm).eps)
+    rng = np.random.default_rng(3)
+    n_out = n_in = 0
+    for i, q in enumerate(arm.random_configurations(400, rng)):
+        if i % 2:  # every other configuration inside the wrist region
+            q[4] = rng.uniform(-1.0, 1.0) * np.arcsin(eps[2])
+        x = rng.normal(size=6) * np.r_[0.1, 0.1, 0.1, 0.5, 0.5, 0.5]
+        k = np.abs(arm.factors(q))
+        if np.any(k[:2] <= eps[:2]):
+            continue
+        a, b, d = sq.joint_velocity(q, x), lin.joint_velocity(q, x), direct.joint_velocity(q, x)
+        if k[2] > eps[2]:
+            n_out += 1
+            assert np.array_equal(a, d)
+        else:
+            n_in += 1
+            assert abs(b[3]) * (1 - 1e-12) <= abs(a[3]) <= abs(d[3]) * (1 + 1e-12)
+    assert n_out > 20 and n_in > 20
