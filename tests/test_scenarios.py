@@ -160,3 +160,89 @@ def test_random_lines(name):
             assert abs(ev.k1_min_time - ts) < 0.02
         else:
             assert abs(ev.factors[-1, 1]) < 1e-6
+
+
+# --------------------------------------------------------------------------- paper-nearmiss
+@pytest.fixture(scope="module")
+def nearmiss():
+    sc, arm, traj, Q = _tracked("paper-nearmiss")
+    return sc, arm, traj, Q, tr.events(arm, traj, Q)
+
+
+def test_nearmiss_settings_and_branch(nearmiss):
+    sc, arm, traj, Q, _ = nearmiss
+    base = scenarios.get("paper")
+    assert sc.provenance.startswith("reconstructed")
+    assert (sc.robot, sc.tf, sc.ts, sc.dt) == (base.robot, base.tf, base.ts, base.dt)
+    assert np.array_equal(sc.x0[3:], base.x0[3:]) and np.array_equal(sc.xe[3:], base.xe[3:])
+    # the exact wrist swing peaks near 33 rad/s (0.033 rad per 1 ms sample); a family or 2π
+    # jump would be ≥ 0.1 rad
+    _check_common(sc, arm, traj, Q, max_step=0.05)
+
+
+def test_nearmiss_event_times(nearmiss):
+    sc, arm, traj, Q, ev = nearmiss
+    assert abs(ev.boundary_time - 3.30) <= 0.05 and abs(ev.boundary_k2) <= 1e-5
+    assert len(ev.elbow_crossings) == 0
+    i = int(np.argmin(np.abs(ev.factors[:, 2])))
+    assert abs(traj.t[i] - 15.40) <= 0.05
+    assert traj.t[i] == pytest.approx(sc.expected["wrist_min_t"], abs=1e-9)
+    assert ev.k1_min > 0.015 and len(ev.shoulder_crossings) == 0
+
+
+def test_nearmiss_min_k3_and_one_th5_branch(nearmiss):
+    sc, arm, traj, Q, ev = nearmiss
+    k3 = ev.factors[:, 2]
+    # sin th5 from the tracked joints equals the construction's |z4 × z6| minimum (bisection
+    # to rounding) on the same 1 ms samples
+    assert np.abs(k3).min() == pytest.approx(sc.expected["k3_min"], rel=1e-9)
+    assert np.allclose(k3, np.sin(Q[:, 4]), atol=1e-15)
+    assert len(ev.wrist_crossings) == 0 and (np.all(k3 > 0) or np.all(k3 < 0))
+    # far from the singular set |k3| is large on the Fig. 3 scale, at 15.4 s it reads as 0
+    assert np.abs(k3).max() > 300 * np.abs(k3).min()
+    # the wrist swing: th4 turns by about π within ±0.5 s of the miss (≈ π - 0.17 rad here,
+    # the rest is the path's own slow turn) — not the smooth crossing of the "paper" path
+    i = int(np.argmin(np.abs(k3)))
+    assert 2.8 < abs(Q[i + 500, 3] - Q[i - 500, 3]) < np.pi + 0.2
+
+
+def test_nearmiss_reconstruct_reproduces_stored_poses():
+    sc = scenarios.get("paper-nearmiss")
+    e = reconstruct.reconstruct("paper-nearmiss")
+    for key in ("x0", "xe", "q0"):
+        assert np.allclose(e[key], getattr(sc, key), rtol=0, atol=1e-12), key
+    assert e["expected"] == sc.expected
+    assert e["construction"]["method"] == sc.construction["method"]
+
+
+@pytest.mark.parametrize("name", ["paper6r", "puma560"])
+def test_random_near_miss_lines(name):
+    """With ``miss`` each line passes its singularity at the given distance: min |k_i| = miss_i
+    at the line's t_singular, no sign change of that factor, one continuous branch."""
+    arm = singav.load(name)
+    miss = (2e-3, 1e-3, 1e-3)
+    for sc in random_lines(arm, 3, seed=1, dt=2e-3, miss=miss):
+        traj = sc.trajectory()
+        Q = tr.track_ik(arm, traj, sc.q0)
+        assert _fk_error(arm, traj, Q, stride=10) < 1e-10
+        assert np.abs(np.diff(Q, axis=0)).max() < 0.2
+        ev = tr.events(arm, traj, Q)
+        kind, ts = sc.expected["kind"], sc.expected["t_singular"]
+        j = {"shoulder": 0, "elbow": 1, "wrist": 2}[kind]
+        k = np.abs(ev.factors[:, j])
+        i = int(np.argmin(k))
+        if kind == "elbow":  # ends at k2 = miss (asin: exact)
+            assert k[-1] == pytest.approx(miss[1], rel=1e-9)
+        else:  # the minimum at t* (one sample); the wrist tilt is first order in the miss
+            assert abs(traj.t[i] - ts) <= sc.dt
+            assert k[i] == pytest.approx(miss[j], rel=1e-2 if kind == "wrist" else 1e-6)
+        if kind == "wrist":  # th5 keeps its sign
+            assert len(ev.wrist_crossings) == 0
+        assert len(ev.shoulder_crossings) == 0
+
+
+def test_random_lines_refuse_a_bad_miss():
+    arm = singav.load("paper6r")
+    for bad in ((1e-3, 1e-3), (1e-3, -1e-3, 1e-3), (0.0, 0.0, 1.0), (np.nan, 0.0, 0.0)):
+        with pytest.raises(ValueError, match="miss"):
+            random_lines(arm, 1, miss=bad)

@@ -20,6 +20,8 @@ COMMANDS: list[tuple[str, str, str]] = [
      "run the paper's scenario for every solver: summary.json, figures, comparison table"),
     ("compare", "compare", "run a stored scenario for every (or some) solver(s)"),
     ("stats", "stats", "every solver along seeded random lines through singular configurations"),
+    ("defaults", "defaults",
+     "damping presets vs DLS and the direct inverse on near-miss paths (docs/defaults.md)"),
     ("matched", "matched",
      "compare the SVD-based baselines with EDR at matched smoothness (paper scenario)"),
     ("bench", "bench", "time every solver side by side; separation batch, JIT, flop counts"),

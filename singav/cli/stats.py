@@ -15,6 +15,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--solvers", nargs="+", default=None, metavar="NAME", help="default: all")
     p.add_argument("--params", default="paper", help="damping preset: paper or default")
     p.add_argument("--out", type=Path, default=Path("out/stats"), help="output directory")
+    p.add_argument("--miss", nargs=3, type=float, default=None, metavar=("K1_M", "K2_M", "K3"),
+                   help="near-miss lines: miss distances in k1 (m), k2 (m), k3 (sin th5)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -22,7 +24,8 @@ def run(args: argparse.Namespace) -> int:
     from singav.experiments.statistics import markdown, random_line_stats, write
 
     stats = random_line_stats(args.robot, args.n, args.seed, args.solvers, args.dt,
-                              args.params, progress=True)
+                              args.params, progress=True,
+                              miss=None if args.miss is None else tuple(args.miss))
     write(stats, args.out)
     print(markdown(stats))
     print(f"wrote {args.out}/stats.json and stats.md")

@@ -20,10 +20,15 @@ from numpy.typing import NDArray
 from singav import kinematics
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load
+from singav.exceptions import UnreachablePose
 from singav.experiments.scenarios import (
     _table,
+    arm_q123,
     branch_start,
+    get,
     s_at,
+    tilted_line,
+    wrist_miss_axis,
 )
 from singav.experiments.trajectory import (
     StraightLine,
@@ -233,6 +238,86 @@ def reconstruct_puma(n_psi: int = 24) -> dict[str, Any]:
     }
 
 
+def reconstruct_paper_nearmiss(k3_min: float = 1e-3, window_s: float = 0.5) -> dict[str, Any]:
+    """The ``paper`` line moved to pass the wrist singularity at a small miss (reconstructed).
+
+    Same positions (hence the boundary touch at 3.3 s), tf, ts, dt and Euler direction as the stored
+    ``paper`` entry; only the orientation at s2 = s(15.4 s) is tilted off the wrist-singular pose R*
+    by δ about the axis of :func:`~singav.experiments.scenarios.wrist_miss_axis`, so that z6 passes
+    z4 at right angles to their relative motion. δ is found by bisection so that the smallest |k3| =
+    |z4 × z6| = |sin th5| over the 1 ms samples within ``window_s`` of 15.4 s equals ``k3_min``. Of
+    the two sides (±δ) the first whose tracked path stays within the joint limits without a jump is
+    kept (θ4 swings by about +π; the other side would run θ4 into its limit). k3 keeps its sign: th5
+    stays on one continuous branch."""
+    if not (math.isfinite(k3_min) and 0.0 < k3_min < 0.05):
+        raise ValueError(f"k3_min must be in (0, 0.05), got {k3_min!r}")
+    base = get("paper")
+    arm = base.arm()
+    line = base.line()
+    t2 = 15.4
+    s2 = s_at(t2, base.tf, base.ts)
+    q123 = np.array(base.construction["wrist_singular_arm_q123"])
+    axis = wrist_miss_axis(arm, line, s2, q123)
+    t = t2 + np.arange(-round(window_s / base.dt), round(window_s / base.dt) + 1) * base.dt
+    win = line.at(t)
+    Q3 = arm_q123(arm, win.position, q123)
+    Z4 = np.array([kinematics.joint_axes(np.r_[q, 0.0, 0.0, 0.0])[:, 3] for q in Q3])
+
+    def k3_of(delta: float) -> Array:
+        R = tilted_line(line, s2, axis, delta).at(t).rotation
+        return np.linalg.norm(np.cross(Z4, R[:, :, 2]), axis=1)
+
+    for side in (1.0, -1.0):
+        lo, hi = 0.0, 10.0 * k3_min
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            if k3_of(side * mid).min() < k3_min:
+                lo = mid
+            else:
+                hi = mid
+        delta = side * hi
+        nl = tilted_line(line, s2, axis, delta)
+        traj = nl.sample(base.dt)
+        q0 = arm.nearest_solution(arm.ik(traj.pose(0)), base.q0)
+        try:
+            Q = track_ik(arm, traj, q0)
+        except UnreachablePose:
+            continue
+        if np.abs(np.diff(Q, axis=0)).max() < 0.1:  # continuous: no 2π shift at a limit
+            break
+    else:
+        raise RuntimeError("paper-nearmiss: neither side stays within the joint limits")
+    k = k3_of(delta)
+    return {
+        "robot": "paper6r",
+        "description": ("The paper line of section 4.1 with a near miss at the wrist: touches "
+                        "the boundary singularity (k2 = 0) at t = 3.3 s and passes the wrist "
+                        f"singularity at t = 15.4 s with min |k3| = {k3_min:g} (th5 keeps its "
+                        "sign; th4 and th6 swing by about pi); tf = 20 s, ts = 2 s, 1 kHz."),
+        "provenance": ("reconstructed: not the paper's poses (lost); the stored 'paper' line "
+                       "with its orientation tilted off the wrist-singular pose by "
+                       "singav.experiments.reconstruct.reconstruct_paper_nearmiss() "
+                       "(docs/scenarios.md)"),
+        "tf": base.tf, "ts": base.ts, "dt": base.dt,
+        "x0": [float(v) for v in nl.x0], "xe": [float(v) for v in nl.xe],
+        "q0": [float(v) for v in q0],
+        "expected": {"boundary_touch_t": 3.3, "boundary_k2_max": 1e-5,
+                     "wrist_min_t": float(t[int(np.argmin(k))]), "k3_min": k3_min,
+                     "wrist_crossings_t": [], "k1_min_gt": 0.015},
+        "construction": {
+            "method": "reconstruct_paper_nearmiss", "base": "paper", "s_wrist": s2,
+            "tilt_axis": [float(v) for v in axis], "tilt_rad": float(delta),
+            "k3_min": k3_min, "window_s": window_s,
+            "why_k3_min": ("1e-3 reads as 0 on the paper's Fig. 3 scale (|k3| up to about 0.5) "
+                           "and lies 50 times inside eps3 = 0.05, yet the miss is resolved at "
+                           "1 kHz: th4 swings by about pi, half of it within +-31 ms (miss / "
+                           "relative turn rate 0.033 rad/s), peak exact rate 33 rad/s, at most "
+                           "0.033 rad per sample; a smaller miss shortens the swing in "
+                           "proportion"),
+        },
+    }
+
+
 def _wrist_factor(arm: Arm, q: Array) -> float:
     """k3' = z4 · (z5 × z6) from the Pinocchio joint placements (docs/derivations.md, section 7)."""
     pin.forwardKinematics(arm.model, arm.data, arm.to_pinocchio(q))
@@ -291,6 +376,7 @@ RECONSTRUCT = {
     "shoulder": reconstruct_shoulder,
     "puma-wrist-elbow": reconstruct_puma,
     "jaco2": reconstruct_jaco2,
+    "paper-nearmiss": reconstruct_paper_nearmiss,
 }
 
 

@@ -24,6 +24,7 @@ from importlib import resources
 from typing import Any, NamedTuple
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from singav import kinematics
@@ -153,3 +154,50 @@ def t_of_s(s: float, tf: float, ts: float) -> float:
     return s / v + 0.5 * ts
 
 
+def arm_q123(arm: Arm, positions: Array, q_ref: Array) -> Array:
+    """Joints 1-3 (rad) reaching the wrist-centre ``positions`` (N, 3) (m) on the arm branch
+    continuing ``q_ref`` (d6 = 0: the orientation does not move the wrist centre)."""
+    out = np.empty((len(positions), 3))
+    prev = np.asarray(q_ref, float)[:3]
+    for i, p in enumerate(positions):
+        sols = arm.ik(pin.SE3(np.eye(3), p))
+        if len(sols) == 0:
+            raise UnreachablePose(f"{arm.name}: wrist centre {p} out of reach")
+        prev = min(sols, key=lambda s: float(np.linalg.norm(kinematics.wrap(s[:3] - prev))))[:3]
+        out[i] = prev
+    return out
+
+
+def wrist_miss_axis(arm: Arm, line: StraightLine, s_star: float, q123: Array,
+                     h: float = 1e-4) -> Array:
+    """Unit axis (base frame) about which tilting the pose at s* moves z6 off z4 at right
+    angles to their relative motion (singav's construction of a near miss, not the paper's).
+
+    At a wrist-singular pose z6 = ±z4; along the line z6 turns with the path's angular velocity
+    w_l = E(e) de/ds and z4 with the arm's w_3 = dq1/ds z1 + (dq2 + dq3)/ds z2 (per unit s).
+    Their relative motion at s* is m = (w_l - w_3) × z4 (⊥ z4); a rotation of δ about m/|m|
+    moves z6 by δ along ±z4 × m, perpendicular to both, so |z4 × z6| ≈ δ at its minimum s*.
+    """
+    x = line.x_at_s(np.array([s_star - h, s_star + h]))
+    qm, qp = arm_q123(arm, x[:, 3:], q123)
+    dq = (qp - qm) / (2.0 * h)
+    Z = kinematics.joint_axes(np.r_[q123, 0.0, 0.0, 0.0])
+    w3 = dq[0] * Z[:, 0] + (dq[1] + dq[2]) * Z[:, 1]
+    e = line.x_at_s(s_star)[:3]
+    wl = kinematics.euler_rate_matrix(e) @ (line.xe[:3] - line.x0[:3])
+    m = np.cross(wl - w3, Z[:, 3])
+    n = float(np.linalg.norm(m))
+    if n == 0.0:
+        raise ValueError("the line does not move z6 relative to z4 at s*: no miss direction")
+    return m / n
+
+
+def tilted_line(line: StraightLine, s_star: float, axis: Array, delta: float) -> StraightLine:
+    """``line`` with its Euler-angle part moved so that at s* it passes exp(δ axis) R(e(s*))
+    (same Euler direction, same positions)."""
+    d = line.xe[:3] - line.x0[:3]
+    R = kinematics.rotation_zyx(line.x_at_s(s_star)[:3])
+    e = kinematics.euler_zyx(pin.exp3(delta * np.asarray(axis, float)) @ R)
+    e = line.x_at_s(s_star)[:3] + kinematics.wrap(e - line.x_at_s(s_star)[:3])
+    return StraightLine(np.r_[e - s_star * d, line.x0[3:]],
+                        np.r_[e + (1.0 - s_star) * d, line.xe[3:]], line.tf, line.ts)
