@@ -463,3 +463,18 @@ def test_axes_4_to_6_must_meet(tmp_path):
     sc = serial_chain(path, "tool")
     with pytest.raises(ValueError, match="axes 4-6 do not meet in one point: axis 4"):
         chain_from_model(sc.model, sc.joint_ids, sc.tool_frame_id)
+
+
+def test_compiled_kinematics_refuse_bad_q(arm):
+    c = arm.chain.data
+    for f in (chain_fk, chain_jacobian):
+        with pytest.raises(ValueError, match=r"q must have shape \(6,\), got \(5,\)"):
+            f(np.zeros(5), c)
+        with pytest.raises(ValueError, match="q must be finite"):
+            f(np.array([0.0, 0.0, np.nan, 0.0, 0.0, 0.0]), c)
+        with pytest.raises(ValueError, match=r"q must have shape \(6,\), got \(1, 6\)"):
+            f(np.zeros((1, 6)), c)
+        with pytest.raises(ValueError, match="CHAIN_SIZE = 87"):
+            f(np.zeros(6), c[:50])
+    with pytest.raises(ValueError, match="q must have shape"):
+        chain_geometry_py(np.zeros(7), c)

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from singav.arms._chain import chain_from_model, verify_chain
-from singav.arms.urdf_check import serial_chain
+from singav.arms.urdf_check import load_chain, serial_chain
 from singav.robots import urdf_dir
 
 # (name, parent link, child link, origin xyz, origin rpy) of a six-joint PUMA-like arm (m, rad)
@@ -76,6 +76,14 @@ def test_accepts_continuous_joints_and_fixed_joints_between(tmp_path):
     assert sc.continuous == (False, False, False, True, False, True)
     assert sc.model.nq == 8  # 4 revolute + 2 continuous (cos, sin)
     verify_chain(chain_from_model(sc.model, sc.joint_ids, sc.tool_frame_id), sc.model)
+
+
+def test_load_chain_checks_and_verifies(tmp_path):
+    loaded = load_chain(write_urdf(tmp_path), "tool")
+    assert loaded.serial.joint_names[5] == "j6"
+    assert loaded.check.n_configurations == 6 and loaded.check.jacobian < 1e-14
+    with pytest.raises(ValueError, match="prismatic joint 2"):
+        load_chain(write_urdf(tmp_path, types={"j2": "prismatic"}), "tool")
 
 
 def test_accepts_the_shipped_urdfs():

@@ -349,24 +349,37 @@ def _fk(q, c, tool):
     return R, p
 
 
-@njit(cache=True)
-def chain_fk(q, c):
-    """Tool frame (R (3, 3), p (3,) m) in the base frame at the six angles q (rad)."""
-    return _fk(q, c, True)
+def _checked(q: ArrayLike, c: Array) -> Array:
+    """q as a contiguous float64 (6,) vector; c must hold a chain array."""
+    q = np.ascontiguousarray(_validate.vector(q, 6, "q"))
+    if not (isinstance(c, np.ndarray) and c.dtype == np.float64 and c.ndim == 1
+            and c.shape[0] >= CHAIN_SIZE):
+        raise ValueError(f"c must be a float64 chain array of at least CHAIN_SIZE = "
+                         f"{CHAIN_SIZE} entries (ChainData.data or chain_constants)")
+    return q
 
 
-@njit(cache=True)
-def chain_fk_joint6(q, c):
-    """Joint 6's chain frame (R (3, 3), p (3,) m) in the base frame at q (rad)."""
-    return _fk(q, c, False)
+def chain_fk(q: ArrayLike, c: Array) -> tuple[Array, Array]:
+    """Tool frame (R (3, 3), p (3,) m) in the base frame at the six angles q (rad), compiled."""
+    return _fk(_checked(q, c), c, True)
 
 
-@njit(cache=True)
-def chain_jacobian(q, c):
-    """Geometric Jacobian (6, 6) of the tool point, rows [v; w] in the base frame.
+def chain_fk_joint6(q: ArrayLike, c: Array) -> tuple[Array, Array]:
+    """Joint 6's chain frame (R (3, 3), p (3,) m) in the base frame at q (rad), compiled."""
+    return _fk(_checked(q, c), c, False)
 
-    Column k = [z_k × (p_e - p_k); z_k] (Pinocchio's ``LOCAL_WORLD_ALIGNED`` at the tool frame).
+
+def chain_jacobian(q: ArrayLike, c: Array) -> Array:
+    """Geometric Jacobian (6, 6) of the tool point, rows [v; w] (m/s, rad/s per rad/s).
+
+    In the base frame at q (rad); column k = [z_k × (p_e - p_k); z_k] (Pinocchio's
+    ``LOCAL_WORLD_ALIGNED`` at the tool frame). Compiled (:func:`_jacobian`).
     """
+    return _jacobian(_checked(q, c), c)
+
+
+@njit(cache=True)
+def _jacobian(q, c):
     Z = np.empty((6, 3))
     P = np.empty((6, 3))
     pw = np.empty(3)
@@ -394,7 +407,7 @@ def _geometry(q, c):
 
 def chain_geometry_py(q: ArrayLike, c: Array) -> tuple[Array, Array, Array, Array]:
     """:func:`chain_geometry` from Python: (Z (6, 3), P (6, 3), p_w (3,), p_e (3,)) in m."""
-    return _geometry(np.ascontiguousarray(_validate.vector(q, 6, "q")), c)
+    return _geometry(_checked(q, c), c)
 
 
 #: :func:`singav._kernels.separated_cf` itself (its ``py_func``), inlined into the callers

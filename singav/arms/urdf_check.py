@@ -19,6 +19,8 @@ from typing import NamedTuple
 
 import pinocchio as pin
 
+from singav.arms._chain import ChainCheck, ChainData, chain_from_model, verify_chain
+
 #: URDF joint types accepted as one of the six joints, and the ones that do not move.
 REVOLUTE = ("revolute", "continuous")
 FIXED = "fixed"
@@ -218,3 +220,27 @@ def _ancestors(model: pin.Model, j: int) -> set[int]:
         j = model.parents[j]
         out.add(j)
     return out
+
+
+class LoadedChain(NamedTuple):
+    """:func:`load_chain`'s result: the checked URDF, its compiled chain and their agreement."""
+
+    serial: SerialChain
+    chain: ChainData
+    check: ChainCheck
+
+
+def load_chain(path: str | os.PathLike, tool_frame: str) -> LoadedChain:
+    """Check a URDF (:func:`serial_chain`), fold it into a chain and verify it against Pinocchio.
+
+    The chain's FK and Jacobian must equal Pinocchio's to :data:`~singav.arms._chain.VERIFY_TOL`
+    at q = 0 and random q (:func:`~singav.arms._chain.verify_chain`). The wrist centre is the
+    common point of axes 4-6 (refused if they do not meet).
+
+    Raises:
+        ValueError: from :func:`serial_chain`, :func:`~singav.arms._chain.chain_from_model` or
+            :func:`~singav.arms._chain.verify_chain`, naming the joint or frame and the condition.
+    """
+    serial = serial_chain(path, tool_frame)
+    chain = chain_from_model(serial.model, serial.joint_ids, serial.tool_frame_id)
+    return LoadedChain(serial, chain, verify_chain(chain, serial.model))
