@@ -34,6 +34,7 @@ from singav.arms._chain import (
     verify_chain,
 )
 from singav.arms.urdf_check import serial_chain
+from singav.exceptions import PatternError
 from singav.loading import JACO2_TOOL, jaco2_urdf_path
 from singav.pattern import check_pattern
 from singav.robots import urdf_dir
@@ -138,6 +139,8 @@ class Loaded:
         self.chain = chain_from_model(self.model, self.sc.joint_ids, self.sc.tool_frame_id)
         verify_chain(self.chain, self.model)
         self.a2 = check_pattern(self.model, self.sc.joint_ids).a2
+        self._c = {}  # constants per (kind, variant), built once (the pattern check is at build)
+        self._c_factors = chain_constants(self.chain, self.a2, P_TEST, EDR, PAPER)
 
     def pin_fk(self, q):
         pin.framesForwardKinematics(self.model, self.data, to_pinocchio(self.chain, self.model, q))
@@ -150,10 +153,13 @@ class Loaded:
         return J[:, [self.model.joints[j].idx_v for j in self.sc.joint_ids]]
 
     def constants(self, kind: int, variant: int) -> np.ndarray:
-        return chain_constants(self.chain, self.a2, P_TEST, kind, variant)
+        """A fresh copy (its diagnostics entries are written by each single call)."""
+        if (kind, variant) not in self._c:
+            self._c[kind, variant] = chain_constants(self.chain, self.a2, P_TEST, kind, variant)
+        return self._c[kind, variant].copy()
 
     def factors(self, q) -> np.ndarray:
-        c = self.constants(EDR, PAPER)
+        c = self._c_factors
         separated_chain_puma(q, np.zeros(6), c, np.empty(6))
         return c[-6:-3].copy()
 
@@ -421,6 +427,22 @@ def test_constants_layout_and_refusals(arm):
         chain_constants(arm.chain, arm.a2, P_TEST, EDR, 5)
     with pytest.raises(ValueError, match="ChainData"):
         chain_constants(arm.chain.data, arm.a2, P_TEST, EDR, PAPER)
+    with pytest.raises(ValueError, match="differs from the chain's distance between axes 2"):
+        chain_constants(arm.chain, arm.a2 + 1e-3, P_TEST, EDR, PAPER)
+
+
+def test_constants_refuse_a_chain_without_the_puma_pattern(tmp_path):
+    """paper6r with joint 3's axis tilted by 0.01 rad about x: z2 ∥ z3 fails, nothing is built."""
+    root = ET.fromstring((urdf_dir() / "paper6r.urdf").read_text())
+    for e in root.findall("joint"):
+        if e.get("name") == "joint3":
+            e.find("origin").set("rpy", "0.01 0.0 0.0")
+    path = tmp_path / "tilted.urdf"
+    path.write_text(ET.tostring(root, encoding="unicode"))
+    sc = serial_chain(path, "tool")
+    chain = chain_from_model(sc.model, sc.joint_ids, sc.tool_frame_id)
+    with pytest.raises(PatternError, match="z2 ∥ z3 fails by 0.01 rad"):
+        chain_constants(chain, 0.4, P_TEST, EDR, PAPER)
 
 
 def test_verify_chain_detects_a_wrong_placement(arm):

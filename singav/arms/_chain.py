@@ -471,12 +471,20 @@ def chain_constants(chain: ChainData, a2: float, p: ArrayLike, kind: int,
                     variant: int) -> Array:
     """The constant array of :func:`separated_chain_puma` (module docstring for the layout).
 
+    The PUMA pattern (z1 ⊥ z2, z2 ∥ z3, axes 4-6 meeting at right angles) is checked on the
+    chain itself at q = 0 and three random q (:func:`singav.pattern._check_at`, the pattern's
+    one check), and a2 against the chain's.
+
     Args:
-        chain: from :func:`chain_from_model` (PUMA pattern checked by the caller, e.g.
-            :func:`singav.pattern.check_pattern`).
-        a2: distance between axes 2 and 3 (m), > 0.
+        chain: from :func:`chain_from_model`.
+        a2: distance between axes 2 and 3 (m), > 0, equal to the chain's within
+            :data:`singav.pattern.DIST_TOL`.
         p: [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] (m, m, m, m, 1, 1), finite and ≥ 0.
         kind: EXACT, DR or EDR (singav._formulas). variant: PAPER or DIRECTION.
+
+    Raises:
+        PatternError (a ValueError): the chain does not have the PUMA pattern.
+        ValueError: a bad argument, named, or a wrist centre off axes 4-5.
     """
     if not isinstance(chain, ChainData) or chain.data.shape != (CHAIN_SIZE,):
         raise ValueError("chain must be a ChainData from chain_from_model")
@@ -489,6 +497,15 @@ def chain_constants(chain: ChainData, a2: float, p: ArrayLike, kind: int,
     if variant not in _VARIANTS:
         raise ValueError(f"variant must be one of {_VARIANTS} (PAPER, DIRECTION), "
                          f"got {variant!r}")
+    from singav.pattern import DIST_TOL, _check_at
+
+    rng = np.random.default_rng(0)
+    for q in [np.zeros(6)] + [rng.uniform(-np.pi, np.pi, 6) for _ in range(3)]:
+        Z, P, _, _ = chain_geometry_py(q, chain.data)
+        a2_chain = _check_at(Z, P)[1]
+        if abs(a2_chain - a2) > DIST_TOL:
+            raise ValueError(f"a2 = {a2!r} m differs from the chain's distance between axes 2 "
+                             f"and 3, {a2_chain:.12g} m (tolerance {DIST_TOL:g} m)")
     c = np.zeros(C_SIZE)
     c[:CHAIN_SIZE] = chain.data
     c[A2] = a2
