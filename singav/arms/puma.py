@@ -9,15 +9,12 @@ Two forms of the same method (docs/derivations.md):
   axes and points read from the Pinocchio model (docs/derivations.md, section 7;
   :func:`singav._kernels.separated_cf`).
 
-The pattern (section 7): z1 ⊥ z2, z2 ∥ z3 (either sense), a spherical wrist whose axes 4, 5, 6
-meet in one point with z4 ⊥ z5 ⊥ z6. :func:`check_pattern` tests it at the neutral and at seeded
-random configurations, with tolerances :data:`ANGLE_TOL` (rad) and :data:`DIST_TOL` (m).
+The pattern itself (section 7) is checked by :func:`singav.arms.puma_pattern.check_pattern`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -35,132 +32,14 @@ from singav._kernels import (
     separated_dh_batch,
 )
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
-from singav.exceptions import PatternError
+from singav.arms.geometry import axes_and_points
+from singav.arms.puma_pattern import PumaPattern, check_pattern
 from singav.kinematics import DH
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
 
-ANGLE_TOL = 1e-6  # rad: |cos| of a right angle, |sin| of a parallel pair
-DIST_TOL = 1e-6  # m: distance of each wrist axis from the wrist centre
-
 Array = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class PumaPattern:
-    """Geometry of a PUMA-pattern arm read from its model.
-
-    joint_ids: Pinocchio joint ids of joints 1..6. wrist_local: the wrist centre in joint 5's
-    frame (m). a2: distance between axes 2 and 3 (m).
-    """
-
-    joint_ids: tuple[int, ...]
-    wrist_local: Array
-    a2: float
-
-
-def pinocchio_configuration(model: pin.Model, joint_ids: tuple[int, ...], q: ArrayLike,
-                            ) -> Array:
-    """Pinocchio configuration of the six joint angles ``q`` (rad) of the joints ``joint_ids``
-    (revolute: the angle; continuous: cos, sin); other joints at the neutral."""
-    qp = pin.neutral(model)
-    for k, j in enumerate(joint_ids):
-        i = model.joints[j].idx_q
-        if model.joints[j].nq == 1:
-            qp[i] = q[k]
-        else:
-            qp[i], qp[i + 1] = math.cos(q[k]), math.sin(q[k])
-    return qp
-
-
-def axes_and_points(model: pin.Model, data: pin.Data, qp: Array,
-                    joint_ids: tuple[int, ...]) -> tuple[Array, Array]:
-    """Joint axes Z (6, 3) and their origins P (6, 3) in the base frame at ``qp``."""
-    pin.computeJointJacobians(model, data, qp)
-    Z = np.empty((6, 3))
-    P = np.empty((6, 3))
-    for k, j in enumerate(joint_ids):
-        Z[k] = data.J[3:, model.joints[j].idx_v]
-        P[k] = data.oMi[j].translation
-    return Z, P
-
-
-def _line_distance(p: Array, z: Array, x: Array) -> float:
-    d = x - p
-    return float(np.linalg.norm(d - np.dot(d, z) * z))
-
-
-def _check_at(Z: Array, P: Array) -> tuple[Array, float]:
-    """Check the pattern at one configuration; return the wrist centre and a2."""
-
-    def angle_from(c: float, target: str) -> float:
-        return float(np.arcsin(min(1.0, abs(c)))) if target == "perp" else float(
-            np.arcsin(min(1.0, c)))
-
-    checks = [
-        ("z1 ⊥ z2", abs(float(Z[0] @ Z[1]))),
-        ("z2 ∥ z3", float(np.linalg.norm(np.cross(Z[1], Z[2])))),
-        ("z4 ⊥ z5", abs(float(Z[3] @ Z[4]))),
-        ("z5 ⊥ z6", abs(float(Z[4] @ Z[5]))),
-    ]
-    for label, err in checks:
-        if err > ANGLE_TOL:
-            raise PatternError(
-                f"not a PUMA-pattern arm: {label} fails by {angle_from(err, 'perp'):.3g} rad "
-                f"(tolerance {ANGLE_TOL:g} rad)")
-    # wrist centre: least-squares point of axes 4, 5, 6
-    A = np.zeros((3, 3))
-    b = np.zeros(3)
-    for k in (3, 4, 5):
-        M = np.eye(3) - np.outer(Z[k], Z[k])
-        A += M
-        b += M @ P[k]
-    pw = np.linalg.lstsq(A, b, rcond=None)[0]
-    dist = [_line_distance(P[k], Z[k], pw) for k in (3, 4, 5)]
-    worst = int(np.argmax(dist))
-    if dist[worst] > DIST_TOL:
-        raise PatternError(
-            f"not a spherical wrist: axes 4-6 do not meet in one point; axis {worst + 4} passes "
-            f"{dist[worst]:.4g} m from the nearest common point (tolerance {DIST_TOL:g} m)")
-    u = P[2] - P[1]
-    a2 = float(np.linalg.norm(u - np.dot(u, Z[1]) * Z[1]))
-    if a2 <= DIST_TOL:
-        raise PatternError(f"axes 2 and 3 coincide (a2 = {a2:.3g} m)")
-    return pw, a2
-
-
-def check_pattern(model: pin.Model, joint_ids: tuple[int, ...], n_random: int = 5,
-                  seed: int = 0) -> PumaPattern:
-    """Check the PUMA pattern at the neutral and ``n_random`` random configurations.
-
-    Raises:
-        PatternError: naming the failing condition and by how much.
-    """
-    data = model.createData()
-    rng = np.random.default_rng(seed)
-    configs = [pin.neutral(model)]
-    for _ in range(n_random):
-        q = np.empty(6)
-        for k, j in enumerate(joint_ids):
-            iq = model.joints[j].idx_q
-            lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
-            lo = max(lo, -math.pi) if math.isfinite(lo) else -math.pi
-            hi = min(hi, math.pi) if math.isfinite(hi) else math.pi
-            q[k] = rng.uniform(lo, hi) if lo < hi else lo
-        configs.append(pinocchio_configuration(model, joint_ids, q))
-    wrist_local = None
-    a2 = None
-    for qp in configs:
-        Z, P = axes_and_points(model, data, qp, joint_ids)
-        pw, a2_q = _check_at(Z, P)
-        local = data.oMi[joint_ids[4]].actInv(pw)
-        if wrist_local is None:
-            wrist_local, a2 = local, a2_q
-        elif (np.linalg.norm(local - wrist_local) > DIST_TOL or abs(a2_q - a2) > DIST_TOL):
-            raise PatternError("the wrist centre or a2 changes with the configuration")
-    return PumaPattern(tuple(joint_ids), np.asarray(wrist_local), float(a2))
-
 
 def _dh_rate_bound(d: DH, twist: Array, B: Array, variant: str) -> Array:
     """The joint-rate bound of :mod:`singav.separation` (module docstring) for a DH arm."""
