@@ -15,7 +15,6 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pinocchio as pin
 import pytest
-from singav.arms.robots import urdf_dir
 
 import singav
 from singav._formulas import DR, EDR, EXACT
@@ -36,6 +35,7 @@ from singav.arms._chain import (
 )
 from singav.arms.catalogue import JACO2_TOOL, jaco2_urdf_path
 from singav.arms.puma_pattern import check_pattern
+from singav.arms.robots import urdf_dir
 from singav.arms.urdf_check import serial_chain
 from singav.exceptions import PatternError
 

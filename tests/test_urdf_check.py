@@ -9,9 +9,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from singav.arms.robots import urdf_dir
 
 from singav.arms._chain import chain_from_model, verify_chain
+from singav.arms.robots import urdf_dir
 from singav.arms.urdf_check import load_chain, serial_chain
 
 # (name, parent link, child link, origin xyz, origin rpy) of a six-joint PUMA-like arm (m, rad)
