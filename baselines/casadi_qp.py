@@ -250,6 +250,17 @@ class CasadiQP(PinocchioSolver):
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
         return self.solve_jacobian(J, twist, q)
 
+    def conic(self, H: ca.DM, g: ca.DM) -> dict[str, ca.DM]:
+        """The bare plugin call on prebuilt ``casadi.DM`` arguments H (6x6), g (6,) with the
+        velocity bounds and no position bounds: no conversion, no check of the result.
+
+        For timing the plugin alone (``singav qp-plugins``); :meth:`joint_velocity` is the
+        checked solver.
+        """
+        empty = ca.DM(0, 1)
+        return self._solver(h=H, g=g, a=self._a, lbx=self._lbx, ubx=self._ubx, lba=empty,
+                            uba=empty)
+
     def _call(self, H: Array, g: Array, lba: Array | None, uba: Array | None) -> Array:
         """Solve with H, g (and the position bounds lba, uba if ``dt``); checked result.
 

@@ -33,7 +33,6 @@ def bench(arm: singav.Arm, plugin: str, n: int, seed: int = 0) -> dict[str, floa
     t_call: list[float] = []
     t_solve: list[float] = []
     fails = 0
-    empty = ca.DM(0, 1)
     for q in arm.random_configurations(n, rng):
         J = arm.pin_jacobian(q)
         smin = np.linalg.svd(J, compute_uv=False)[-1]
@@ -55,7 +54,7 @@ def bench(arm: singav.Arm, plugin: str, n: int, seed: int = 0) -> dict[str, floa
         H = ca.DM(2 * (J.T @ J + qp.lambda_**2 * np.eye(6)))
         g = ca.DM(-2 * J.T @ twist)
         t0 = time.perf_counter()
-        qp._solver(h=H, g=g, a=qp._a, lbx=qp._lbx, ubx=qp._ubx, lba=empty, uba=empty)
+        qp.conic(H, g)
         t_solve.append(time.perf_counter() - t0)
     return {"call_us": 1e6 * float(np.median(t_call)) if t_call else np.nan,
             "solve_us": 1e6 * float(np.median(t_solve)),
