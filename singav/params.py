@@ -69,7 +69,8 @@ def presets() -> list[str]:
 
 
 def preset(name: str, arm=None) -> DampingParams:
-    """A named preset: ``"paper"`` (the paper's numbers, in m) or ``"default"`` (per robot).
+    """A named preset: ``"paper"`` (the paper's numbers, in m) or ``"default"`` (computed
+    from the arm's velocity limits and geometry).
 
     ``"default"`` needs the ``arm``: see :func:`default_for`.
 
@@ -81,35 +82,73 @@ def preset(name: str, arm=None) -> DampingParams:
         raise ValueError(f"unknown damping preset {name!r}; known: {', '.join(presets())}")
     if name == "default":
         if arm is None:
-            raise ValueError('the "default" preset is per robot: pass the arm')
+            raise ValueError('the "default" preset is computed from an arm: pass the arm')
         return default_for(arm)
     e = tab[name]
     return DampingParams(tuple(e["eps"]), tuple(e["lam0"]), name=name)
 
 
+def _finite_limits(arm, joints: tuple[int, ...]) -> np.ndarray:
+    """The arm's velocity limits (rad/s), refused with the joint named where one is missing."""
+    qd = np.asarray(arm.qd_max, dtype=float)
+    for j in joints:
+        if not (math.isfinite(qd[j]) and qd[j] > 0):
+            raise ValueError(
+                f"{arm.name}: joint {j + 1} has no velocity limit (qd_max[{j}] = {qd[j]}; the "
+                "URDF gives none, or 0): the \"default\" damping is sized from the limits of "
+                "joints 1-4 and 6. Pass the limits (singav.from_urdf(path, tool, qd_max=[...]) "
+                "in rad/s) or the damping itself (params=DampingParams(eps=(ε1, ε2, ε3), "
+                "lam0=(λ1, λ2, λ3)))")
+    return qd
+
+
 def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> DampingParams:
-    """singav's per-robot default (the rule in ``damping.json``; docs/derivations.md).
+    """singav's own default damping of an arm, from its velocity limits and geometry (not the
+    paper's; the rule in ``damping.json``, docs/derivations.md section 6).
 
     λ0_i = ε_i/2, and ε_i is the smallest region whose EDR reciprocal bound B_i keeps
-    B1 v_nom ≤ qd1_max, B2 (L/a2) v_nom ≤ min(qd2_max, qd3_max), B3 w_nom ≤ min(qd4_max,
-    qd6_max), with v_nom = 0.1 m/s, w_nom = 0.5 rad/s unless ``damping.json`` gives the robot
-    its own nominal command. With λ0 = ε/2 the bound of
-    :func:`~singav.reciprocals.peak_reciprocal` is B = 1/(ε (sqrt(c² + 1) - c)).
+    B1 v ≤ qd1_max, B2 (L/a2) v ≤ min(qd2_max, qd3_max), B3 w ≤ min(qd4_max, qd6_max) for a
+    nominal tool command (v, w) (m/s, rad/s); a2, L from the family's
+    :meth:`~singav.arms.family.ArmFamily.sizing`. With λ0 = ε/2 the bound of
+    :func:`~singav.reciprocals.peak_reciprocal` is B = 1/(ε g), g = sqrt(c² + 1) - c.
+
+    The nominal command is (v_nom, w_nom) = (0.1 m/s, 0.5 rad/s), scaled down for slow arms to
+    what their wrist allows: if it would need a wrist region ε3 wider than ``eps3_max`` = 0.5
+    (|sin θ5| ≤ 0.5, i.e. |θ5| ≤ 30°), both components are multiplied by s = eps3_max / ε3, so
+    that ε3 = eps3_max (and ε1, ε2 scale by s too). Given ``v_nom``/``w_nom`` are used as they
+    are, without that scaling.
+
+    Args:
+        arm: the :class:`~singav.Arm`.
+        v_nom: nominal linear speed (m/s), > 0; default the rule's (scaled).
+        w_nom: nominal angular speed (rad/s), > 0; default the rule's (scaled).
+
+    Raises:
+        ValueError: a velocity limit of joints 1-4 or 6 is missing (inf) or not > 0, naming the
+            joint and how to pass limits or parameters; a given command that needs ε3 ≥ 1.
     """
+    from singav import _validate
+
     rule = _presets()["default"]
-    nominal = {**rule, **rule.get("nominal_per_robot", {}).get(arm.name, {})}
-    v = float(nominal["v_nom"] if v_nom is None else v_nom)
-    w = float(nominal["w_nom"] if w_nom is None else w_nom)
     ratio = float(rule["lam0_over_eps"])
     if ratio != 0.5:
         raise ValueError("the default rule is derived for lam0 = eps / 2")
+    scaled = v_nom is None and w_nom is None
+    v = float(rule["v_nom"]) if v_nom is None else _validate.positive(v_nom, "v_nom")
+    w = float(rule["w_nom"]) if w_nom is None else _validate.positive(w_nom, "w_nom")
     c = EDR_PEAK
     g = math.sqrt(c * c + 1.0) - c  # k* = g ε
-    qd = np.asarray(arm.qd_max, dtype=float)
+    qd = _finite_limits(arm, (0, 1, 2, 3, 5))
     a2, L = arm.family.sizing(arm)
     eps = (v / (g * qd[0]), v * L / (a2 * g * min(qd[1], qd[2])), w / (g * min(qd[3], qd[5])))
+    cap = float(rule["eps3_max"])
+    if scaled and eps[2] > cap:
+        s = cap / eps[2]
+        eps = (s * eps[0], s * eps[1], cap)
     if eps[2] >= 1.0:
-        raise ValueError(f"{arm.name}: wrist velocity limits too low for the default rule")
+        raise ValueError(f"{arm.name}: w_nom = {w:g} rad/s needs a wrist region eps3 = "
+                         f"{eps[2]:.3g} ≥ 1 with the wrist limits min(qd4, qd6) = "
+                         f"{min(qd[3], qd[5]):.3g} rad/s; pass a smaller w_nom")
     return DampingParams(eps, tuple(ratio * e for e in eps), name="default")
 
 

@@ -29,7 +29,8 @@ class Arm:
         family: the :class:`~singav.arms.family.ArmFamily` serving the arm.
         dh: the family's modified-DH lengths (m) if it has a DH table, else ``None``.
         q_min, q_max: joint position limits (rad), shape (6,).
-        qd_max: joint velocity limits (rad/s), shape (6,).
+        qd_max: joint velocity limits (rad/s), shape (6,); ``inf`` for a joint whose URDF
+            gives none (the ``"default"`` damping then asks for them).
         urdf_path: the URDF the model was built from.
         model: Pinocchio model; ``data`` its data; ``tool_frame_id`` the tool frame's id.
     """
@@ -46,6 +47,7 @@ class Arm:
         q_max: ArrayLike | None = None,
         qd_max: ArrayLike | None = None,
         joint_ids: tuple[int, ...] | None = None,
+        tool_frame_id: int | None = None,
     ) -> None:
         if not isinstance(family, ArmFamily):
             raise ValueError(f"{name}: family must be an ArmFamily, got {type(family).__name__}")
@@ -57,7 +59,11 @@ class Arm:
         if not model.existFrame(tool_frame):
             raise ValueError(f"{urdf_path}: no frame named {tool_frame!r}")
         self.tool_frame = tool_frame
-        self.tool_frame_id = model.getFrameId(tool_frame)
+        self.tool_frame_id = (model.getFrameId(tool_frame) if tool_frame_id is None
+                              else int(tool_frame_id))
+        if model.frames[self.tool_frame_id].name != tool_frame:
+            raise ValueError(f"{name}: tool_frame_id {tool_frame_id} is not the frame "
+                             f"{tool_frame!r}")
         if model.nv != 6:
             raise ValueError(f"{name}: expected 6 velocity DOF, got nv = {model.nv}")
         self.joint_ids = joint_ids if joint_ids is not None else tuple(range(1, 7))
@@ -71,12 +77,20 @@ class Arm:
                        for i, n in zip(self._iq, self._nq, strict=True)])
         self.q_min = lo if q_min is None else _validate.vector(q_min, 6, "q_min")
         self.q_max = hi if q_max is None else _validate.vector(q_max, 6, "q_max")
-        self.qd_max = (np.asarray(model.velocityLimit, dtype=float).copy() if qd_max is None
-                       else _validate.vector(qd_max, 6, "qd_max"))
+        if qd_max is None:
+            self.qd_max = np.array([model.velocityLimit[model.joints[j].idx_v]
+                                    for j in self.joint_ids], dtype=float)
+        elif (isinstance(qd_max, np.ndarray) and qd_max.dtype == np.float64
+              and qd_max.shape == (6,) and np.all(
+                np.isposinf(qd_max) | np.isfinite(qd_max))):
+            self.qd_max = np.asarray(qd_max, dtype=float).copy()  # inf: no limit given
+        else:
+            self.qd_max = _validate.vector(qd_max, 6, "qd_max")
         if np.any(self.q_min >= self.q_max):
             raise ValueError(f"{name}: q_min must be < q_max")
         if np.any(self.qd_max <= 0):
             raise ValueError(f"{name}: qd_max must be > 0")
+        family.attach(self)
 
     @property
     def dh(self) -> DH | None:

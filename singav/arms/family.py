@@ -87,6 +87,12 @@ class ArmFamily(ABC):
         """One line for listings (``singav robots``)."""
         return self.name
 
+    def attach(self, arm: Arm) -> None:
+        """Prepare the family for the arm it serves, once, when the :class:`~singav.Arm` is
+        built (e.g. compile and verify its kinematics); ``ValueError`` if it cannot serve it.
+        The default does nothing."""
+        return None
+
     @abstractmethod
     def fk(self, arm: Arm, q: ArrayLike) -> pin.SE3:
         """Tool frame in the base frame."""

@@ -6,8 +6,8 @@ Two forms of the same method (docs/derivations.md):
   the paper's closed forms (eqs. 2-5, 10-11, 14) and the separated inverse in frames {3} and
   {5} (eqs. 15-21, 24), compiled (:func:`singav._kernels.separated_dh`);
 * :class:`PumaCoordinateFree` — any PUMA-pattern URDF: the same separation written with joint
-  axes and points read from the Pinocchio model (docs/derivations.md, section 7;
-  :func:`singav._kernels.separated_cf`).
+  axes and points of the URDF's chain, compiled (docs/derivations.md, section 7;
+  :func:`singav.arms._chain.separated_chain_puma`).
 
 The pattern itself (section 7) is checked by :func:`singav.arms.puma_pattern.check_pattern`.
 """
@@ -21,18 +21,29 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from singav import kinematics
+from singav import _validate, kinematics
 from singav._formulas import EDR
 from singav._kernels import (
     DIRECTION,
     PAPER,
     dh_constants,
-    separated_cf,
     separated_dh,
     separated_dh_batch,
 )
+from singav.arms._chain import (
+    DIAG,
+    ChainCheck,
+    ChainData,
+    chain_constants,
+    chain_fk,
+    chain_from_model,
+    chain_geometry_py,
+    chain_jacobian,
+    separated_chain_puma,
+    separated_chain_puma_batch,
+    verify_chain,
+)
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
-from singav.arms.geometry import axes_and_points
 from singav.arms.puma_pattern import PumaPattern, check_pattern
 from singav.kinematics import DH
 
@@ -114,11 +125,16 @@ class PumaDH(ArmFamily):
 
 
 class PumaCoordinateFree(ArmFamily):
-    """A PUMA-pattern arm from any URDF: the separation in joint axes and points.
+    """A PUMA-pattern arm from any URDF: the separation in joint axes and points, compiled.
 
-    Kinematics come from the Pinocchio model; the factors k1 = z2·(z1 × r1),
+    At load (:meth:`attach`, called by :class:`~singav.Arm`) the model's serial chain is folded
+    into a compiled chain of fixed placements (:func:`singav.arms._chain.chain_from_model`) and
+    checked against Pinocchio to :data:`~singav.arms._chain.VERIFY_TOL` at q = 0 and random q
+    (:func:`~singav.arms._chain.verify_chain`). FK, Jacobian, factors and the separated inverse
+    then run the compiled chain, with no Pinocchio call: the factors k1 = z2·(z1 × r1),
     k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6) (docs/derivations.md, section 7) equal eq. (14) on a
-    DH arm.
+    DH arm; the rates are :func:`~singav.arms._chain.separated_chain_puma` (singav's own
+    formulation of the paper's separation, section 7).
 
     Args:
         pattern: the checked geometry (:func:`check_pattern`).
@@ -127,64 +143,69 @@ class PumaCoordinateFree(ArmFamily):
     name = "puma"
 
     def __init__(self, pattern: PumaPattern) -> None:
+        if not isinstance(pattern, PumaPattern):
+            raise ValueError(f"pattern must be a PumaPattern, got {type(pattern).__name__}")
         self.pattern = pattern
+        self.chain: ChainData | None = None
+        self.check: ChainCheck | None = None
+        self._fc: Array | None = None  # constants of the factors-only call
 
     @property
     def description(self) -> str:
-        return "PUMA pattern, coordinate-free form from the URDF (derivations section 7)"
+        return "PUMA pattern, coordinate-free form from the URDF, compiled (derivations section 7)"
 
     @classmethod
     def detect(cls, model: pin.Model, joint_ids: tuple[int, ...]) -> PumaCoordinateFree:
         """The family of a model with the PUMA pattern (``PatternError`` naming what fails)."""
         return cls(check_pattern(model, joint_ids))
 
+    def attach(self, arm: Arm) -> None:
+        """Fold the arm's chain, verify it against Pinocchio (1e-10) and keep it.
+
+        Raises:
+            ValueError: naming the joint or frame and the condition
+                (:func:`~singav.arms._chain.chain_from_model`), a disagreement with Pinocchio
+                (:func:`~singav.arms._chain.verify_chain`) or a chain without the PUMA pattern
+                (:func:`~singav.arms._chain.chain_constants`).
+        """
+        if self.chain is not None:
+            raise ValueError(f"{arm.name}: this PumaCoordinateFree already serves an arm; "
+                             "detect one per arm")
+        chain = chain_from_model(arm.model, arm.joint_ids, arm.tool_frame_id)
+        self.check = verify_chain(chain, arm.model)
+        self._fc = chain_constants(chain, self.pattern.a2, np.zeros(6), EDR, PAPER)
+        self.chain = chain
+
+    def _data(self, arm: Arm) -> ChainData:
+        if self.chain is None:
+            raise ValueError(f"{arm.name}: the family was not attached to the arm (Arm does it)")
+        return self.chain
+
     def geometry(self, arm: Arm, q: ArrayLike) -> tuple[Array, Array, Array, Array]:
         """(Z, P, p_w, p_e): joint axes (6, 3) and points on them (6, 3), wrist centre and tool
-        point (m), in the base frame, from Pinocchio's joint placements."""
-        qp = arm.to_pinocchio(q)
-        Z, P = axes_and_points(arm.model, arm.data, qp, self.pattern.joint_ids)
-        pin.updateFramePlacement(arm.model, arm.data, arm.tool_frame_id)
-        pw = arm.data.oMi[self.pattern.joint_ids[4]].act(self.pattern.wrist_local)
-        pe = arm.data.oMf[arm.tool_frame_id].translation.copy()
-        return Z, P, pw, pe
+        point (m), in the base frame, from the compiled chain."""
+        q = _validate.angles(q, "q")
+        return chain_geometry_py(q, self._data(arm).data)
 
     def fk(self, arm: Arm, q: ArrayLike) -> pin.SE3:
-        return arm.pin_fk(q)
+        """Tool frame from the compiled chain (equal to Pinocchio's to 1e-10, checked at load)."""
+        R, p = chain_fk(_validate.angles(q, "q"), self._data(arm).data)
+        return pin.SE3(R, p)
 
     def jacobian(self, arm: Arm, q: ArrayLike) -> Array:
-        return arm.pin_jacobian(q)
+        """Geometric Jacobian of the tool point from the compiled chain, rows [v; w]."""
+        return chain_jacobian(_validate.angles(q, "q"), self._data(arm).data)
 
     def factors(self, arm: Arm, q: ArrayLike) -> Array:
-        Z, P, pw, pe = self.geometry(arm, q)
-        diag = np.empty(6)
-        separated_cf(Z, P, pw, pe, self.pattern.a2, np.zeros(6), np.ones(6), EDR, 0,
-                     np.empty(6), diag)
-        return diag[:3].copy()
+        q = np.ascontiguousarray(_validate.angles(q, "q"))
+        self._data(arm)
+        c = self._fc
+        separated_chain_puma(q, np.zeros(6), c, np.empty(6))
+        return c[DIAG:DIAG + 3].copy()
 
     def separated(self, arm: Arm, kind: int, variant: str, p: Array) -> SeparatedForm:
-        a2, var = self.pattern.a2, _VARIANT_CODES[variant]
-        geometry = self.geometry
-
-        def single(q, tw, c, out) -> int:
-            if q.ndim != 1 or tw.ndim != 1 or q.shape[0] != 6 or tw.shape[0] != 6:
-                return 3
-            if not np.all(np.isfinite(q)):
-                return 1
-            Z, P, pw, pe = geometry(arm, q)
-            return separated_cf(Z, P, pw, pe, a2, tw, p, kind, var, out, c[-6:])
-
-        def batch(Q, TW, c, OUT, DIAG) -> int:
-            status = 0
-            full = DIAG.shape[0] == Q.shape[0]
-            for i in range(Q.shape[0]):
-                s = single(Q[i], TW[i], c, OUT[i])
-                if full:
-                    DIAG[i] = c[-6:]
-                if s != 0 and status == 0:
-                    status = s
-            return status
-
-        return SeparatedForm(single, batch, np.zeros(6))
+        c = chain_constants(self._data(arm), self.pattern.a2, p, kind, _VARIANT_CODES[variant])
+        return SeparatedForm(separated_chain_puma, separated_chain_puma_batch, c)
 
     def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:
         raise ValueError(f"{arm.name}: the joint-rate bound is derived for DH arms with d6 = 0 "
