@@ -7,6 +7,7 @@ China Mechanical Engineering 28(11), 2017. Units: m, rad, s; twists [v; w] in th
 from singav import kinematics
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
+from singav.arms.from_dh import from_dh
 from singav.arms.from_urdf import from_urdf
 from singav.exceptions import (
     PatternError,
@@ -48,6 +49,7 @@ __all__ = [
     "UnreachablePose",
     "VelocitySolver",
     "euler_zyx",
+    "from_dh",
     "from_urdf",
     "kinematics",
     "load",
