@@ -12,10 +12,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 from test_chain import _cases
-from test_urdf_check import write_urdf
+from test_urdf_check import ARM, write_urdf
 
 import singav
-from singav.arms._chain import separated_chain_puma, separated_chain_puma_batch
+from singav._formulas import DR, EDR
+from singav._kernels import (
+    DIRECTION,
+    PAPER,
+    separated_dh_mapped,
+    separated_dh_mapped_batch,
+)
+from singav.arms._chain import (
+    chain_constants,
+    separated_chain_puma,
+    separated_chain_puma_batch,
+)
 from singav.arms.robots import urdf_dir
 from singav.params import default_for, preset
 from singav.reciprocals import EDR_PEAK, peak_reciprocal
@@ -113,12 +124,56 @@ def _well_conditioned(arm: singav.Arm, n: int, seed: int = 3) -> list[np.ndarray
     return out
 
 
-def test_the_compiled_chain_serves_the_arm(rotated):
-    """No Pinocchio call per solve: the solver runs the compiled chain kernels."""
+def test_an_identified_dh_table_serves_the_arm(rotated):
+    """No Pinocchio call per solve: the DH closed form of the identified table, compiled."""
     s = singav.SeparationSolver(rotated, "edr")
-    assert s._kernel is separated_chain_puma and s._batch_kernel is separated_chain_puma_batch
-    assert rotated.family.check.n_configurations == 6  # verified against Pinocchio at load
+    assert s._kernel is separated_dh_mapped and s._batch_kernel is separated_dh_mapped_batch
+    assert rotated.family.check.n_configurations == 6  # chain verified against Pinocchio
     assert max(rotated.family.check[:3]) <= 1e-10
+    ident = rotated.family.identified
+    assert ident.error <= 1e-10 and set(ident.signs) <= {-1.0, 1.0}
+    # puma560's lengths, whatever the link frames (a3, d3 change sign together with x3, z3)
+    d = ident.dh
+    assert (d.a1, d.a2, abs(d.a3), abs(d.d3), d.d4) == pytest.approx(
+        (0.0, 0.4318, 0.0203, 0.15005, 0.4318), abs=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["dr", "edr"])
+@pytest.mark.parametrize("variant", ["paper", "direction"])
+def test_identified_table_equals_the_coordinate_free_chain(rotated, kind, variant):
+    """The DH kernel of the identified table and the chain's coordinate-free kernel give the
+    same damped rates (the same damping: |k| agree) and |factors|."""
+    p = singav.DampingParams((0.04, 0.04, 0.1), (0.02, 0.02, 0.05))
+    s = singav.SeparationSolver(rotated, kind, params=p, variant=variant)
+    c = chain_constants(rotated.family.chain, rotated.family.pattern.a2, p.as_array(),
+                        {"dr": DR, "edr": EDR}[kind], {"paper": PAPER, "direction": DIRECTION}[
+                            variant])
+    rng = np.random.default_rng(4)
+    for q in rng.uniform(-np.pi, np.pi, size=(30, 6)):
+        tw = rng.normal(size=6)
+        out = np.empty(6)
+        assert separated_chain_puma(q, tw, c, out) == 0
+        qd = s.joint_velocity(q, tw)
+        assert np.linalg.norm(qd - out) <= 1e-9 * (1.0 + np.linalg.norm(out))
+        np.testing.assert_allclose(np.abs(rotated.factors(q)), np.abs(c[-6:-3]), rtol=0,
+                                   atol=1e-12)
+
+
+def test_the_chain_serves_an_arm_without_a_dh_table(tmp_path):
+    """Axis 4 tilted 0.2 rad off the normal to axis 3 (still the PUMA pattern: spherical
+    wrist): no DH table of the pattern, the compiled chain serves it, exact to 1e-10."""
+    joints = [j if j[0] != "j4" else ("j4", "l3", "l4", "0.02 0.43 0",
+                                      "-1.3707963267948966 0 0") for j in ARM]
+    arm = singav.from_urdf(write_urdf(tmp_path, joints=joints), "tool")
+    assert arm.family.identified is None
+    assert "z3 ⊥ z4 fails" in arm.family.identification_failure
+    s = singav.SeparationSolver(arm, "exact")
+    assert s._kernel is separated_chain_puma and s._batch_kernel is separated_chain_puma_batch
+    rng = np.random.default_rng(8)
+    for q in _well_conditioned(arm, 6):
+        tw = rng.normal(size=6)
+        ref = np.linalg.solve(arm.pin_jacobian(q), tw)
+        assert np.linalg.norm(s.joint_velocity(q, tw) - ref) <= 1e-10 * np.linalg.norm(ref)
 
 
 def test_fk_and_jacobian_equal_pinocchio(rotated):

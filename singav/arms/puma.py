@@ -27,11 +27,13 @@ from singav._kernels import (
     DIRECTION,
     PAPER,
     dh_constants,
+    mapped_constants,
     separated_dh,
     separated_dh_batch,
+    separated_dh_mapped,
+    separated_dh_mapped_batch,
 )
 from singav.arms._chain import (
-    DIAG,
     ChainCheck,
     ChainData,
     chain_constants,
@@ -43,6 +45,7 @@ from singav.arms._chain import (
     separated_chain_puma_batch,
     verify_chain,
 )
+from singav.arms.dh_identify import DHIdentification, IdentificationFailed, identify
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
 from singav.arms.puma_pattern import PumaPattern, check_pattern
 from singav.kinematics import DH
@@ -130,11 +133,14 @@ class PumaCoordinateFree(ArmFamily):
     At load (:meth:`attach`, called by :class:`~singav.Arm`) the model's serial chain is folded
     into a compiled chain of fixed placements (:func:`singav.arms._chain.chain_from_model`) and
     checked against Pinocchio to :data:`~singav.arms._chain.VERIFY_TOL` at q = 0 and random q
-    (:func:`~singav.arms._chain.verify_chain`). FK, Jacobian, factors and the separated inverse
-    then run the compiled chain, with no Pinocchio call: the factors k1 = z2·(z1 × r1),
-    k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6) (docs/derivations.md, section 7) equal eq. (14) on a
-    DH arm; the rates are :func:`~singav.arms._chain.separated_chain_puma` (singav's own
-    formulation of the paper's separation, section 7).
+    (:func:`~singav.arms._chain.verify_chain`). FK and Jacobian then run the compiled chain,
+    with no Pinocchio call. The separated inverse and the factors run the DH closed form of an
+    equivalent DH table when one is identified (:mod:`singav.arms.dh_identify`, checked against
+    Pinocchio to 1e-10; :func:`singav._kernels.separated_dh_mapped`), else the chain's
+    coordinate-free form (:func:`~singav.arms._chain.separated_chain_puma`; factors
+    k1 = z2·(z1 × r1), k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6), docs/derivations.md, section 7,
+    equal to eq. (14) on a DH arm). Both are singav's own arrangements of the paper's
+    separation.
 
     Args:
         pattern: the checked geometry (:func:`check_pattern`).
@@ -148,6 +154,10 @@ class PumaCoordinateFree(ArmFamily):
         self.pattern = pattern
         self.chain: ChainData | None = None
         self.check: ChainCheck | None = None
+        #: the equivalent DH table serving the arm (:mod:`singav.arms.dh_identify`), or None
+        self.identified: DHIdentification | None = None
+        #: why no DH table serves the arm (None when one does)
+        self.identification_failure: str | None = None
         self._fc: Array | None = None  # constants of the factors-only call
 
     @property
@@ -173,8 +183,27 @@ class PumaCoordinateFree(ArmFamily):
                              "detect one per arm")
         chain = chain_from_model(arm.model, arm.joint_ids, arm.tool_frame_id)
         self.check = verify_chain(chain, arm.model)
-        self._fc = chain_constants(chain, self.pattern.a2, np.zeros(6), EDR, PAPER)
+        try:
+            self.identified = identify(chain, arm.model)
+        except IdentificationFailed as exc:
+            self.identification_failure = str(exc)
         self.chain = chain
+        self._fc = self._constants(EDR, PAPER, np.zeros(6))
+
+    def _constants(self, kind: int, var: int, p: Array) -> Array:
+        if self.identified is None:
+            return chain_constants(self.chain, self.pattern.a2, p, kind, var)
+        i, d = self.identified, self.identified.dh
+        return mapped_constants([d.a1, d.a2, d.a3, d.d3, d.d4, d.d6], p, kind, var,
+                                i.base.rotation, i.signs, i.offsets, i.e6, i.general)
+
+    @property
+    def kernels(self) -> tuple:
+        """The compiled (single, batch) kernels serving the arm: the DH closed form of the
+        identified table, or the chain's coordinate-free form."""
+        if self.identified is not None:
+            return separated_dh_mapped, separated_dh_mapped_batch
+        return separated_chain_puma, separated_chain_puma_batch
 
     def _data(self, arm: Arm) -> ChainData:
         if self.chain is None:
@@ -197,15 +226,18 @@ class PumaCoordinateFree(ArmFamily):
         return chain_jacobian(_validate.angles(q, "q"), self._data(arm).data)
 
     def factors(self, arm: Arm, q: ArrayLike) -> Array:
+        """[k1, k2, k3] of the serving kernel: eq. (14) of the identified DH table (signs as
+        its θ), else the coordinate-free factors (section 7); equal in magnitude."""
         q = np.ascontiguousarray(_validate.angles(q, "q"))
         self._data(arm)
         c = self._fc
-        separated_chain_puma(q, np.zeros(6), c, np.empty(6))
-        return c[DIAG:DIAG + 3].copy()
+        self.kernels[0](q, np.zeros(6), c, np.empty(6))
+        return c[-6:-3].copy()
 
     def separated(self, arm: Arm, kind: int, variant: str, p: Array) -> SeparatedForm:
-        c = chain_constants(self._data(arm), self.pattern.a2, p, kind, _VARIANT_CODES[variant])
-        return SeparatedForm(separated_chain_puma, separated_chain_puma_batch, c)
+        self._data(arm)
+        c = self._constants(kind, _VARIANT_CODES[variant], p)
+        return SeparatedForm(*self.kernels, c)
 
     def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:
         raise ValueError(f"{arm.name}: the joint-rate bound is derived for DH arms with d6 = 0 "
