@@ -249,9 +249,9 @@ def separated_cf(Z, P, pw, pe, a2, tw, p, kind, variant, out, diag):
 #: the DH base frame {0} in the URDF root (row-major), c[23:29] joint signs s_i, c[29:35]
 #: angle offsets o_i (θ_i = s_i q_i + o_i, rad), c[35:38] e6, the tool point minus the wrist
 #: centre in DH frame {6} (m), c[38] = 1.0 if that offset is used (tool off axis 6), c[39:45]
-#: scratch for θ, c[45:51] for the twist in {0}, c[51:57] the diagnostics (the last six).
-MAPPED_SIZE = 57
-_RB, _SIGNS, _OFFS, _E6, _GENERAL, _TH, _TW, _MDIAG = 14, 23, 29, 35, 38, 39, 45, 51
+#: the diagnostics of a single call (the last six).
+MAPPED_SIZE = 45
+_RB, _SIGNS, _OFFS, _E6, _GENERAL, _MDIAG = 14, 23, 29, 35, 38, 39
 
 
 def mapped_constants(g, p, kind: int, variant: int, Rb, signs, offsets, e6,
@@ -273,47 +273,49 @@ def mapped_constants(g, p, kind: int, variant: int, Rb, signs, offsets, e6,
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _mapped_rates(q, tw, c, out, diag, th, tv):
+def _mapped_rates(q, tw, c, out, diag):
     """The DH closed form (:func:`_dh_rates`, unchanged) for a URDF arm identified with a DH
     table: θ = s q + o, the twist rotated into the DH base frame {0} (and moved to the wrist
-    centre for a tool point off axis 6), the rates multiplied by the signs (singav's own)."""
+    centre for a tool point off axis 6), the rates multiplied by the signs (singav's own).
+
+    θ and the twist are passed to :func:`_dh_rates` as tuples (kept in registers)."""
     if not (_finite6(q) and _finite6(tw)):
         return 1
-    for i in range(6):
-        th[i] = c[_SIGNS + i] * q[i] + c[_OFFS + i]
+    s = c[_SIGNS:_SIGNS + 6]
+    o = c[_OFFS:_OFFS + 6]
+    th = (s[0] * q[0] + o[0], s[1] * q[1] + o[1], s[2] * q[2] + o[2],
+          s[3] * q[3] + o[3], s[4] * q[4] + o[4], s[5] * q[5] + o[5])
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
     r = c[_RB:_RB + 9]
-    tv[0] = r[0] * vx + r[3] * vy + r[6] * vz  # R_b^T v
-    tv[1] = r[1] * vx + r[4] * vy + r[7] * vz
-    tv[2] = r[2] * vx + r[5] * vy + r[8] * vz
-    tv[3] = r[0] * wx + r[3] * wy + r[6] * wz
-    tv[4] = r[1] * wx + r[4] * wy + r[7] * wz
-    tv[5] = r[2] * wx + r[5] * wy + r[8] * wz
+    ux = r[0] * vx + r[3] * vy + r[6] * vz  # R_b^T v
+    uy = r[1] * vx + r[4] * vy + r[7] * vz
+    uz = r[2] * vx + r[5] * vy + r[8] * vz
+    ox = r[0] * wx + r[3] * wy + r[6] * wz  # R_b^T w
+    oy = r[1] * wx + r[4] * wy + r[7] * wz
+    oz = r[2] * wx + r[5] * wy + r[8] * wz
     if c[_GENERAL] != 0.0:
         # e = 0R6 e6 with 0R6 = Rz(θ1) Rx(-90°) Rz(θ2+θ3) Rx(-90°) Rz(θ4) Rx(90°) Rz(θ5)
         # Rx(-90°) Rz(θ6); then v_w = v - w x e
         ex, ey, ez = c[_E6], c[_E6 + 1], c[_E6 + 2]
-        s, co = math.sin(th[5]), math.cos(th[5])
-        ex, ey = co * ex - s * ey, s * ex + co * ey
+        sn, co = math.sin(th[5]), math.cos(th[5])
+        ex, ey = co * ex - sn * ey, sn * ex + co * ey
         ey, ez = ez, -ey  # Rx(-90°)
-        s, co = math.sin(th[4]), math.cos(th[4])
-        ex, ey = co * ex - s * ey, s * ex + co * ey
+        sn, co = math.sin(th[4]), math.cos(th[4])
+        ex, ey = co * ex - sn * ey, sn * ex + co * ey
         ey, ez = -ez, ey  # Rx(90°)
-        s, co = math.sin(th[3]), math.cos(th[3])
-        ex, ey = co * ex - s * ey, s * ex + co * ey
+        sn, co = math.sin(th[3]), math.cos(th[3])
+        ex, ey = co * ex - sn * ey, sn * ex + co * ey
         ey, ez = ez, -ey  # Rx(-90°)
-        s, co = math.sin(th[1] + th[2]), math.cos(th[1] + th[2])
-        ex, ey = co * ex - s * ey, s * ex + co * ey
+        sn, co = math.sin(th[1] + th[2]), math.cos(th[1] + th[2])
+        ex, ey = co * ex - sn * ey, sn * ex + co * ey
         ey, ez = ez, -ey  # Rx(-90°)
-        s, co = math.sin(th[0]), math.cos(th[0])
-        ex, ey = co * ex - s * ey, s * ex + co * ey
-        cx, cy, cz = _cross(tv[3], tv[4], tv[5], ex, ey, ez)
-        tv[0] -= cx
-        tv[1] -= cy
-        tv[2] -= cz
-    st = _dh_rates(th, tv, c, out, diag)
+        sn, co = math.sin(th[0]), math.cos(th[0])
+        ex, ey = co * ex - sn * ey, sn * ex + co * ey
+        cx, cy, cz = _cross(ox, oy, oz, ex, ey, ez)
+        ux, uy, uz = ux - cx, uy - cy, uz - cz
+    st = _dh_rates(th, (ux, uy, uz, ox, oy, oz), c, out, diag)
     for i in range(6):
-        out[i] *= c[_SIGNS + i]
+        out[i] *= s[i]
     return st
 
 
@@ -329,7 +331,7 @@ def separated_dh_mapped(q, tw, c, out):
         return 3
     if q.shape[0] != 6 or tw.shape[0] != 6:
         return 3
-    return _mapped_rates(q, tw, c, out, c[_MDIAG:MAPPED_SIZE], c[_TH:_TH + 6], c[_TW:_TW + 6])
+    return _mapped_rates(q, tw, c, out, c[_MDIAG:MAPPED_SIZE])
 
 
 @njit(cache=True, error_model="numpy")
@@ -337,10 +339,8 @@ def separated_dh_mapped_batch(Q, TW, c, OUT, DIAG):
     """Row-wise :func:`separated_dh_mapped`; returns the first failing row's status (or 0)."""
     status = 0
     full = DIAG.shape[0] == Q.shape[0]
-    th = np.empty(6)
-    tv = np.empty(6)
     for i in range(Q.shape[0]):
-        s = _mapped_rates(Q[i], TW[i], c, OUT[i], DIAG[i] if full else DIAG[0], th, tv)
+        s = _mapped_rates(Q[i], TW[i], c, OUT[i], DIAG[i] if full else DIAG[0])
         if s != 0 and status == 0:
             status = s
     return status

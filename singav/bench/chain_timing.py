@@ -6,9 +6,10 @@ In one process, single calls from Python (the cost a caller pays: dispatch + ari
   and on example-robot-data's Kinova Jaco2 (``j2s6s200_end_effector``),
 * :func:`singav._kernels.separated_dh` on paper6r (the DH closed form, the reference),
 
-all with the EDR reciprocal and the paper preset (and, for reference, the present path of a
-URDF arm: ``SeparationSolver(singav.load("jaco2")).joint_velocity``, Pinocchio from Python then
-:func:`singav._kernels.separated_cf`); and the batch throughput (configurations/s,
+* :func:`singav._kernels.separated_dh_mapped` on the Jaco2, the DH closed form of its
+  identified table (:mod:`singav.arms.dh_identify`; what ``singav.load("jaco2")`` runs),
+
+all with the EDR reciprocal and the paper preset; and the batch throughput (configurations/s,
 one core) of :func:`~singav.arms._chain.separated_chain_puma_batch` and
 :func:`singav._kernels.separated_dh_batch`. The kernels are timed in interleaved rounds, each
 round a block of calls per kernel; the minimum over rounds is reported (the least disturbed
@@ -56,14 +57,9 @@ def _arms() -> dict[str, tuple]:
         solver = SeparationSolver(singav.load("puma560"), "edr", "paper")  # the preset's p
         c = chain_constants(chain, pattern.a2, solver._p, 2, 0)
         out[name] = (separated_chain_puma, separated_chain_puma_batch, c)
+    jaco2 = SeparationSolver(singav.load("jaco2"), "edr", "paper")
+    out["jaco2 (identified DH)"] = (jaco2._kernel, jaco2._batch_kernel, jaco2._c)
     return out
-
-
-def _reference_solver():
-    import singav
-    from singav.separation import SeparationSolver
-
-    return SeparationSolver(singav.load("jaco2"), "edr", "paper")
 
 
 def measure(rounds: int = 40, block: int = 20000, batch_n: int = 100000,
@@ -92,17 +88,7 @@ def measure(rounds: int = 40, block: int = 20000, batch_n: int = 100000,
             t0 = time.perf_counter()
             kb(Q, TW, c, OUT, D)
             batch[name].append(batch_n / (time.perf_counter() - t0))
-    solver = _reference_solver()
-    ref_times = []
-    for _ in range(max(3, rounds // 4)):
-        t0 = time.perf_counter()
-        for _ in range(500):
-            solver.joint_velocity(q, tw)
-        ref_times.append((time.perf_counter() - t0) / 500 * 1e6)
-    res = {"jaco2 (Pinocchio path)": {"single_us_min": min(ref_times),
-                                      "single_us_median": float(np.median(ref_times)),
-                                      "batch_per_s_max": float("nan"),
-                                      "batch_per_s_median": float("nan")}}
+    res = {}
     for name in arms:
         res[name] = {"single_us_min": min(single[name]),
                      "single_us_median": float(np.median(single[name])),
@@ -124,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     ref = res["paper6r (DH)"]["single_us_min"]
     print(f"{'arm':24s} {'single µs (min/median)':>24s} {'x paper6r':>10s} "
           f"{'batch M/s (max/median)':>24s}")
-    for name, r in sorted(res.items(), key=lambda kv: "Pinocchio" in kv[0]):
+    for name, r in res.items():
         print(f"{name:24s} {r['single_us_min']:11.3f} /{r['single_us_median']:7.3f}     "
               f"{r['single_us_min'] / ref:8.2f}   {r['batch_per_s_max'] / 1e6:10.2f} /"
               f"{r['batch_per_s_median'] / 1e6:6.2f}")

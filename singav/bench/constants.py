@@ -2,8 +2,10 @@
 
 from singav.arms.robots import DH_ROBOTS
 
-#: The arms timed side by side: the shipped DH robots.
-ARMS = DH_ROBOTS
+#: The arms timed side by side by default: the shipped DH robots and the Jaco2 (a URDF arm).
+ARMS = (*DH_ROBOTS, "jaco2")
+#: The arm every other is compared with.
+REFERENCE = "paper6r"
 SEP = "sep-edr"
 BATCH_N = (10**3, 10**4, 10**5, 10**6)
 #: bytes per configuration of ``joint_velocity`` on (N, 6): q and twist in (2 x 48), rates out

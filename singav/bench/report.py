@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from singav.bench.constants import BYTES_JOINT_VELOCITY, BYTES_WITH_DIAGNOSTICS, SEP
+from singav.bench.constants import BYTES_JOINT_VELOCITY, BYTES_WITH_DIAGNOSTICS, REFERENCE, SEP
 from singav.bench.flops import SVD_FORMULA
 
 TARGETS = {
@@ -13,6 +13,7 @@ TARGETS = {
     "vs_dls": 8.0,  # at least this many times faster than DLS-SVD
     "vs_qp": 10.0,  # ... and than the CasADi QP
     "batch_mps": 5.0,  # batch throughput for N ≥ 1e5, M configurations/s on one core
+    "urdf_vs_paper6r": 1.5,  # a URDF arm's EDR separation call, at most this x paper6r's
 }
 NOTE = ("These are times from one run on a shared machine (other work competes for the cores "
         "and caches), so the absolute figures vary between runs; the ratios, measured side by "
@@ -28,21 +29,34 @@ def _target(name: str, value: float, target: float, higher_is_better: bool) -> d
             "margin": margin, "direction": ">=" if higher_is_better else "<="}
 
 
-def evaluate_targets(single: dict[str, Any], batch: dict[str, Any]) -> list[dict[str, Any]]:
-    s = single["paper6r"]
-    sep = s[SEP]["median_us"]
-    big = [r["configs_per_s"] for rs in batch.values() for r in rs if r["n"] >= 10**5]
-    out = [_target(f"{SEP} median per call, paper6r (µs)", sep, TARGETS["single_us"], False)]
+def evaluate_targets(single: dict[str, Any], batch: dict[str, Any],
+                     urdf_arms: list[str] | tuple[str, ...] = ()) -> list[dict[str, Any]]:
+    """The targets with pass/miss and margin; ``urdf_arms`` (arms read from a URDF) get their
+    own: single call ≤ 2 µs and ≤ 1.5x paper6r's, batch (N ≥ 1e5) ≥ 5 M/s."""
+    ref = single[REFERENCE][SEP]["median_us"]
+    big = [r["configs_per_s"] for arm, rs in batch.items() if arm not in urdf_arms
+           for r in rs if r["n"] >= 10**5]
+    out = [_target(f"{SEP} median per call, {REFERENCE} (µs)", ref, TARGETS["single_us"],
+                   False)]
     for arm, rs in single.items():
         out.append(_target(f"DLS-SVD / {SEP}, {arm}", rs["dls"]["median_us"]
                            / rs[SEP]["median_us"], TARGETS["vs_dls"], True))
         out.append(_target(f"CasADi QP / {SEP}, {arm}", rs["qp"]["median_us"]
                            / rs[SEP]["median_us"], TARGETS["vs_qp"], True))
     if big:
-        out.append(_target("batch N >= 1e5, slowest (M configurations/s)", min(big) / 1e6,
-                           TARGETS["batch_mps"], True))
+        out.append(_target("batch N >= 1e5, slowest DH arm (M configurations/s)",
+                           min(big) / 1e6, TARGETS["batch_mps"], True))
+    for arm in urdf_arms:
+        sep = single[arm][SEP]["median_us"]
+        out.append(_target(f"{SEP} median per call, {arm} (URDF; µs)", sep,
+                           TARGETS["single_us"], False))
+        out.append(_target(f"{SEP} {arm} / {REFERENCE}, same run", sep / ref,
+                           TARGETS["urdf_vs_paper6r"], False))
+        rates = [r["configs_per_s"] for r in batch[arm] if r["n"] >= 10**5]
+        if rates:
+            out.append(_target(f"batch N >= 1e5, {arm} (URDF; M configurations/s)",
+                               min(rates) / 1e6, TARGETS["batch_mps"], True))
     return out
-
 
 
 def format_report(r: dict[str, Any]) -> str:
@@ -54,6 +68,8 @@ def format_report(r: dict[str, Any]) -> str:
              f"python {m['python']}, numpy {m['numpy']}, numba {m['numba']}, "
              f"pinocchio {m['pinocchio']}, casadi {m['casadi']}",
              r["note"], "",
+             "arms: " + ", ".join(f"{a} ({x['family']}, kernel {x['kernel']})"
+                                  for a, x in r.get("arms", {}).items()), "",
              f"single call joint_velocity(q, twist), µs per call (timer overhead "
              f"{r['timer_overhead_ns']:.0f} ns subtracted; calls: {r['calls']})"]
     names = list(next(iter(r["single"].values())))
@@ -88,8 +104,8 @@ def format_report(r: dict[str, Any]) -> str:
                          f"{x['first_single_s']:.3f} s, second {1e6 * x['second_single_s']:.1f} "
                          f"µs, first batch {x['first_batch_s']:.3f} s, process "
                          f"{x['process_s']:.2f} s")
-    lines += ["", "arithmetic per step (counted in pure Python, _dh_rates EDR paper variant;"
-              " flops = + - * / sqrt):"]
+    lines += ["", "arithmetic per step (DH arms; counted in pure Python, _dh_rates EDR paper "
+              "variant; flops = + - * / sqrt):"]
     for a, f in r["flops"].items():
         for where in ("inside", "outside"):
             x = f[where]

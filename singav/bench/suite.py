@@ -1,6 +1,7 @@
 """``singav bench``: every solver side by side, the separation batch, JIT cost and flop counts.
 
-In one process, on paper6r and puma560, over the same seeded configurations and twists:
+In one process, on paper6r, puma560 and the Jaco2 (plus any arm named with ``--robot`` or read
+with ``--urdf PATH --tool FRAME``), over the same seeded configurations and twists:
 
 * median and p95 time per ``joint_velocity(q, twist)`` call for every solver of
   :func:`singav.solvers` (warm-up excluded; the ``perf_counter_ns`` overhead of an empty timed
@@ -9,10 +10,11 @@ In one process, on paper6r and puma560, over the same seeded configurations and 
   ``NUMBA_CACHE_DIR`` (compile) and again with the cache they wrote (load);
 * batch throughput (configurations/s, one core) of the EDR separation solver for
   N = 10³ … 10⁶, with the memory it needs per configuration;
-* the arithmetic of one closed-form step, counted by running the pure-Python versions
+* the arithmetic of one closed-form step (DH arms), counted by running the pure-Python versions
   (``py_func``) of the compiled kernels with a counting float and a counting ``math``, beside a
   textbook count for the Jacobian + SVD + pseudo-inverse product of DLS-SVD;
-* the targets of issue 7 with pass/miss and the margin.
+* the targets with pass/miss and the margin, and for every arm read from a URDF its own: the
+  ``sep-edr`` call within 2 µs and within 1.5x of paper6r in the same run, batch ≥ 5 M/s.
 
 ``--json`` prints the same as one JSON object; ``--quick`` uses tiny repetition counts (for
 tests: the numbers are then only indicative).
@@ -21,9 +23,11 @@ tests: the numbers are then only indicative).
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
-from singav.bench.constants import ARMS, BATCH_N, QUICK_FRACTION
+from singav.bench.constants import ARMS, BATCH_N, QUICK_FRACTION, REFERENCE
 from singav.bench.flops import bench_flops
 from singav.bench.report import NOTE, evaluate_targets
 from singav.bench.timing import (
@@ -36,10 +40,33 @@ from singav.bench.timing import (
 )
 
 
-def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
-            calls: int | None = None) -> dict[str, Any]:
-    """Everything ``singav bench`` reports, as one dict."""
+def bench_arms(robots: Sequence[str] = (), urdf: str | Path | None = None,
+               tool: str | None = None) -> dict[str, Any]:
+    """The arms timed: :data:`ARMS`, then ``robots`` (names of :func:`singav.robots`) and the
+    arm of ``urdf`` with tool frame ``tool`` (keyed ``urdf:<file stem>``), each once.
+
+    Raises:
+        ValueError: an unknown robot name, ``urdf`` without ``tool`` or the reverse, or a URDF
+            that :func:`singav.from_urdf` refuses.
+    """
     from singav.arms.catalogue import load
+    from singav.arms.from_urdf import from_urdf
+
+    if (urdf is None) != (tool is None):
+        raise ValueError("--urdf PATH and --tool FRAME go together")
+    if isinstance(robots, str):
+        raise ValueError("robots must be a sequence of robot names, not a str")
+    names = list(dict.fromkeys([REFERENCE, *ARMS, *robots]))
+    arms = {name: load(name) for name in names}
+    if urdf is not None:
+        arms[f"urdf:{Path(urdf).stem}"] = from_urdf(urdf, tool)
+    return arms
+
+
+def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
+            calls: int | None = None, robots: Sequence[str] = (),
+            urdf: str | Path | None = None, tool: str | None = None) -> dict[str, Any]:
+    """Everything ``singav bench`` reports, as one dict (arms: :func:`bench_arms`)."""
 
     t_start = time.perf_counter()
     # timed calls per solver: its own ``bench_calls`` (1/50 of it with ``quick``), or ``calls``
@@ -54,7 +81,9 @@ def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
                               "quick": quick, "calls": cfg}
     overhead = timer_overhead_ns()
     result["timer_overhead_ns"] = overhead
-    arms = {name: load(name) for name in ARMS}
+    arms = bench_arms(robots, urdf, tool)
+    result["arms"] = {name: {"family": arm.family.name, "urdf": arm.dh is None,
+                             "kernel": _kernel_name(arm)} for name, arm in arms.items()}
     single, batch = {}, {}
     for name, arm in arms.items():
         Q, TW = inputs(arm, 1000, seed)
@@ -63,8 +92,17 @@ def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
         batch[name] = bench_batch(arm, sizes, seed, 0.05 if quick else 0.3)
     result["single"] = single
     result["batch"] = batch
-    result["flops"] = {name: bench_flops(arm) for name, arm in arms.items()}
+    result["flops"] = {name: bench_flops(arm) for name, arm in arms.items()
+                       if arm.dh is not None}
     result["jit"] = bench_jit() if jit else None
-    result["targets"] = evaluate_targets(single, batch)
+    result["targets"] = evaluate_targets(
+        single, batch, [n for n, a in arms.items() if a.dh is None])
     result["wall_s"] = time.perf_counter() - t_start
     return result
+
+
+def _kernel_name(arm: Any) -> str:
+    """The compiled kernel serving the arm's separated inverse."""
+    from singav.separation import SeparationSolver
+
+    return SeparationSolver(arm, "edr")._kernel.py_func.__name__

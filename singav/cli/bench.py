@@ -15,6 +15,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of configurations and twists")
     p.add_argument("--no-jit", action="store_true",
                    help="skip the JIT measurement (two fresh subprocesses)")
+    p.add_argument("--robot", action="append", default=[], metavar="NAME",
+                   help="also time this robot of `singav robots` (repeatable; paper6r, "
+                        "puma560 and jaco2 are always timed)")
+    p.add_argument("--urdf", default=None, metavar="PATH",
+                   help="also time the arm of this URDF (with --tool)")
+    p.add_argument("--tool", default=None, metavar="FRAME",
+                   help="tool frame of the --urdf arm")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -24,7 +31,8 @@ def run(args: argparse.Namespace) -> int:
     from singav.bench.report import format_report, json_safe
     from singav.bench.suite import run_all
 
-    r = run_all(quick=args.quick, seed=args.seed, jit=not args.no_jit, calls=args.calls)
+    r = run_all(quick=args.quick, seed=args.seed, jit=not args.no_jit, calls=args.calls,
+                robots=args.robot, urdf=args.urdf, tool=args.tool)
     if args.json:
         print(json.dumps(json_safe(r), indent=1, allow_nan=False))
     else:
