@@ -20,6 +20,9 @@ from conftest import configuration_with_factors, singular_configuration
 
 import singav
 from singav import SeparationSolver
+from singav.arms.robots import urdf_dir
+from singav.bench.report import evaluate_targets
+from singav.bench.suite import bench_arms
 from singav.params import preset
 
 KINDS = ("exact", "dr", "edr")
@@ -180,16 +183,25 @@ def _finite_numbers(x, path="$"):
         assert math.isfinite(x), path
 
 
-def test_bench_json_smoke():
+def test_bench_json_smoke(tmp_path):
+    """One quick run with a URDF arm added (--urdf/--tool) and a robot named twice."""
     exe = Path(sys.executable).with_name("singav")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "singav.cli"]
-    r = subprocess.run([*cmd, "bench", "--json", "--quick", "--no-jit"], capture_output=True,
-                       text=True, timeout=120, check=False)
+    urdf = tmp_path / "myarm.urdf"
+    urdf.write_text((urdf_dir() / "puma560.urdf").read_text())
+    r = subprocess.run([*cmd, "bench", "--json", "--quick", "--no-jit", "--robot", "puma560",
+                        "--urdf", str(urdf), "--tool", "tool"], capture_output=True,
+                       text=True, timeout=300, check=False)
     assert r.returncode == 0, r.stderr
     data = json.loads(r.stdout)
     _finite_numbers(data)
     names = set(singav.solver_factories())
-    for arm in ("paper6r", "puma560"):
+    arms = ["paper6r", "puma560", "jaco2", "urdf:myarm"]
+    assert list(data["single"]) == arms and list(data["batch"]) == arms
+    assert {a: x["kernel"] for a, x in data["arms"].items()} == {
+        "paper6r": "separated_dh", "puma560": "separated_dh", "jaco2": "separated_dh_mapped",
+        "urdf:myarm": "separated_dh_mapped"}
+    for arm in arms:
         single = data["single"][arm]
         assert set(single) == names
         for v in single.values():
@@ -199,7 +211,8 @@ def test_bench_json_smoke():
         assert [b["n"] for b in data["batch"][arm]] == [10**3, 10**4, 10**5]
         assert all(b["configs_per_s"] > 0 and b["bytes_per_config"] == 144
                    for b in data["batch"][arm])
-        f = data["flops"][arm]
+    assert list(data["flops"]) == ["paper6r", "puma560"]  # the DH closed form's count
+    for f in data["flops"].values():
         assert f["inside"]["equals_compiled"] and f["outside"]["equals_compiled"]
         assert f["inside"]["active"] == [True, True, True]
         assert f["outside"]["active"] == [False, False, False]
@@ -207,5 +220,42 @@ def test_bench_json_smoke():
         assert f["svd_flops"] == 4 * 216 + 8 * 216 + 9 * 216
     assert {"cpu", "cores", "python", "numpy", "numba", "pinocchio", "casadi", "date"} <= set(
         data["machine"])
-    assert data["jit"] is None and len(data["targets"]) == 6
+    # 1 + 2 per arm + 1 (DH batch) + 3 per URDF arm
+    assert data["jit"] is None and len(data["targets"]) == 1 + 2 * 4 + 1 + 3 * 2
     assert all(isinstance(t["pass"], bool) for t in data["targets"])
+    urdf_targets = {t["name"]: t for t in data["targets"] if "urdf:myarm" in t["name"]}
+    ratio = urdf_targets["sep-edr urdf:myarm / paper6r, same run"]
+    assert ratio["value"] == pytest.approx(data["single"]["urdf:myarm"]["sep-edr"]["median_us"]
+                                           / data["single"]["paper6r"]["sep-edr"]["median_us"])
+    assert ratio["target"] == 1.5 and ratio["pass"] == (ratio["value"] <= 1.5)
+
+
+def test_evaluate_targets_for_urdf_arms():
+    def row(us):
+        return {"sep-edr": {"median_us": us}, "dls": {"median_us": 50.0},
+                "qp": {"median_us": 60.0}}
+
+    single = {"paper6r": row(1.0), "mine": row(1.6)}
+    batch = {"paper6r": [{"n": 10**5, "configs_per_s": 6e6}],
+             "mine": [{"n": 10**3, "configs_per_s": 9e6}, {"n": 10**5, "configs_per_s": 4e6}]}
+    t = {x["name"]: x for x in evaluate_targets(single, batch, ["mine"])}
+    assert t["sep-edr median per call, mine (URDF; µs)"]["pass"]  # 1.6 <= 2
+    assert not t["sep-edr mine / paper6r, same run"]["pass"]  # 1.6 > 1.5
+    assert t["sep-edr mine / paper6r, same run"]["margin"] == pytest.approx(1.5 / 1.6)
+    assert not t["batch N >= 1e5, mine (URDF; M configurations/s)"]["pass"]  # 4 < 5
+    assert t["batch N >= 1e5, slowest DH arm (M configurations/s)"]["value"] == 6.0
+
+
+def test_bench_arms_options():
+    arms = bench_arms(["puma560", "paper6r"])
+    assert list(arms) == ["paper6r", "puma560", "jaco2"]
+    with pytest.raises(ValueError, match="unknown robot 'nope'"):
+        bench_arms(["nope"])
+    with pytest.raises(ValueError, match="--urdf PATH and --tool FRAME go together"):
+        bench_arms(urdf=urdf_dir() / "puma560.urdf")
+    with pytest.raises(ValueError, match="go together"):
+        bench_arms(tool="tool")
+    with pytest.raises(ValueError, match="not a str"):
+        bench_arms("puma560")
+    with pytest.raises(ValueError, match="tool frame 'base_link' is not below joint 6"):
+        bench_arms(urdf=urdf_dir() / "paper6r.urdf", tool="base_link")
