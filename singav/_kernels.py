@@ -278,9 +278,9 @@ def _mapped_rates(q, tw, c, out, diag):
     table: θ = s q + o, the twist rotated into the DH base frame {0} (and moved to the wrist
     centre for a tool point off axis 6), the rates multiplied by the signs (singav's own).
 
-    θ and the twist are passed to :func:`_dh_rates` as tuples (kept in registers)."""
-    if not (_finite6(q) and _finite6(tw)):
-        return 1
+    θ and the twist are passed to :func:`_dh_rates` as tuples (kept in registers); its
+    finiteness test of them is that of q and tw (o and R_b are finite: θ and the rotated twist
+    are finite exactly when q and tw are, short of overflow, which is reported alike)."""
     s = c[_SIGNS:_SIGNS + 6]
     o = c[_OFFS:_OFFS + 6]
     th = (s[0] * q[0] + o[0], s[1] * q[1] + o[1], s[2] * q[2] + o[2],

@@ -270,3 +270,14 @@ def test_default_for_refuses_bad_nominal_commands(tmp_path):
         default_for(arm, v_nom=-1.0)
     with pytest.raises(ValueError, match=r"w_nom = 100 rad/s needs a wrist region"):
         default_for(arm, w_nom=100.0)
+
+
+def test_non_finite_input_refused_by_the_mapped_kernel(rotated):
+    s = singav.SeparationSolver(rotated, "edr")
+    q, tw = np.full(6, 0.3), np.full(6, 0.1)
+    for bad_q, bad_tw in ((np.where(np.arange(6) == 2, np.nan, q), tw),
+                          (q, np.where(np.arange(6) == 4, np.inf, tw))):
+        with pytest.raises(ValueError, match="q and twist must be finite"):
+            s.joint_velocity(bad_q, bad_tw)
+        with pytest.raises(ValueError, match="q and twist must be finite"):
+            s.joint_velocity(np.vstack([q, bad_q]), np.vstack([tw, bad_tw]))
