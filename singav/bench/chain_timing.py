@@ -1,4 +1,4 @@
-"""Timing of the compiled chain kernels: ``python -m singav.arms.bench_chain``.
+"""Timing of the compiled chain kernels: ``python -m singav.bench.chain_timing``.
 
 In one process, single calls from Python (the cost a caller pays: dispatch + arithmetic) of
 
@@ -98,7 +98,7 @@ def measure(rounds: int = 40, block: int = 20000, batch_n: int = 100000,
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m singav.arms.bench_chain",
+    p = argparse.ArgumentParser(prog="python -m singav.bench.chain_timing",
                                 description=__doc__.split("\n")[0])
     p.add_argument("--rounds", type=int, default=40)
     p.add_argument("--json", action="store_true")
