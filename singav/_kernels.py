@@ -9,8 +9,9 @@ One formula per form, compiled with numba and shared by the single call and the 
   axes and points of any PUMA-pattern arm.
 
 They write the joint rates into ``out`` and the diagnostics [k1, k2, k3, λ1, λ2, λ3] into
-``diag`` and return a status: 0 ok, 1 non-finite input, 2 non-finite output (the exact
-reciprocal at |k| < :data:`SINGULAR_TOL`).
+``diag`` and return a status: 0 ok, 1 input that is not finite or beyond the accepted magnitude
+(|q_i| ≤ :data:`singav._validate.ANGLE_MAX`, |twist_i| ≤ :data:`singav._validate.TWIST_MAX`),
+2 non-finite output (the exact reciprocal at |k| < :data:`SINGULAR_TOL`, or an overflow).
 
 Speed (``singav bench``): a single call from Python costs mostly the numba dispatch, which
 looks up the type of every argument; the DH kernels therefore take their constants (DH lengths,
@@ -25,6 +26,7 @@ import numpy as np
 from numba import njit
 
 from singav._formulas import EXACT, damping, factors_from_trig, reciprocal
+from singav._validate import ANGLE_MAX, TWIST_MAX
 
 PAPER, DIRECTION = 0, 1  # variants
 #: |k| below which the exact reciprocal reports a singular configuration (m for k1, k2; 1 for
@@ -36,6 +38,13 @@ SINGULAR_TOL = 1e-12
 def _finite6(x) -> bool:
     return (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])
             and math.isfinite(x[3]) and math.isfinite(x[4]) and math.isfinite(x[5]))
+
+
+@njit(cache=True, inline="always")
+def _within6(x, bound) -> bool:
+    """Every |x_i| ≤ bound (False for NaN): finiteness and magnitude in one test."""
+    return (abs(x[0]) <= bound and abs(x[1]) <= bound and abs(x[2]) <= bound
+            and abs(x[3]) <= bound and abs(x[4]) <= bound and abs(x[5]) <= bound)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -75,7 +84,7 @@ def _dh_rates(q, tw, c, out, diag):
     (:data:`C_SIZE`: DH lengths (m), p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], kind EXACT/DR/EDR,
     variant PAPER/DIRECTION).
     """
-    if not (_finite6(q) and _finite6(tw)):
+    if not (_within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX)):
         return 1
     a1, a2, a3, d3, d4, d6 = c[0], c[1], c[2], c[3], c[4], c[5]
     kind, variant = int(c[12]), int(c[13])
@@ -176,7 +185,7 @@ def separated_cf(Z, P, pw, pe, a2, tw, p, kind, variant, out, diag):
     point (m), a2 the distance between axes 2 and 3 (m). Factors: k1 = z2·(z1 × r1),
     k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6), equal to eq. (14) on a DH arm.
     """
-    if not _finite6(tw):
+    if not _within6(tw, TWIST_MAX):
         return 1
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
     # eq. (15) coordinate-free: the wrist-centre velocity v_w = v_e - w x (pe - pw)

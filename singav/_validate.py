@@ -84,7 +84,8 @@ def batch(x: ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     if a.ndim != 2 or a.shape[1] != n:
         raise ValueError(f"{name} must have shape (N, {n}), got {a.shape}")
     if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite")
+        row = int(np.flatnonzero(~np.all(np.isfinite(a), axis=1))[0])
+        raise ValueError(f"{name}[{row}] must be finite, got {a[row]}")
     return a
 
 
@@ -120,7 +121,7 @@ def angles(q: ArrayLike, name: str = "q", n: int = 6) -> NDArray[np.float64]:
 def angle_batch(q: ArrayLike, name: str = "q", n: int = 6) -> NDArray[np.float64]:
     """Joint angles (rad) of shape ``(N, n)``; checks as :func:`batch` and :func:`angles`."""
     a = batch(q, n, name)
-    return _bounded(a, ANGLE_MAX, name, "rad", "entry")
+    return _bounded(a, ANGLE_MAX, name, "rad", "joint")
 
 
 def twist(x: ArrayLike, name: str = "twist") -> NDArray[np.float64]:
@@ -134,14 +135,24 @@ def twist(x: ArrayLike, name: str = "twist") -> NDArray[np.float64]:
     return _bounded(a, TWIST_MAX, name, "m/s or rad/s", "component")
 
 
+def twist_batch(x: ArrayLike, name: str = "twist") -> NDArray[np.float64]:
+    """Twists of shape ``(N, 6)``; checks as :func:`batch` and :func:`twist`, naming the row."""
+    a = batch(x, 6, name)
+    return _bounded(a, TWIST_MAX, name, "m/s or rad/s", "component")
+
+
 def _bounded(a: NDArray[np.float64], bound: float, name: str, unit: str,
              what: str) -> NDArray[np.float64]:
     """``a`` unchanged if every ``|a_i| ≤ bound``, else ``ValueError`` naming the index."""
     if a.size and (max(map(abs, a.tolist())) if a.ndim == 1 else float(np.max(np.abs(a)))) > bound:
-        i = np.unravel_index(int(np.argmax(np.abs(a))), a.shape)
-        where = ", ".join(str(int(k)) for k in i)
-        raise ValueError(f"{name}[{where}] ({what} {int(i[-1]) + 1}) = {float(a[i])!r} exceeds "
-                         f"the accepted magnitude {bound:g} {unit}")
+        if a.ndim == 2:  # a batch: the first row beyond the bound, named by its index
+            row = int(np.flatnonzero(np.max(np.abs(a), axis=1) > bound)[0])
+            col = int(np.argmax(np.abs(a[row])))
+            raise ValueError(f"{name}[{row}] ({what} {col + 1}) = {float(a[row, col])!r} "
+                             f"exceeds the accepted magnitude {bound:g} {unit}")
+        j = int(np.argmax(np.abs(a)))
+        raise ValueError(f"{name}[{j}] ({what} {j + 1}) = {float(a[j])!r} exceeds the accepted "
+                         f"magnitude {bound:g} {unit}")
     return a
 
 

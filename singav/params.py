@@ -40,6 +40,11 @@ class DampingParams:
     name: str = "custom"
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise ValueError(f"name must be a str, got {type(self.name).__name__}")
+        if isinstance(self.eps, (str, bytes)) or isinstance(self.lam0, (str, bytes)):
+            raise ValueError("eps and lam0 must be sequences of three numbers (k1, k2, k3), "
+                             "not strings")
         try:
             eps, lam0 = tuple(self.eps), tuple(self.lam0)
         except TypeError:
@@ -76,6 +81,8 @@ def preset(name: str, arm=None) -> DampingParams:
     Raises:
         ValueError: for an unknown name, or ``"default"`` without an arm.
     """
+    if not isinstance(name, str):
+        raise ValueError(f"name must be a preset name (str), got {type(name).__name__}")
     tab = _presets()
     if name.startswith("_") or name not in tab:
         raise ValueError(f"unknown damping preset {name!r}; known: {', '.join(presets())}")

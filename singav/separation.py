@@ -30,15 +30,16 @@ with L = hypot(a3, d4); |thd3| ≤ (B2/a2) hypot(a2 + |a3|, a2 + d4) |v'| ("pape
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import NamedTuple, NoReturn
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav._formulas import DR, EDR, EXACT
+from singav._kernels import SINGULAR_TOL
 from singav.arms.arm import Arm
-from singav.exceptions import SingularConfiguration
+from singav.exceptions import SingularConfiguration, SolverFailure
 from singav.params import DampingParams, resolve
 from singav.reciprocals import dr, edr, peak_reciprocal
 
@@ -48,6 +49,18 @@ _KINDS = {"exact": EXACT, "dr": DR, "edr": EDR}
 _empty = np.empty
 _ndarray = np.ndarray
 _F64 = np.dtype(np.float64)
+
+
+def _check_inputs(q: Array, twist: Array) -> None:
+    """``ValueError`` naming the argument (and the row of a batch) unless q holds angles within
+    :data:`~singav._validate.ANGLE_MAX` and twist components within
+    :data:`~singav._validate.TWIST_MAX`, all finite."""
+    if q.ndim == 1:
+        _validate.angles(q, "q")
+        _validate.twist(twist, "twist")
+    else:
+        _validate.angle_batch(q, "q")
+        _validate.twist_batch(twist, "twist")
 
 
 class SeparationResult(NamedTuple):
@@ -121,11 +134,32 @@ class SeparationSolver:
                             "lam0": list(self.params.lam0)}}
 
     # ------------------------------------------------------------------ calls
-    def _raise(self, status: int, q: Array) -> None:
-        if status == 1:
-            raise ValueError("q and twist must be finite")
-        raise SingularConfiguration(
-            f"{self.arm.name}: exact reciprocal at a singular configuration q = {q}")
+    def _raise(self, status: int, q: Array, twist: Array, row: int | None = None) -> NoReturn:
+        """Turn a kernel status into the error it stands for (called only when status != 0).
+
+        The kernel's test is terse (status 1: an entry non-finite or beyond
+        :data:`~singav._validate.ANGLE_MAX` / :data:`~singav._validate.TWIST_MAX`); the
+        validators name the argument, the row of a batch and the entry. Status 2 (non-finite
+        output from valid input) is :class:`~singav.SingularConfiguration` only for the exact
+        reciprocal at a factor |k_i| < ``SINGULAR_TOL``; anything else is a
+        :class:`~singav.SolverFailure`.
+        """
+        _check_inputs(q, twist)  # raises ValueError for the input's own faults
+        if status == 1:  # pragma: no cover - the validators and the kernel test the same bounds
+            raise ValueError(f"q and twist must be finite, |q_i| ≤ {_validate.ANGLE_MAX:g} rad "
+                             f"and |twist_i| ≤ {_validate.TWIST_MAX:g}")
+        if row is None:
+            where, qi, ti = "", q, twist
+        else:
+            where, qi, ti = f" (row {row})", q[row], twist[row]
+        if self._kind == EXACT:
+            k = np.asarray(self.arm.factors(qi))
+            if np.min(np.abs(k)) < SINGULAR_TOL:
+                raise SingularConfiguration(
+                    f"{self.arm.name}: exact reciprocal at a singular configuration{where} "
+                    f"q = {qi} (factors {k})")
+        raise SolverFailure(f"{self.name} on {self.arm.name}: non-finite joint rates{where} at "
+                            f"q = {qi}, twist = {ti} (status {status})")
 
     def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
         """Joint rates (rad/s) for a tool twist [v; w] at q; (6,) or batched (N, 6)."""
@@ -138,7 +172,7 @@ class SeparationSolver:
             if st:
                 if st == 3:
                     return self._general(q, twist)
-                self._raise(st, q)
+                self._raise(st, q, twist)
             return out
         return self._general(q, twist)
 
@@ -155,7 +189,7 @@ class SeparationSolver:
             out = np.empty(6)
             st = self._kernel(q, twist, self._c, out)
             if st:
-                self._raise(st, q)
+                self._raise(st, q, twist)
             return out
         if q.shape != twist.shape:
             raise ValueError(f"q {q.shape} and twist {twist.shape} must have the same shape")
@@ -166,11 +200,15 @@ class SeparationSolver:
         n = Q.shape[0]
         out = np.empty((n, 6))
         diag = np.empty((n, 6)) if diagnostics else self._scratch
-        st = self._batch_kernel(np.ascontiguousarray(Q), np.ascontiguousarray(TW), self._c,
-                                out, diag)
+        try:
+            st = self._batch_kernel(np.ascontiguousarray(Q), np.ascontiguousarray(TW), self._c,
+                                    out, diag)
+        except ValueError:  # a family's Python kernel refusing a row: name the row instead
+            _check_inputs(Q, TW)
+            raise
         if st:
             bad = np.flatnonzero(~np.all(np.isfinite(out), axis=1))
-            self._raise(st, Q[bad[0]] if len(bad) else Q[0])
+            self._raise(st, Q, TW, int(bad[0]) if len(bad) else None)
         return out, diag
 
     def solve(self, q: ArrayLike, twist: ArrayLike) -> SeparationResult:
@@ -209,7 +247,20 @@ class SeparationSolver:
 
         The formulas of the module docstring (the arm's family evaluates them; DH arms with
         d6 = 0: v_w = v).
+
+        Raises:
+            ValueError: for a twist that is not real, finite and within
+                :data:`~singav._validate.TWIST_MAX`; for the exact reciprocal or a λ0_i = 0
+                (no finite B_i); where the arm's family has not derived a bound.
         """
         twist = _validate.twist(twist)  # |twist_i| ≤ TWIST_MAX keeps the bound finite
-        return self.arm.family.rate_bound(self.arm, twist, self.reciprocal_bounds(),
-                                          self.variant)
+        B = self.reciprocal_bounds()
+        if not np.all(np.isfinite(B)):
+            why = ("the exact reciprocal 1/k is unbounded" if self._kind == EXACT else
+                   f"a standard damping λ0_i = 0 leaves 1/k undamped (lam0 = "
+                   f"{list(self.params.lam0)})")
+            raise ValueError(f"{self.name}: rate_bound has no finite value: {why}")
+        bound = self.arm.family.rate_bound(self.arm, twist, B, self.variant)
+        if not np.all(np.isfinite(bound)):  # pragma: no cover - finite by the ranges above
+            raise SolverFailure(f"{self.name}: non-finite rate bound {bound}")
+        return bound

@@ -50,8 +50,11 @@ def load(name: str) -> Arm:
     """Load a named arm (see :func:`robots`).
 
     Raises:
-        ValueError: for an unknown name, listing the known ones.
+        ValueError: for a name that is not a string, or an unknown one, listing the known ones.
     """
+    if not isinstance(name, str):
+        raise ValueError(f"name must be a robot name (str), got {type(name).__name__} "
+                         f"{name!r}; known robots: {', '.join(robots())}")
     if name not in _LOADERS:
         raise ValueError(f"unknown robot {name!r}; known robots: {', '.join(robots())}")
     return _LOADERS[name]()
