@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 import singav
 from singav import SeparationSolver, kinematics
+from singav._validate import ANGLE_MAX, TWIST_MAX
 from singav.params import DampingParams, preset
 
 PAPER = preset("paper")
@@ -356,3 +357,127 @@ def test_jaco2_damped_finite_at_wrist_singularity():
     for kind in KINDS:
         qd = SeparationSolver(arm, kind).joint_velocity(q, rng.normal(size=6))
         assert np.all(np.isfinite(qd))
+
+
+# ------------------------------------------------------------------- refused or finite numbers
+REC = ("exact", "dr", "edr")
+
+
+@pytest.mark.parametrize("reciprocal", REC)
+def test_refuses_magnitudes_beyond_bounds_naming_the_entry(paper6r, reciprocal):
+    s = SeparationSolver(paper6r, reciprocal)
+    q = np.array([0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
+    for big in (1e308, 1.0001 * TWIST_MAX, np.inf):
+        tw = np.zeros(6)
+        tw[2] = -big
+        for args in ((q, tw), (list(q), list(tw))):  # compiled fast path and validated path
+            with pytest.raises(ValueError, match=r"twist\[2\] \(component 3\)"
+                               if np.isfinite(big) else "twist must be finite"):
+                s.joint_velocity(*args)
+    qb = q.copy()
+    qb[1] = 1.0001 * ANGLE_MAX
+    for args in ((qb, np.ones(6)), (list(qb), list(np.ones(6)))):
+        with pytest.raises(ValueError, match=r"q\[1\] \(joint 2\) = .* exceeds"):
+            s.joint_velocity(*args)
+
+
+@pytest.mark.parametrize("reciprocal", KINDS)
+def test_twist_at_the_bound_is_finite_and_linear(paper6r, reciprocal):
+    """At |twist_i| = TWIST_MAX the rates are TWIST_MAX times those of the unit twist (the
+    separated inverse is linear in the twist), also at an exact singularity."""
+    s = SeparationSolver(paper6r, reciprocal)
+    rng = np.random.default_rng(3)
+    for which in ("k1", "k2", "k3", "k1k2k3", None):
+        q = (singular_configuration(paper6r, which, rng) if which
+             else rng.uniform(-np.pi, np.pi, 6))
+        u = rng.uniform(-1.0, 1.0, 6)
+        big = s.joint_velocity(q, u * TWIST_MAX)
+        assert np.all(np.isfinite(big))
+        np.testing.assert_allclose(big / TWIST_MAX, s.joint_velocity(q, u), rtol=1e-12,
+                                   atol=1e-300)
+
+
+@pytest.mark.parametrize("reciprocal", REC)
+def test_batch_names_the_bad_row(paper6r, reciprocal):
+    s = SeparationSolver(paper6r, reciprocal)
+    rng = np.random.default_rng(4)
+    Q, TW = rng.uniform(-1, 1, (30, 6)), rng.uniform(-1, 1, (30, 6))
+    cases = [("q", 2, np.nan, r"q\[17\] must be finite"),
+             ("q", 4, -2 * ANGLE_MAX, r"q\[17\] \(joint 5\) = .* exceeds"),
+             ("twist", 0, np.inf, r"twist\[17\] must be finite"),
+             ("twist", 5, 1e200, r"twist\[17\] \(component 6\) = .* exceeds")]
+    for arg, col, value, msg in cases:
+        Qb, TWb = Q.copy(), TW.copy()
+        (Qb if arg == "q" else TWb)[17, col] = value
+        for call in (s.joint_velocity, s.solve):
+            with pytest.raises(ValueError, match=msg):
+                call(Qb, TWb)
+
+
+def test_coordinate_free_batch_names_the_bad_row():
+    jaco2 = singav.load("jaco2")
+    s = SeparationSolver(jaco2, "edr")
+    Q, TW = np.zeros((5, 6)), np.ones((5, 6))
+    Q[3, 1] = 2 * ANGLE_MAX
+    with pytest.raises(ValueError, match=r"q\[3\] \(joint 2\)"):
+        s.joint_velocity(Q, TW)
+    TW[3, 0], Q[3, 1] = 1e200, 0.0
+    with pytest.raises(ValueError, match=r"twist\[3\] \(component 1\)"):
+        s.joint_velocity(Q, TW)
+
+
+@pytest.mark.parametrize("bad", [np.full(6, 0.1 + 1j), [True] * 6, "abcdef", [None] * 6,
+                                 np.zeros(6, dtype=object), {"a": 1}])
+def test_refuses_non_real_input(paper6r, bad):
+    s = SeparationSolver(paper6r, "edr")
+    for args, name in (((bad, np.zeros(6)), "q"), ((np.zeros(6), bad), "twist")):
+        if isinstance(bad, np.ndarray) and bad.dtype == object:
+            continue  # an object array of real numbers is real input
+        with pytest.raises(ValueError, match=name):
+            s.joint_velocity(*args)
+        with pytest.raises(ValueError, match=name):
+            s.solve(*args)
+
+
+def test_non_finite_output_is_singular_only_for_the_exact_reciprocal(paper6r):
+    rng = np.random.default_rng(5)
+    q_sing = singular_configuration(paper6r, "k3", rng)
+    q_reg = np.array([0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
+    with pytest.raises(singav.SingularConfiguration, match="singular configuration"):
+        SeparationSolver(paper6r, "exact").joint_velocity(q_sing, np.ones(6))
+
+    def broken(q, tw, c, out):  # a kernel that fails on valid input (status 2)
+        out[:] = np.nan
+        return 2
+
+    for reciprocal, q in (("edr", q_sing), ("dr", q_reg), ("exact", q_reg)):
+        s = SeparationSolver(paper6r, reciprocal)
+        s._kernel = broken
+        with pytest.raises(singav.SolverFailure, match="non-finite joint rates") as info:
+            s.joint_velocity(q, np.ones(6))
+        assert not isinstance(info.value, singav.SingularConfiguration)
+
+
+def test_constructor_refuses_wrong_types(paper6r):
+    for kw in ({"reciprocal": ["edr"]}, {"reciprocal": None}, {"variant": ["paper"]},
+               {"params": ["paper"]}, {"params": None}, {"params": 3}):
+        with pytest.raises(ValueError):
+            SeparationSolver(paper6r, **kw)
+    with pytest.raises(ValueError, match="arm must be"):
+        SeparationSolver(None)
+
+
+@pytest.mark.parametrize("reciprocal", KINDS)
+def test_rate_bound_finite_or_refused(paper6r, reciprocal):
+    s = SeparationSolver(paper6r, reciprocal)
+    assert np.all(np.isfinite(s.rate_bound(np.full(6, TWIST_MAX))))
+    assert np.all(s.rate_bound(np.zeros(6)) == 0.0)
+    with pytest.raises(ValueError, match=r"twist\[0\] \(component 1\)"):
+        s.rate_bound([1e308, 0, 0, 0, 0, 0])
+    with pytest.raises(ValueError, match="twist must be finite"):
+        s.rate_bound([np.nan, 0, 0, 0, 0, 0])
+    undamped = DampingParams((0.1, 0.1, 0.1), (0.0, 0.1, 0.1))
+    with pytest.raises(ValueError, match="λ0_i = 0"):
+        SeparationSolver(paper6r, reciprocal, params=undamped).rate_bound(np.zeros(6))
+    with pytest.raises(ValueError, match="exact reciprocal"):
+        SeparationSolver(paper6r, "exact").rate_bound(np.zeros(6))
