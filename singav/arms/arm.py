@@ -218,7 +218,18 @@ class Arm:
 
     def random_configurations(self, n: int, rng: np.random.Generator | int | None = None,
                               ) -> Array:
-        """``n`` configurations uniform within the joint limits (±π for unlimited joints)."""
+        """``n`` configurations uniform within the joint limits (±π for unlimited joints).
+
+        Raises:
+            ValueError: unless ``n`` is an integer ≥ 0 and ``rng`` is None, an integer seed ≥ 0
+                or a ``numpy.random.Generator``.
+        """
+        if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 0:
+            raise ValueError(f"n must be an integer >= 0, got {n!r}")
+        if not (rng is None or isinstance(rng, np.random.Generator)
+                or (isinstance(rng, (int, np.integer)) and not isinstance(rng, (bool, np.bool_))
+                    and rng >= 0)):
+            raise ValueError(f"rng must be None, a seed >= 0 or a numpy Generator, got {rng!r}")
         rng = np.random.default_rng(rng)
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)

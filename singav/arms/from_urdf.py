@@ -6,6 +6,7 @@ serves the arm. An arm no family can separate is refused with each family's fail
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -56,8 +57,14 @@ def from_urdf(path: str | Path, tool_frame: str, name: str | None = None,
     Raises:
         PatternError (a ``ValueError``): if no family fits, saying which condition fails and by
             how much.
-        ValueError: if the file or the frame does not exist.
+        ValueError: if the file or the frame does not exist, or an argument has the wrong type.
     """
+    if not isinstance(path, (str, os.PathLike)) or isinstance(path, bytes):
+        raise ValueError(f"path must be a str or os.PathLike, got {type(path).__name__}")
+    if not isinstance(tool_frame, str):
+        raise ValueError(f"tool_frame must be a str, got {type(tool_frame).__name__}")
+    if name is not None and not isinstance(name, str):
+        raise ValueError(f"name must be a str or None, got {type(name).__name__}")
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no URDF file at {path}")
