@@ -28,6 +28,7 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("qp-plugins", "qp_plugins", "time and check every CasADi QP plugin on the baseline QP"),
     ("qp-search", "qp_search", "seeded search for QP inputs the plugin gets wrong near singular"
      " configurations"),
+    ("stress", "stress", "near-singular samples through every damped separation solver"),
     ("animate", "animate", "write a self-contained Meshcat page of closed-loop runs"),
     ("view", "view", "show the animation in a live Meshcat viewer (127.0.0.1)"),
     ("urdf", "urdf", "regenerate (or --check) the shipped URDFs from their DH tables"),
