@@ -227,6 +227,11 @@ def check_solver_call(arm, name, solver, q, tw):
     event(f"{name}: " + ("answered" if ok else f"refused ({type(qd).__name__})"))
     if not ok:
         return
+    if isinstance(solver, SeparationSolver) and np.ndim(qd) == 2:  # a batch (N, 6)
+        finite(qd, np.shape(q))
+        for qi, ti, qdi in zip(np.asarray(q, float), np.asarray(tw, float), qd, strict=True):
+            assert np.array_equal(qdi, solver.joint_velocity(qi, ti))
+        return
     finite(qd, (6,))
     q = np.asarray(q, dtype=float)
     tw = np.asarray(tw, dtype=float)
