@@ -94,7 +94,8 @@ class SeparationSolver:
     returns (N, 6) from one compiled loop. The single call is compiled too (numba), so its cost
     is the arithmetic plus one dispatch (C-contiguous float64 vectors go straight to the
     kernel; anything else is validated and converted first). With ``reciprocal="exact"`` an
-    exactly singular configuration raises :class:`~singav.SingularConfiguration`.
+    exactly singular configuration raises :class:`~singav.SingularConfiguration`; input beyond
+    the accepted magnitudes (:mod:`singav._validate`) raises ``ValueError``.
     """
 
     #: timed calls in ``singav bench``; one call's order of magnitude (µs) for scheduling.
@@ -162,7 +163,17 @@ class SeparationSolver:
                             f"q = {qi}, twist = {ti} (status {status})")
 
     def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
-        """Joint rates (rad/s) for a tool twist [v; w] at q; (6,) or batched (N, 6)."""
+        """Joint rates (rad/s) for a tool twist [v; w] at q; (6,) or batched (N, 6).
+
+        Raises:
+            ValueError: for q or twist that is not real, finite, of shape (6,) or (N, 6), or
+                beyond |q_i| ≤ :data:`~singav._validate.ANGLE_MAX` rad, |twist_i| ≤
+                :data:`~singav._validate.TWIST_MAX` (m/s, rad/s), naming the argument, the
+                row of a batch and the entry. The compiled kernel tests the bounds together
+                with finiteness, so valid input costs no extra check.
+            SingularConfiguration: the exact reciprocal at a factor |k_i| < 1e-12.
+            SolverFailure: any other non-finite result (not expected within the bounds).
+        """
         if (type(q) is _ndarray and type(twist) is _ndarray
                 and q.dtype is _F64 and twist.dtype is _F64):
             # fast path: float64 arrays go straight to the kernel, which checks shape (6,) and
