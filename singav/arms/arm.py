@@ -222,11 +222,12 @@ class Arm:
 
         Raises:
             ValueError: unless ``n`` is an integer ≥ 0 and ``rng`` is None, an integer seed ≥ 0
-                or a ``numpy.random.Generator``.
+                or a numpy ``Generator``, ``SeedSequence`` or ``BitGenerator``.
         """
         if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 0:
             raise ValueError(f"n must be an integer >= 0, got {n!r}")
-        if not (rng is None or isinstance(rng, np.random.Generator)
+        if not (rng is None or isinstance(rng, (np.random.Generator, np.random.SeedSequence,
+                                                np.random.BitGenerator))
                 or (isinstance(rng, (int, np.integer)) and not isinstance(rng, (bool, np.bool_))
                     and rng >= 0)):
             raise ValueError(f"rng must be None, a seed >= 0 or a numpy Generator, got {rng!r}")
