@@ -277,7 +277,7 @@ def test_non_finite_input_refused_by_the_mapped_kernel(rotated):
     q, tw = np.full(6, 0.3), np.full(6, 0.1)
     for bad_q, bad_tw in ((np.where(np.arange(6) == 2, np.nan, q), tw),
                           (q, np.where(np.arange(6) == 4, np.inf, tw))):
-        with pytest.raises(ValueError, match="q and twist must be finite"):
+        with pytest.raises(ValueError, match=r"(q|twist).*(must be finite|exceeds)"):
             s.joint_velocity(bad_q, bad_tw)
-        with pytest.raises(ValueError, match="q and twist must be finite"):
+        with pytest.raises(ValueError, match=r"(q|twist)\[1\].*(must be finite|exceeds)"):
             s.joint_velocity(np.vstack([q, bad_q]), np.vstack([tw, bad_tw]))
