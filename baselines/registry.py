@@ -50,11 +50,22 @@ def solver_factories(params: str | DampingParams = "paper") -> dict[str, SolverF
     """Every solver by registry name: the separation variants with the damping ``params`` (a
     preset name or :class:`~singav.DampingParams`), then the baselines."""
     out: dict[str, SolverFactory] = {
-        name: (lambda arm, r=r, v=v: SeparationSolver(arm, reciprocal=r, params=params,
-                                                      variant=v))
+        name: (lambda arm, r=r, v=v: SeparationSolver(
+            arm, reciprocal=r, params=params,
+            variant=None if r == "exact" and v not in arm.family.variants else v))
         for name, (r, v) in SEPARATION.items()}
     out.update(BASELINES)
     return out
+
+
+def offered(arm: Arm, name: str) -> bool:
+    """Whether the arm's family offers the separation variant of registry entry ``name``
+    (``arm.family.variants``; the exact reciprocal takes the family's own variant, as its
+    rates do not depend on it); True for every baseline (they need only the Jacobian)."""
+    if name not in SEPARATION:
+        return True
+    reciprocal, variant = SEPARATION[name]
+    return reciprocal == "exact" or variant in arm.family.variants
 
 
 def names() -> list[str]:
@@ -80,7 +91,9 @@ def _as_names(names_: str | Iterable[str] | None) -> list[str] | None:
 def solvers(arm: Arm, names: str | Iterable[str] | None = None,
             params: str | DampingParams = "paper") -> dict[str, VelocitySolver]:
     """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
-    separation solvers use the damping ``params`` (default: the "paper" preset).
+    separation solvers use the damping ``params`` (default: the "paper" preset). Without
+    ``names``, only the separation variants the arm's family offers (:func:`offered`; UR arms:
+    ``sep-exact``, ``sep-dr-dir``, ``sep-edr-dir``).
 
     Raises:
         ValueError: for an unknown solver name, listing the known ones, or an ``arm`` that is
@@ -90,7 +103,8 @@ def solvers(arm: Arm, names: str | Iterable[str] | None = None,
         raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
     fac = solver_factories(params)
     wanted = _as_names(names)
-    wanted = list(fac) if wanted is None else wanted
+    if wanted is None:  # every solver the arm's family can build (its elbow variants)
+        wanted = [n for n in fac if offered(arm, n)]
     unknown = [n for n in wanted if n not in fac]
     if unknown:
         raise ValueError(f"unknown solver(s) {unknown}; known: {', '.join(fac)}")

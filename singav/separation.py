@@ -74,7 +74,9 @@ class SeparationSolver:
         reciprocal: "exact" (1/k: the paper's direct inverse), "dr" or "edr" (eq. 22).
         params: damping preset name ("paper", "default") or :class:`DampingParams`.
         variant: "paper" (the paper's frame-{3} elbow formula) or "direction" (elbow error
-            confined to the forearm direction), as the arm's family offers them.
+            confined to the forearm direction), as the arm's family offers them
+            (``arm.family.variants``; default: the family's first, "paper" on PUMA arms,
+            "direction" on UR arms, whose elbow has that form only).
 
     ``joint_velocity(q, twist)`` takes q (6,) rad and twist = [v; w] (6,) (m/s, rad/s; tool
     point, base frame) and returns joint rates (6,) rad/s; with q, twist of shape (N, 6) it
@@ -89,12 +91,13 @@ class SeparationSolver:
     nominal_call_us = 1.0
 
     def __init__(self, arm: Arm, reciprocal: str = "edr", params: str | DampingParams = "paper",
-                 variant: str = "paper") -> None:
+                 variant: str | None = None) -> None:
         if not isinstance(arm, Arm):
             raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
         if not isinstance(reciprocal, str) or reciprocal not in _KINDS:
             raise ValueError(f"reciprocal must be one of {list(_KINDS)}, got {reciprocal!r}")
         variants = arm.family.variants
+        variant = variants[0] if variant is None else variant
         if not isinstance(variant, str) or variant not in variants:
             raise ValueError(f"variant must be one of {list(variants)} for the "
                              f"{arm.family.name} family, got {variant!r}")
@@ -102,7 +105,9 @@ class SeparationSolver:
         self.reciprocal = reciprocal
         self.variant = variant
         self.params = resolve(params, arm)
-        self.name = f"sep-{reciprocal}" + ("-dir" if variant == "direction" else "")
+        # the exact rates do not depend on the elbow form: one name, "sep-exact"
+        self.name = f"sep-{reciprocal}" + ("-dir" if variant == "direction"
+                                           and reciprocal != "exact" else "")
         self._kind = _KINDS[reciprocal]
         self._p = self.params.as_array()
         self._scratch = np.empty((1, 6))  # diagnostics of a batch that does not return them

@@ -37,8 +37,50 @@ def _load_jaco2() -> Arm:
     return from_urdf(jaco2_urdf_path(), JACO2_TOOL, name="jaco2")
 
 
+#: UR-pattern arms (singav's extension, docs/ur.md): example-robot-data's URDFs, tool ``tool0``.
+#: The real UR3 is ``ur3_robot.urdf`` (``example_robot_data.load("ur3")`` returns the UR5).
+UR_URDFS = {"ur3": "ur_description/urdf/ur3_robot.urdf",
+            "ur5": "ur_description/urdf/ur5_robot.urdf",
+            "ur10": "ur_description/urdf/ur10_robot.urdf"}
+UR_TOOL = "tool0"
+#: Unitree Z1 (UR pattern with axes 4, 5 skew by 0.07 m): its gripper joint is locked at 0.
+Z1_URDF = "z1_description/urdf/z1.urdf"
+Z1_TOOL = "gripperStator"
+#: The Z1's tool frame in singav: a copy of the body frame :data:`Z1_TOOL`.
+Z1_FRAME = "tool"
+
+
+def ur_urdf_path(name: str) -> Path:
+    """Path of example-robot-data's URDF of ``name`` in :data:`UR_URDFS` or ``"z1"``."""
+    from example_robot_data.robots_loader import getModelPath
+
+    sub = Z1_URDF if name == "z1" else UR_URDFS[name]
+    return Path(getModelPath(sub)) / sub
+
+
+def _load_ur(name: str) -> Arm:
+    return from_urdf(ur_urdf_path(name), UR_TOOL, name=name)
+
+
+def _load_z1() -> Arm:
+    """The Z1 arm: its seventh joint (the gripper, which does not carry the tool frame) is
+    locked at 0 rad, then the UR family serves the six arm joints."""
+    from singav.arms.ur import URCoordinateFree
+
+    path = ur_urdf_path("z1")
+    full = pin.buildModelFromUrdf(str(path))
+    model = pin.buildReducedModel(full, [full.getJointId("jointGripper")], pin.neutral(full))
+    # the URDF names a body and a fixed joint "gripperStator" (same placement): one tool frame
+    f = model.frames[model.getFrameId(Z1_TOOL, pin.BODY)]
+    model.addFrame(pin.Frame(Z1_FRAME, f.parentJoint, f.placement, pin.OP_FRAME))
+    return Arm("z1", model, Z1_FRAME, path,
+               family=URCoordinateFree.detect(model, (1, 2, 3, 4, 5, 6)))
+
+
 _LOADERS: dict[str, Callable[[], Arm]] = {n: (lambda n=n: _load_dh(n)) for n in DH_ROBOTS}
 _LOADERS["jaco2"] = _load_jaco2
+_LOADERS.update({n: (lambda n=n: _load_ur(n)) for n in UR_URDFS})
+_LOADERS["z1"] = _load_z1
 
 
 def robots() -> list[str]:

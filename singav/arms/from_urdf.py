@@ -15,11 +15,12 @@ from numpy.typing import NDArray
 from singav.arms.arm import Arm
 from singav.arms.family import ArmFamily
 from singav.arms.puma import PumaCoordinateFree
+from singav.arms.ur import URCoordinateFree
 from singav.exceptions import PatternError
 
 #: The families that can serve an arm read from a URDF, tried in this order. A new family is
 #: one module plus one line here.
-URDF_FAMILIES: list[type[ArmFamily]] = [PumaCoordinateFree]
+URDF_FAMILIES: list[type[ArmFamily]] = [PumaCoordinateFree, URCoordinateFree]
 
 
 def actuated_joints(model: pin.Model) -> tuple[int, ...]:

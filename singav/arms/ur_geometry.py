@@ -84,7 +84,7 @@ class URModel(NamedTuple):
 
     Attributes:
         joint_ids: Pinocchio ids of joints 1..6 (those supporting the tool frame).
-        frame_id: Pinocchio id of the tool frame.
+        frame_id: Pinocchio id of the tool frame (-1 when checked without one).
         wrist_local: the wrist point in joint 5's frame (m).
         geometry: :class:`URGeometry` at the neutral configuration (with the tool point).
     """
@@ -218,17 +218,11 @@ def check_ur_model(model, tool_frame: str, angle_tol: float = ANGLE_TOL,
     """Check the UR pattern of a Pinocchio model at its neutral and ``n_random`` random q.
 
     The tool frame must be supported by exactly six one-DOF revolute joints (other joints, such
-    as a gripper's, are ignored); :func:`check_ur_pattern` must pass at every configuration
-    checked and the geometry (|u2|, |u3|, |z5p|, z5·a, z5·z6, signs, e4, the wrist point in
-    joint 5's frame, the tool offset) must not change between them (within the tolerances).
+    as a gripper's, are ignored); :func:`check_ur_joints` must pass on them.
 
     Raises:
         PatternError: naming the failed condition. ValueError: unknown or ambiguous frame.
     """
-    import pinocchio as pin
-
-    from singav.arms.geometry import axes_and_points
-
     fids = [i for i, f in enumerate(model.frames) if f.name == tool_frame]
     if not fids:
         raise ValueError(f"tool_frame: no frame {tool_frame!r} in the model")
@@ -238,33 +232,75 @@ def check_ur_model(model, tool_frame: str, angle_tol: float = ANGLE_TOL,
         raise ValueError(f"tool_frame: several different frames are named {tool_frame!r}")
     support = [j for j in model.supports[model.frames[fid].parentJoint] if j != 0]
     for j in support:
-        jm = model.joints[j]
-        if jm.nv != 1 or jm.shortname() not in _REVOLUTE:
-            raise PatternError(f"not a UR-pattern arm: joint {model.names[j]!r} "
-                               f"({jm.shortname()}) is not a one-DOF revolute joint")
+        _check_revolute(model, j)
     if len(support) != 6:
         raise PatternError(f"not a UR-pattern arm: {len(support)} joints support "
                            f"{tool_frame!r}, expected 6")
-    ids = tuple(support)
+    return check_ur_joints(model, tuple(support), angle_tol, dist_tol, n_random, seed,
+                           frame_id=fid)
+
+
+def _check_revolute(model, j: int) -> None:
+    jm = model.joints[j]
+    if jm.nv != 1 or jm.shortname() not in _REVOLUTE:
+        raise PatternError(f"not a UR-pattern arm: joint {model.names[j]!r} "
+                           f"({jm.shortname()}) is not a one-DOF revolute joint")
+
+
+def check_ur_joints(model, joint_ids: tuple[int, ...], angle_tol: float = ANGLE_TOL,
+                    dist_tol: float = DIST_TOL, n_random: int = 5, seed: int = 0, *,
+                    frame_id: int | None = None) -> URModel:
+    """Check the UR pattern on six given joints at the neutral and ``n_random`` random q.
+
+    Random angles are uniform within each joint's limits clipped to [-π, π]; the other joints
+    of the model stay at the neutral. :func:`check_ur_pattern` must pass at every
+    configuration checked and the geometry (|u2|, |u3|, |z5p|, z5·a, z5·z6, signs, e4, the
+    wrist point in joint 5's frame, and the tool offset if ``frame_id`` is given) must not
+    change between them (within the tolerances).
+
+    Args:
+        model: the Pinocchio model. joint_ids: the ids of joints 1..6, base to tool.
+        angle_tol, dist_tol: as :func:`check_ur_pattern`. frame_id: the tool frame, or None
+            (then :attr:`URGeometry.tool_offset` is NaN and :attr:`URModel.frame_id` is -1).
+
+    Raises:
+        PatternError: naming the failed condition.
+    """
+    import pinocchio as pin
+
+    from singav.arms.geometry import axes_and_points, pinocchio_configuration
+
+    ids = tuple(int(j) for j in joint_ids)
+    if len(ids) != 6:
+        raise PatternError(f"not a UR-pattern arm: {len(ids)} joints given, expected 6")
+    for j in ids:
+        _check_revolute(model, j)
     data = model.createData()
     rng = np.random.default_rng(seed)
-    lo = np.clip(model.lowerPositionLimit, -np.pi, np.pi)  # also maps ±inf to ±π
-    hi = np.clip(model.upperPositionLimit, -np.pi, np.pi)
-    if model.nq == model.nv:
-        configs = [pin.neutral(model)] + [rng.uniform(lo, hi) for _ in range(n_random)]
-    else:  # unbounded joints, stored as (cos, sin) pairs
-        configs = [pin.neutral(model)] + [pin.randomConfiguration(model)
-                                          for _ in range(n_random)]
+    configs = [pin.neutral(model)]
+    for _ in range(n_random):
+        q = np.empty(6)
+        for k, j in enumerate(ids):
+            jm = model.joints[j]
+            lo, hi = -np.pi, np.pi
+            if jm.nq == 1:  # continuous joints (cos, sin) have no limits
+                lo = max(float(model.lowerPositionLimit[jm.idx_q]), -np.pi)
+                hi = min(float(model.upperPositionLimit[jm.idx_q]), np.pi)
+            q[k] = rng.uniform(lo, hi) if lo < hi else lo
+        configs.append(pinocchio_configuration(model, ids, q))
     ref = ref_local = None
     for qp in configs:
         Z, P = axes_and_points(model, data, qp, ids)
-        pin.updateFramePlacements(model, data)
-        g = check_ur_pattern(Z, P, angle_tol, dist_tol, pe=data.oMf[fid].translation)
+        pe = None
+        if frame_id is not None:
+            pin.updateFramePlacements(model, data)
+            pe = data.oMf[frame_id].translation
+        g = check_ur_pattern(Z, P, angle_tol, dist_tol, pe=pe)
         local = data.oMi[ids[4]].actInv(g.pw)
         if ref is None:
             ref, ref_local = g, local
             continue
-        lengths = ("u2", "u3", "e4", "tool_offset")
+        lengths = ("u2", "u3", "e4") + (("tool_offset",) if frame_id is not None else ())
         for name in lengths + ("z5p", "z5a", "z56"):
             tol = dist_tol if name in lengths else angle_tol
             if abs(getattr(g, name) - getattr(ref, name)) > tol:
@@ -274,7 +310,7 @@ def check_ur_model(model, tool_frame: str, angle_tol: float = ANGLE_TOL,
             raise PatternError("not a UR-pattern arm: the senses of axes 2-4 change")
         if np.linalg.norm(local - ref_local) > dist_tol:
             raise PatternError("not a UR-pattern arm: the wrist point moves in joint 5's frame")
-    return URModel(ids, fid, np.asarray(ref_local), ref)
+    return URModel(ids, -1 if frame_id is None else int(frame_id), np.asarray(ref_local), ref)
 
 
 def ur_error_directions(Z: ArrayLike, P: ArrayLike, pw: ArrayLike,

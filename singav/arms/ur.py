@@ -1,0 +1,239 @@
+"""The UR family: arms with axes 2, 3, 4 parallel and axes 5, 6 meeting (Universal Robots).
+
+**singav's extension of the paper's method, not the paper's own** (docs/ur.md). The paper
+separates PUMA-pattern arms (spherical wrist); a UR-pattern arm separates too: referred to the
+wrist point p_w (where axes 5 and 6 meet) its Jacobian is block triangular, joints (1, 5, 6)
+first and the planar 3R chain (2, 3, 4) second, and its only divisions are by three factors
+
+    k1 (m, shoulder) = a2 c2 + a3 c23 + d5 s234,  k2 (m, elbow) = a3 s3,  k3 (1, wrist) = s5
+
+on the UR DH convention (coordinate-free definitions in :mod:`singav.arms._ur_kernels`), with
+|det J| = |u2| |z5p| |k1 k2 k3| (= |a2 k1 k2 k3| on UR arms). Each 1/k_i is replaced by the
+paper's damped reciprocal (eqs. 22-23, reconstructed) exactly as the PUMA family does.
+
+The elbow has one form only, the ``"direction"`` one: q̇2 carries the reciprocal and q̇3 is
+solved exactly across the forearm, so a damped elbow loses only the forearm direction (the
+PUMA ``"paper"`` form, both elbow rates scaled by ρ2, is not derived for this pattern).
+
+Kinematics are the compiled serial chain of :mod:`singav.arms._chain` (checked against
+Pinocchio when the arm's chain is first built, :func:`~singav.arms._chain.verify_chain`); the
+separated inverse composes its :func:`~singav.arms._chain.chain_geometry` with
+:func:`~singav.arms._ur_kernels.ur_cf_rates` in one compiled call (:func:`separated_ur`,
+:func:`separated_ur_batch`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from singav import _validate
+from singav._formulas import DR, EDR, EXACT
+from singav._kernels import _finite6
+from singav.arms import _chain
+from singav.arms._chain import CHAIN_SIZE, ChainData, chain_geometry
+from singav.arms._ur_kernels import ur_cf_rates, ur_factors
+from singav.arms.family import ArmFamily, SeparatedForm, Sizing
+from singav.arms.ur_geometry import (
+    URGeometry,
+    URModel,
+    check_ur_joints,
+    ur_damping_lengths,
+    ur_error_directions,
+    ur_rate_bound,
+)
+
+if TYPE_CHECKING:
+    from singav.arms.arm import Arm
+
+Array = NDArray[np.float64]
+
+#: Layout of the constants ``c`` of :func:`separated_ur` (one array: each argument of a
+#: compiled call costs its dispatcher a type lookup): ``c[0:87]`` the chain array
+#: (:mod:`singav.arms._chain`; its wrist point is p_w, on axis 6), ``c[87:93]`` p = [ε1, λ0_1,
+#: ε2, λ0_2, ε3, λ0_3] (m, m, m, m, 1, 1), ``c[93]`` the reciprocal kind (EXACT, DR, EDR),
+#: ``c[94:136]`` scratch for Z (18), P (18), p_w (3), p_e (3) of a single call, ``c[136:142]``
+#: the diagnostics [k1, k2, k3, λ1, λ2, λ3] of the last single call (the LAST six entries).
+PARAMS = CHAIN_SIZE
+KIND = PARAMS + 6
+SCRATCH = KIND + 1
+DIAG = SCRATCH + 42
+C_SIZE = DIAG + 6
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _ur_rates(q, tw, c, out, diag, Z, P, pw, pe):
+    """Chain geometry at q, then the coordinate-free UR rates (singav's extension)."""
+    if not (_finite6(q) and _finite6(tw)):
+        return 1
+    chain_geometry(q, c, Z, P, pw, pe)
+    return ur_cf_rates(Z, P, pw, pe, tw, c[PARAMS:PARAMS + 6], int(c[KIND]), out, diag)
+
+
+@njit(cache=True, error_model="numpy")
+def separated_ur(q, tw, c, out):
+    """Separated joint rates of a UR-pattern chain at one configuration (singav's extension).
+
+    q (6,) rad, tw (6,) = [v; w] (m/s, rad/s) of the tool point in the base frame, c from
+    :func:`ur_constants` (its last six entries receive the diagnostics [k1, k2, k3, λ1, λ2,
+    λ3]), out (6,) the joint rates (rad/s). Status 0 ok, 1 non-finite input, 2 non-finite
+    output (exact reciprocal at |k| < SINGULAR_TOL), 3 q or tw not a vector of 6 entries.
+    The same contract as :func:`singav._kernels.separated_dh`.
+    """
+    if q.ndim != 1 or tw.ndim != 1:
+        return 3
+    if q.shape[0] != 6 or tw.shape[0] != 6:
+        return 3
+    s = c[SCRATCH:DIAG]
+    return _ur_rates(q, tw, c, out, c[DIAG:C_SIZE], s[0:18].reshape((6, 3)),
+                     s[18:36].reshape((6, 3)), s[36:39], s[39:42])
+
+
+@njit(cache=True, error_model="numpy")
+def separated_ur_batch(Q, TW, c, OUT, DIAG_):
+    """Row-wise :func:`separated_ur`; returns the first failing row's status (or 0).
+
+    Q, TW, OUT (N, 6); DIAG_ (N, 6) receives the diagnostics per row, or (1, 6) as scratch when
+    they are not wanted. The same contract as :func:`singav._kernels.separated_dh_batch`.
+    """
+    status = 0
+    full = DIAG_.shape[0] == Q.shape[0]
+    Z = np.empty((6, 3))
+    P = np.empty((6, 3))
+    pw = np.empty(3)
+    pe = np.empty(3)
+    for i in range(Q.shape[0]):
+        s = _ur_rates(Q[i], TW[i], c, OUT[i], DIAG_[i] if full else DIAG_[0], Z, P, pw, pe)
+        if s != 0 and status == 0:
+            status = s
+    return status
+
+
+_KINDS = (EXACT, DR, EDR)
+
+
+def ur_constants(chain: ChainData, p: ArrayLike, kind: int) -> Array:
+    """The constant array of :func:`separated_ur` (layout: :data:`C_SIZE` and above).
+
+    Args:
+        chain: from :func:`singav.arms._chain.chain_from_model` with the wrist point p_w.
+        p: [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] (m, m, m, m, 1, 1), finite and ≥ 0.
+        kind: EXACT, DR or EDR (:mod:`singav._formulas`).
+
+    Raises:
+        ValueError: naming the bad argument.
+    """
+    if not isinstance(chain, ChainData) or chain.data.shape != (CHAIN_SIZE,):
+        raise ValueError("chain must be a ChainData from chain_from_model")
+    p = _validate.vector(p, 6, "p")
+    if np.any(p < 0):
+        raise ValueError(f"p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] must be ≥ 0, got {p}")
+    if kind not in _KINDS:
+        raise ValueError(f"kind must be one of {_KINDS} (EXACT, DR, EDR), got {kind!r}")
+    c = np.zeros(C_SIZE)
+    c[:CHAIN_SIZE] = chain.data
+    c[PARAMS:PARAMS + 6] = p
+    c[KIND] = kind
+    return c
+
+
+class URCoordinateFree(ArmFamily):
+    """A UR-pattern arm from its URDF (singav's extension of the paper's method).
+
+    Factors k1, k2 (m), k3 (1) as in the module docstring; kinematics from the compiled chain
+    of the arm's Pinocchio model (verified against Pinocchio at first use, to 1e-10).
+
+    Args:
+        pattern: the checked geometry (:func:`singav.arms.ur_geometry.check_ur_joints`).
+    """
+
+    name = "ur"
+    variants = ("direction",)
+
+    def __init__(self, pattern: URModel) -> None:
+        if not isinstance(pattern, URModel):
+            raise ValueError(f"pattern must be a URModel, got {type(pattern).__name__}")
+        self.pattern = pattern
+        self._chains: dict[tuple[int, int], tuple[pin.Model, ChainData, URGeometry]] = {}
+
+    @property
+    def description(self) -> str:
+        return "UR pattern, coordinate-free form from the URDF (singav's extension, docs/ur.md)"
+
+    @classmethod
+    def detect(cls, model: pin.Model, joint_ids: tuple[int, ...]) -> URCoordinateFree:
+        """The family of a model with the UR pattern (``PatternError`` naming what fails)."""
+        return cls(check_ur_joints(model, tuple(joint_ids)))
+
+    # ------------------------------------------------------------------ the arm's chain
+    def _chain(self, arm: Arm) -> tuple[ChainData, URGeometry]:
+        """The arm's compiled chain and its constant geometry with the tool offset."""
+        key = (id(arm.model), arm.tool_frame_id)
+        hit = self._chains.get(key)
+        if hit is not None and hit[0] is arm.model:
+            return hit[1], hit[2]
+        ids = self.pattern.joint_ids
+        data = arm.model.createData()
+        pin.forwardKinematics(arm.model, data, pin.neutral(arm.model))
+        pw = data.oMi[ids[4]].act(self.pattern.wrist_local)
+        chain = _chain.chain_from_model(arm.model, ids, arm.tool_frame_id,
+                                        data.oMi[ids[5]].actInv(pw))
+        _chain.verify_chain(chain, arm.model)
+        _, _, pw0, pe0 = _chain.chain_geometry_py(np.zeros(6), chain.data)
+        g = self.pattern.geometry._replace(tool_offset=float(np.linalg.norm(pe0 - pw0)))
+        self._chains[key] = (arm.model, chain, g)
+        return chain, g
+
+    def geometry(self, arm: Arm, q: ArrayLike) -> tuple[Array, Array, Array, Array]:
+        """(Z, P, p_w, p_e): joint axes (6, 3), joint origins (6, 3), wrist point and tool
+        point (m), base frame, at the six angles q (rad)."""
+        q = _validate.angles(q, "q")
+        return _chain.chain_geometry_py(q, self._chain(arm)[0].data)
+
+    def constant_geometry(self, arm: Arm) -> URGeometry:
+        """The arm's constant geometry (:class:`~singav.arms.ur_geometry.URGeometry`), with the
+        tool offset |p_e - p_w| (m) and the model's own deviations from the pattern."""
+        return self._chain(arm)[1]
+
+    # ------------------------------------------------------------------ the interface
+    def fk(self, arm: Arm, q: ArrayLike) -> pin.SE3:
+        """Tool frame in the base frame (compiled chain)."""
+        R, p = _chain.chain_fk(_validate.angles(q, "q"), self._chain(arm)[0].data)
+        return pin.SE3(R, p)
+
+    def jacobian(self, arm: Arm, q: ArrayLike) -> Array:
+        """Geometric Jacobian (6x6) of the tool point, rows [v; w], base frame (compiled)."""
+        return _chain.chain_jacobian(_validate.angles(q, "q"), self._chain(arm)[0].data)
+
+    def factors(self, arm: Arm, q: ArrayLike) -> Array:
+        """[k1 (m), k2 (m), k3 (1)] (module docstring; evaluated by the kernel itself)."""
+        Z, P, pw, _ = self.geometry(arm, q)
+        return ur_factors(Z, P, pw)
+
+    def error_directions(self, arm: Arm, q: ArrayLike) -> Array:
+        """The three twists (rows, [v; w] at the tool point, base frame) that the damped
+        shoulder, elbow and wrist factors lose at q (docs/ur.md, "Where the error goes";
+        :func:`~singav.arms.ur_geometry.ur_error_directions`): [a; 0], [û3; 0] and
+        [n × (p_e - p_w); n]. With damped factors J q̇ - twist lies in their span."""
+        Z, P, pw, pe = self.geometry(arm, q)
+        return ur_error_directions(Z, P, pw, pe)
+
+    def separated(self, arm: Arm, kind: int, variant: str, p: Array) -> SeparatedForm:
+        if variant not in self.variants:
+            raise ValueError(f"variant must be one of {list(self.variants)} for the UR family "
+                             f"(its elbow has the direction form only), got {variant!r}")
+        return SeparatedForm(separated_ur, separated_ur_batch,
+                             ur_constants(self._chain(arm)[0], p, kind))
+
+    def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:
+        """:func:`~singav.arms.ur_geometry.ur_rate_bound` with the arm's constant geometry."""
+        return ur_rate_bound(twist, B, self.constant_geometry(arm))
+
+    def sizing(self, arm: Arm) -> Sizing:
+        """(|u2|, |u3|): upper arm and forearm (m), the UR analogue of (a2, L) (docs/ur.md)."""
+        L = ur_damping_lengths(self.pattern.geometry)
+        return Sizing(L.a2, L.L)
