@@ -263,3 +263,74 @@ def test_sizing_and_default_preset():
     assert L.a2 == pytest.approx(0.425, abs=1e-12) and L.L == pytest.approx(0.39225, abs=1e-12)
     p = singav.params.preset("default", a)
     assert all(0 < e < 1 for e in p.eps)
+
+
+# ----------------------------------------------------------------------------- scenarios
+UR5_SCENARIOS = ("ur5-shoulder", "ur5-elbow", "ur5-wrist-nearmiss")
+
+
+@cache
+def tracked(name: str):
+    from singav.experiments import scenarios
+    from singav.experiments.trajectory import events
+
+    sc = scenarios.get(name)
+    a = sc.arm()
+    traj, Q = sc.track(a)
+    return sc, a, traj, Q, events(a, traj, Q)
+
+
+@pytest.mark.parametrize("name", UR5_SCENARIOS)
+def test_ur5_scenarios_are_tracked_within_limits(name):
+    sc, a, traj, Q, ev = tracked(name)
+    assert sc.robot == "ur5" and "singav's own" in sc.provenance
+    assert "not in the paper" in sc.provenance
+    assert np.all(Q >= a.q_min) and np.all(Q <= a.q_max)
+    assert np.abs(np.diff(Q, axis=0)).max() < 0.05  # one continuous branch at 1 kHz
+    for i in range(0, len(Q), 97):
+        T = a.pin_fk(Q[i])
+        assert np.abs(T.translation - traj.position[i]).max() < 1e-10
+        assert np.abs(T.rotation - traj.rotation[i]).max() < 1e-10
+    assert np.array_equal(Q[0], sc.q0) or np.abs(Q[0] - sc.q0).max() < 1e-9
+
+
+def test_ur5_shoulder_scenario_events():
+    sc, a, traj, Q, ev = tracked("ur5-shoulder")
+    assert len(ev.shoulder_crossings) == 1
+    assert abs(ev.shoulder_crossings[0] - sc.expected["shoulder_crossings_t"][0]) < 1e-3
+    assert len(ev.wrist_crossings) == 0 and len(ev.elbow_crossings) == 0
+    assert ev.k1_min < sc.expected["k1_min_lt"]
+    inside = np.abs(ev.factors[:, 0]) <= 0.0015  # the shoulder region of the paper preset
+    assert 0.05 < inside.mean() * sc.tf < 2.0
+    # wrist 1 (joint 4) carries the motion: the largest joint travel of the path
+    travel = np.abs(np.diff(Q, axis=0)).sum(axis=0)
+    assert np.argmax(travel) == 3
+
+
+def test_ur5_elbow_scenario_events():
+    sc, a, traj, Q, ev = tracked("ur5-elbow")
+    assert abs(ev.factors[-1, 1]) == pytest.approx(sc.expected["k2_end"],
+                                                   abs=sc.expected["k2_end_tol"])
+    assert len(ev.elbow_crossings) == 0 and len(ev.wrist_crossings) == 0
+    assert len(ev.shoulder_crossings) == 0
+    assert (np.abs(ev.factors[:, 1]) <= 0.0015).any()
+
+
+def test_ur5_wrist_nearmiss_scenario_events():
+    sc, a, traj, Q, ev = tracked("ur5-wrist-nearmiss")
+    k3 = ev.factors[:, 2]
+    assert len(ev.wrist_crossings) == 0 and len(ev.shoulder_crossings) == 0
+    assert sc.expected["k3_min_gt"] < np.abs(k3).min() < sc.expected["k3_min_lt"]
+    assert traj.t[np.argmin(np.abs(k3))] == pytest.approx(sc.expected["k3_min_t"], abs=0.05)
+    assert np.abs(k3[[0, -1]]).min() > 0.05  # starts and ends outside the wrist region
+
+
+@pytest.mark.parametrize("name", UR5_SCENARIOS)
+def test_ur5_reconstruct_reproduces_stored_poses(name):
+    from singav.experiments import reconstruct, scenarios
+
+    sc = scenarios.get(name)
+    e = reconstruct.reconstruct(name)
+    for key in ("x0", "xe", "q0"):
+        assert np.allclose(e[key], getattr(sc, key), rtol=0, atol=1e-12), key
+    assert e["expected"] == sc.expected and e["provenance"] == sc.provenance
