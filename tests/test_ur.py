@@ -334,3 +334,29 @@ def test_ur5_reconstruct_reproduces_stored_poses(name):
     for key in ("x0", "xe", "q0"):
         assert np.allclose(e[key], getattr(sc, key), rtol=0, atol=1e-12), key
     assert e["expected"] == sc.expected and e["provenance"] == sc.provenance
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_compiled_form_equals_kernel_on_chain_geometry(name):
+    """separated_ur (shortened geometry) = ur_cf_rates on the full chain geometry, bit for bit;
+    statuses 1 (non-finite) and 3 (shape) as the DH kernels."""
+    from singav._formulas import EDR
+    from singav.arms import ur as U
+    from singav.arms._chain import chain_geometry_py
+    from singav.arms._ur_kernels import separated_ur_cf
+
+    a = arm(name)
+    s = singav.SeparationSolver(a, "edr", WIDE)
+    rng = np.random.default_rng(2)
+    for q in a.random_configurations(300, rng):
+        tw = rng.standard_normal(6)
+        out, diag = np.empty(6), np.empty(6)
+        Z, P, pw, pe = chain_geometry_py(q, s._c[:U.PARAMS])
+        assert separated_ur_cf(Z, P, pw, pe, tw, WIDE.as_array(), EDR, out, diag) == 0
+        res = s.solve(q, tw)
+        assert np.array_equal(res.qd, out) and np.array_equal(res.factors, diag[:3])
+    out = np.empty(6)
+    assert U.separated_ur(np.full(6, np.nan), np.ones(6), s._c, out) == 1
+    assert U.separated_ur(np.ones(5), np.ones(6), s._c, out) == 3
+    with pytest.raises(ValueError, match="q and twist must be finite"):
+        s.joint_velocity(np.ones(6), np.array([0, 0, np.inf, 0, 0, 0.0]))

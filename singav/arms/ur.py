@@ -17,13 +17,15 @@ PUMA ``"paper"`` form, both elbow rates scaled by ρ2, is not derived for this p
 
 Kinematics are the compiled serial chain of :mod:`singav.arms._chain` (checked against
 Pinocchio when the arm's chain is first built, :func:`~singav.arms._chain.verify_chain`); the
-separated inverse composes its :func:`~singav.arms._chain.chain_geometry` with
+separated inverse composes the chain's geometry (:func:`_ur_geometry`, the quantities of
+:func:`~singav.arms._chain.chain_geometry` that the rates read) with
 :func:`~singav.arms._ur_kernels.ur_cf_rates` in one compiled call (:func:`separated_ur`,
 :func:`separated_ur_batch`).
 """
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -35,7 +37,7 @@ from singav import _validate
 from singav._formulas import DR, EDR, EXACT
 from singav._kernels import _finite6
 from singav.arms import _chain
-from singav.arms._chain import CHAIN_SIZE, ChainData, chain_geometry
+from singav.arms._chain import CHAIN_SIZE, TOOL, WRIST, ChainData, _move, _turn
 from singav.arms._ur_kernels import ur_cf_rates, ur_factors
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
 from singav.arms.ur_geometry import (
@@ -60,17 +62,61 @@ Array = NDArray[np.float64]
 #: the diagnostics [k1, k2, k3, λ1, λ2, λ3] of the last single call (the LAST six entries).
 PARAMS = CHAIN_SIZE
 KIND = PARAMS + 6
-SCRATCH = KIND + 1
+ON_AXIS = KIND + 1  #: 1.0 if the tool point lies on axis 6 (chain frame 6: x = y = 0 exactly)
+SCRATCH = ON_AXIS + 1
 DIAG = SCRATCH + 42
 C_SIZE = DIAG + 6
 
 
+@njit(cache=True, inline="always")
+def _ur_geometry(q, c, Z, P, pw, pe):
+    """What :func:`ur_cf_rates` reads, by the shortest route (singav's own arrangement).
+
+    The same quantities as :func:`singav.arms._chain.chain_geometry` (Z all six axes, P rows
+    0-4, p_w, p_e; base frame, m), with three savings: the base rotation is the identity
+    (T_1 = C_1 Rz(q1)); p_w lies on axis 6 (chain frame 6: (0, 0, w)), so p_w = p6 + w z6 and
+    z6 = R5 R_6 e_z need no angle of joint 6; with the tool point on axis 6 (flag c[ON_AXIS])
+    p_e = p6 + e z6 likewise, so joint 6's sine and cosine are never formed.
+    """
+    s, co = math.sin(q[0]), math.cos(q[0])
+    r02, r12, r22 = c[2], c[5], c[8]
+    r00, r01 = co * c[0] + s * c[1], co * c[1] - s * c[0]
+    r10, r11 = co * c[3] + s * c[4], co * c[4] - s * c[3]
+    r20, r21 = co * c[6] + s * c[7], co * c[7] - s * c[6]
+    px, py, pz = c[9], c[10], c[11]
+    Z[0, 0], Z[0, 1], Z[0, 2] = r02, r12, r22
+    P[0, 0], P[0, 1], P[0, 2] = px, py, pz
+    for k in range(1, 5):
+        px, py, pz = _move(c, 12 * k + 9, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+                           px, py, pz)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _turn(
+            c, 12 * k, q[k], r00, r01, r02, r10, r11, r12, r20, r21, r22)
+        Z[k, 0], Z[k, 1], Z[k, 2] = r02, r12, r22
+        P[k, 0], P[k, 1], P[k, 2] = px, py, pz
+    px, py, pz = _move(c, 69, r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz)
+    z0 = r00 * c[62] + r01 * c[65] + r02 * c[68]  # z6 = R5 R_6 e_z
+    z1 = r10 * c[62] + r11 * c[65] + r12 * c[68]
+    z2 = r20 * c[62] + r21 * c[65] + r22 * c[68]
+    Z[5, 0], Z[5, 1], Z[5, 2] = z0, z1, z2
+    P[5, 0], P[5, 1], P[5, 2] = px, py, pz
+    w = c[WRIST + 2]
+    pw[0], pw[1], pw[2] = px + w * z0, py + w * z1, pz + w * z2
+    if c[ON_AXIS] != 0.0:
+        e = c[TOOL + 11]
+        pe[0], pe[1], pe[2] = px + e * z0, py + e * z1, pz + e * z2
+    else:
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _turn(
+            c, 60, q[5], r00, r01, r02, r10, r11, r12, r20, r21, r22)
+        pe[0], pe[1], pe[2] = _move(c, TOOL + 9, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+                                    px, py, pz)
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def _ur_rates(q, tw, c, out, diag, Z, P, pw, pe):
-    """Chain geometry at q, then the coordinate-free UR rates (singav's extension)."""
+    """UR geometry at q, then the coordinate-free UR rates (singav's extension)."""
     if not (_finite6(q) and _finite6(tw)):
         return 1
-    chain_geometry(q, c, Z, P, pw, pe)
+    _ur_geometry(q, c, Z, P, pw, pe)
     return ur_cf_rates(Z, P, pw, pe, tw, c[PARAMS:PARAMS + 6], int(c[KIND]), out, diag)
 
 
@@ -138,6 +184,8 @@ def ur_constants(chain: ChainData, p: ArrayLike, kind: int) -> Array:
     c[:CHAIN_SIZE] = chain.data
     c[PARAMS:PARAMS + 6] = p
     c[KIND] = kind
+    t = chain.data[TOOL + 9:TOOL + 12]
+    c[ON_AXIS] = 1.0 if t[0] == 0.0 and t[1] == 0.0 else 0.0
     return c
 
 
