@@ -7,17 +7,21 @@ import numpy as np
 import pytest
 
 import singav
+from singav.arms.from_urdf import actuated_joints
+from singav.arms.puma import PumaCoordinateFree
 
 
-def test_ur5_rejected_with_reason():
+def test_ur5_refused_by_puma_with_reason_then_served_by_ur():
     ur5 = erd.load("ur5")
+    ids = actuated_joints(ur5.model)
     with pytest.raises(ValueError, match=r"axes 4-6 do not meet.*\d+(\.\d+)? m"):
-        singav.from_urdf(ur5.urdf, "tool0")
+        PumaCoordinateFree.detect(ur5.model, ids)
+    assert singav.from_urdf(ur5.urdf, "tool0").family.name == "ur"
 
 
 def test_pattern_error_is_singav_error():
     with pytest.raises(singav.PatternError):
-        singav.from_urdf(erd.load("ur5").urdf, "tool0")
+        PumaCoordinateFree.detect(erd.load("ur5").model, tuple(range(1, 7)))
 
 
 def test_jaco2_loads_as_pattern_arm():

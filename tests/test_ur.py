@@ -19,6 +19,7 @@ from test_ur_kernels import DH, SUBSETS, configurations_with_factors, place, rig
 
 import singav
 from singav.arms.from_urdf import URDF_FAMILIES
+from singav.arms.puma import PumaCoordinateFree
 from singav.arms.ur import URCoordinateFree
 from singav.exceptions import PatternError
 from singav.params import DampingParams
@@ -52,7 +53,7 @@ def test_ur_arms_are_listed_and_loaded():
         a = arm(name)
         assert a.family.name == "ur" and isinstance(a.family, URCoordinateFree)
         assert a.dh is None and a.family.variants == ("direction",)
-    assert URDF_FAMILIES.index(URCoordinateFree) == len(URDF_FAMILIES) - 1
+    assert URDF_FAMILIES.index(PumaCoordinateFree) < URDF_FAMILIES.index(URCoordinateFree)
     # the real UR3 (example_robot_data.load("ur3") is the UR5): upper arm |a2| = 0.24365 m
     assert arm("z1").tool_frame == "tool"
     for name in ("ur3", "ur5", "ur10"):
