@@ -44,7 +44,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav._formulas import DR, EDR, EXACT
-from singav._kernels import DIRECTION, PAPER, _finite6, separated_cf
+from singav._kernels import DIRECTION, PAPER, _within6, separated_cf
+from singav._validate import ANGLE_MAX, TWIST_MAX
 
 Array = NDArray[np.float64]
 
@@ -418,7 +419,7 @@ _separated_cf = njit(inline="always", error_model="numpy")(separated_cf.py_func)
 @njit(cache=True, inline="always", error_model="numpy")
 def _chain_rates(q, tw, c, out, diag, Z, P, pw, pe):
     """Separated rates of a PUMA-pattern chain: chain geometry, then the coordinate-free form."""
-    if not (_finite6(q) and _finite6(tw)):
+    if not (_within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX)):
         return 1
     _puma_geometry(q, c, Z, P, pw, pe)
     return _separated_cf(Z, P, pw, pe, c[A2], tw, c[PARAMS:PARAMS + 6], int(c[KIND]),

@@ -34,7 +34,8 @@ from numba import njit
 
 from singav import _validate
 from singav._formulas import EXACT
-from singav._kernels import _cross, _finite6, _rho
+from singav._kernels import _cross, _finite6, _rho, _within6
+from singav._validate import TWIST_MAX
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -62,7 +63,7 @@ def ur_cf_rates(Z, P, pw, pe, tw, p, kind, out, diag):
     q̇2 = s2 (v_o·u3) ρ(D2)/|u2|; q̇3 = s3 (v_o·(a × u3) - s2 q̇2 (u2 + u3)·u3)/|u3|²;
     q̇4 = s4 (w_a - s2 q̇2 - s3 q̇3). Here s2 = 1 (a = z2).
     """
-    if not _finite6(tw):
+    if not _within6(tw, TWIST_MAX):
         return 1
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
     # step 0: v_w = v_e + w × (p_w - p_e)

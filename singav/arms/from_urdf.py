@@ -25,12 +25,13 @@ from numpy.typing import ArrayLike
 from singav.arms.arm import Arm
 from singav.arms.family import ArmFamily
 from singav.arms.puma import PumaCoordinateFree
+from singav.arms.ur import URCoordinateFree
 from singav.arms.urdf_check import serial_chain
 from singav.exceptions import PatternError
 
 #: The families that can serve an arm read from a URDF, tried in this order. A new family is
 #: one module plus one line here.
-URDF_FAMILIES: list[type[ArmFamily]] = [PumaCoordinateFree]
+URDF_FAMILIES: list[type[ArmFamily]] = [PumaCoordinateFree, URCoordinateFree]
 
 
 def detect_family(model: pin.Model, joint_ids: tuple[int, ...]) -> ArmFamily:
