@@ -18,7 +18,8 @@ COMMANDS: list[tuple[str, str, str]] = [
     ("robots", "robots", "list the known robots and their singular factors at a pose"),
     ("reproduce", "reproduce",
      "run the paper's scenario for every solver: summary.json, figures, comparison table"),
-    ("compare", "compare", "run a stored scenario for every (or some) solver(s)"),
+    ("compare", "compare",
+     "run a stored scenario or a scenario file for every (or some) solver(s)"),
     ("stats", "stats", "every solver along seeded random lines through singular configurations"),
     ("defaults", "defaults",
      "damping presets vs DLS and the direct inverse on near-miss paths (docs/defaults.md)"),
@@ -41,9 +42,26 @@ def _version() -> str:
     return __version__
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (``singav CMD: error: ...``), exit 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows ``(default: X)`` after every option whose default is a value (a default of
+    ``None`` or a flag's ``False`` is described in the help text itself)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.default is False or "(default:" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand (imports only the CLI modules)."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="singav",
         description="Singularity separation + exponential damped reciprocal for 6-DOF arms "
         "(Cui et al., China Mechanical Engineering 28(11), 2017).",
@@ -51,10 +69,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"singav {_version()}")
     parser.add_argument("--debug", action="store_true",
                         help="show the traceback of an error instead of one line")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, module, help_ in COMMANDS:
         p = sub.add_parser(name, help=help_, description=help_,
-                           formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                           formatter_class=_Formatter)
         p.set_defaults(_module=module)
         importlib.import_module(f"singav.cli.{module}").add_arguments(p)
     return parser
@@ -76,6 +94,12 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"singav {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        print(f"singav {args.command}: interrupted; earlier outputs are unchanged",
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

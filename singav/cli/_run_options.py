@@ -4,54 +4,132 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 import time
 from pathlib import Path
+from typing import Any
+
+from singav.cli._checks import known, nonneg_float, positive_int
+
+#: Terminal width of the printed summary (the full table is in comparison.md).
+WIDTH = 100
+
+#: Columns of the terminal summary: (short header, header of runner.COLUMNS).
+COMPACT = [
+    ("path peak rad/s", "path: peak rate (rad/s)"),
+    ("loop peak rad/s", "loop: peak rate (rad/s)"),
+    ("pos RMS mm", "loop: pos err RMS (mm)"),
+    ("ori RMS deg", "loop: ori err RMS (deg)"),
+    ("failed at s", "loop: failed at (s)"),
+    ("step µs", "step median (µs)"),
+]
+
+
+def add_force_argument(p: argparse.ArgumentParser) -> None:
+    """``--force``: write into an output folder holding files singav did not write."""
+    p.add_argument("--force", action="store_true",
+                   help="write into an --out holding other files (they are kept; only "
+                   "singav's own files are replaced)")
 
 
 def add_run_arguments(p: argparse.ArgumentParser, default_out: Path | None) -> None:
-    """Options of a scenario run (solvers, animation, noise, workers, output folder)."""
+    """Options of a scenario run (solvers, damping, animation, noise, workers, output)."""
     p.add_argument("--out", type=Path, default=default_out,
-                   help="output directory" + ("" if default_out else " (default: out/SCENARIO)"))
+                   help="output folder" + ("" if default_out else " (default: out/SCENARIO)"))
+    add_force_argument(p)
     p.add_argument("--solvers", nargs="+", default=None, metavar="NAME",
                    help="solver names (default: all; see `singav compare --list`)")
+    p.add_argument("--params", default="paper",
+                   help="damping preset of the separation solvers and the singular regions: "
+                   "paper or default (per robot, docs/defaults.md)")
     p.add_argument("--no-animation", action="store_true", help="skip animation.html")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--noise", type=float, nargs=2, default=(0.0, 0.0), metavar=("POS_M", "ORI_RAD"),
+    p.add_argument("--noise", type=nonneg_float, nargs=2, default=(0.0, 0.0),
+                   metavar=("POS_M", "ORI_RAD"),
                    help="closed loop: std of the measured position (m) and orientation (rad)")
     p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: one per core)")
+    p.add_argument("--workers", type=positive_int, default=None,
+                   help="processes (default: one per core)")
 
 
-def run_scenario(scenario: str, args: argparse.Namespace, out: Path) -> int:
-    """Run ``scenario``, write its outputs into ``out`` and print the summary."""
+def check_run_names(args: argparse.Namespace) -> None:
+    """Refuse unknown solver and preset names before any work (one line, exit status 2)."""
+    from singav.baselines.registry import names as solver_names
+    from singav.params import presets
+
+    known("solver(s)", args.solvers, solver_names())
+    known("damping preset", args.params, presets())
+
+
+def resolve_scenario(text: str) -> Any:
+    """A stored scenario by name, or a scenario file (``.json``/``.toml``, :func:`load_file`).
+
+    Raises:
+        ValueError: for an unknown name (listing the known ones) or a bad file.
+    """
+    from singav.experiments import scenarios
+
+    if text.endswith((".json", ".toml")) or Path(text).is_file():
+        return scenarios.load_file(text)
+    return scenarios.get(text)
+
+
+def compact_table(summary: dict[str, Any]) -> str:
+    """The terminal summary of a run: a few columns of comparison.md, <= :data:`WIDTH` wide."""
     from singav.experiments import runner
 
+    header = [c for c, _ in runner.COLUMNS]
+    idx = [header.index(full) for _, full in COMPACT]
+    rows = [[r[0]] + [r[i] for i in idx] for r in runner.table_rows(summary, missing="")]
+    head = ["solver"] + [c for c, _ in COMPACT]
+    widths = [max(len(x) for x in col) for col in zip(head, *rows, strict=False)]
+    lines = ["  ".join(x.rjust(w) if j else x.ljust(w) for j, (x, w) in
+                       enumerate(zip(r, widths, strict=True))) for r in [head, *rows]]
+    return "\n".join(line.rstrip()[:WIDTH] for line in lines)
+
+
+def _wrap(text: str) -> str:
+    return textwrap.fill(text, WIDTH, subsequent_indent="  ", break_on_hyphens=False)
+
+
+def run_scenario(scenario: Any, args: argparse.Namespace, out: Path, command: str) -> int:
+    """Run ``scenario`` (a name or a Scenario), write its outputs into ``out`` atomically
+    (:class:`singav.cli._output.Output`) and print a compact summary and the files written."""
+    from singav.cli._output import Output, summary_line
+
+    check_run_names(args)
+    sc = resolve_scenario(scenario) if isinstance(scenario, str) else scenario
     t0 = time.perf_counter()
-    res = runner.run(scenario, args.solvers, progress=not args.quiet, workers=args.workers,
-                     loop={"noise": tuple(args.noise), "seed": args.seed})
-    s = runner.write_outputs(res, out)
-    if not args.no_animation:
-        t1 = time.perf_counter()
-        try:
-            from singav import viz
-        except ImportError as exc:  # viz is optional at run time
-            print(f"animation skipped: {exc}", file=sys.stderr)
-        else:
-            arm, t, runs, desired = runner.animation_inputs(res)
-            viz.animate(arm, t, runs, desired=desired, epsilon=runner.PAPER_EPS,
-                        out=out / "animation.html")
-        s["stages_s"]["animation_s"] = time.perf_counter() - t1
-        runner.write_summary(s, out)
+    with Output(out, force=args.force, command=command) as o:
+        from singav.experiments import runner
+
+        res = runner.run(sc, args.solvers, progress=not args.quiet, workers=args.workers,
+                         loop={"noise": tuple(args.noise), "seed": args.seed},
+                         params=args.params)
+        s = runner.write_outputs(res, o.path)
+        if not args.no_animation:
+            t1 = time.perf_counter()
+            try:
+                from singav import viz
+            except ImportError as exc:  # viz is optional at run time
+                print(f"animation skipped: {exc}", file=sys.stderr)
+            else:
+                arm, t, runs, desired = runner.animation_inputs(res)
+                viz.animate(arm, t, runs, desired=desired, epsilon=s["damping"]["eps"],
+                            out=o.path / "animation.html")
+            s["stages_s"]["animation_s"] = time.perf_counter() - t1
+            runner.write_summary(s, o.path)
     total = time.perf_counter() - t0
     ev = s["events"]
-    print(f"{s['scenario']['name']} on {s['robot']}: min |k2| = {abs(ev['boundary_k2_m']):.2e} m "
-          f"at {ev['boundary_touch_s']:.3f} s; wrist crossings (θ5 = 0) at "
-          f"{', '.join(f'{x:.3f} s' for x in ev['wrist_crossings_s']) or 'none'}; "
-          f"shoulder crossings (k1 = 0) at "
-          f"{', '.join(f'{x:.3f} s' for x in ev['shoulder_crossings_s']) or 'none'}; "
-          f"min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm")
-    print((out / "comparison.md").read_text())
+    crossings = (", ".join(f"{x:.3f} s" for x in ev["wrist_crossings_s"]) or "none",
+                 ", ".join(f"{x:.3f} s" for x in ev["shoulder_crossings_s"]) or "none")
+    print(_wrap(f"{s['scenario']['name']} on {s['robot']} (damping {s['damping']['preset']}): "
+                f"min |k2| = {abs(ev['boundary_k2_m']):.2e} m at {ev['boundary_touch_s']:.3f} s;"
+                f" min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm; wrist crossings (θ5 = 0) at "
+                f"{crossings[0]}; shoulder crossings (k1 = 0) at {crossings[1]}"))
+    print(compact_table(s))
+    print(f"(empty: not applicable; full table in {out / 'comparison.md'})")
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())
-    print(f"stages: {stages}; total {total:.1f} s")
-    print(f"wrote {out}/summary.json, comparison.md/.csv and figures")
+    print(_wrap(f"stages: {stages}; total {total:.1f} s"))
+    print(_wrap(summary_line(o.files)))
     return 0

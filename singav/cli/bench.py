@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import argparse
 
+from singav.cli._checks import positive_int
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav bench``."""
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quick", action="store_true",
                    help="tiny repetition counts (smoke test; numbers only indicative)")
-    p.add_argument("--calls", type=int, default=None,
+    p.add_argument("--calls", type=positive_int, default=None,
                    help="timed calls per solver (default: the solver's own bench_calls)")
     p.add_argument("--seed", type=int, default=0, help="seed of configurations and twists")
     p.add_argument("--no-jit", action="store_true",

@@ -6,17 +6,28 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from singav.cli._checks import positive_int
+from singav.cli._run_options import add_force_argument
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav defaults``."""
-    p.add_argument("--n", type=int, default=12, help="near-miss lines per robot")
+    p.add_argument("--n", type=positive_int, default=12, help="near-miss lines per robot")
     p.add_argument("--seed", type=int, default=0, help="seed of the lines")
-    p.add_argument("--out", type=Path, default=None, help="write nearmiss.json there")
+    p.add_argument("--out", type=Path, default=None,
+                   help="write nearmiss.json into this folder (default: print only)")
+    add_force_argument(p)
 
 
 def run(args: argparse.Namespace) -> int:
     """Print the tables (and write the JSON)."""
+    from singav.cli._output import Output, summary_line
     from singav.experiments.defaults import report
 
-    report(args.n, args.seed, args.out)
+    if args.out is None:
+        report(args.n, args.seed, None)
+        return 0
+    with Output(args.out, force=args.force, command="defaults") as o:
+        report(args.n, args.seed, o.path)
+    print(summary_line(o.files))
     return 0

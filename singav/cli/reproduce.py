@@ -15,4 +15,4 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the ``paper`` scenario and write its outputs."""
-    return run_scenario("paper", args, args.out)
+    return run_scenario("paper", args, args.out, "reproduce")

@@ -5,28 +5,44 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from singav.cli._checks import known, nonneg_float, positive_float, positive_int
+from singav.cli._run_options import add_force_argument
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav stats``."""
     p.add_argument("--robot", default="paper6r", help="a DH robot (paper6r, puma560)")
-    p.add_argument("--n", type=int, default=12, help="number of random lines")
+    p.add_argument("--n", type=positive_int, default=12, help="number of random lines")
     p.add_argument("--seed", type=int, default=0, help="seed of the lines")
-    p.add_argument("--dt", type=float, default=0.01, help="sampling step along the lines (s)")
-    p.add_argument("--solvers", nargs="+", default=None, metavar="NAME", help="default: all")
+    p.add_argument("--dt", type=positive_float, default=0.01,
+                   help="sampling step along the lines (s)")
+    p.add_argument("--solvers", nargs="+", default=None, metavar="NAME",
+                   help="solver names (default: all)")
     p.add_argument("--params", default="paper", help="damping preset: paper or default")
-    p.add_argument("--out", type=Path, default=Path("out/stats"), help="output directory")
-    p.add_argument("--miss", nargs=3, type=float, default=None, metavar=("K1_M", "K2_M", "K3"),
-                   help="near-miss lines: miss distances in k1 (m), k2 (m), k3 (sin th5)")
+    p.add_argument("--out", type=Path, default=Path("out/stats"), help="output folder")
+    add_force_argument(p)
+    p.add_argument("--miss", nargs=3, type=nonneg_float, default=None,
+                   metavar=("K1_M", "K2_M", "K3"),
+                   help="near-miss lines: miss distances in k1 (m), k2 (m), k3 (sin th5) "
+                   "(default: through the singularities)")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the lines, write stats.json / stats.md and print the table."""
+    from singav.arms.catalogue import robots
+    from singav.baselines.registry import names as solver_names
+    from singav.cli._output import Output, summary_line
     from singav.experiments.statistics import markdown, random_line_stats, write
+    from singav.params import presets
 
-    stats = random_line_stats(args.robot, args.n, args.seed, args.solvers, args.dt,
-                              args.params, progress=True,
-                              miss=None if args.miss is None else tuple(args.miss))
-    write(stats, args.out)
+    known("robot", args.robot, robots())
+    known("solver(s)", args.solvers, solver_names())
+    known("damping preset", args.params, presets())
+    with Output(args.out, force=args.force, command="stats") as o:
+        stats = random_line_stats(args.robot, args.n, args.seed, args.solvers, args.dt,
+                                  args.params, progress=True,
+                                  miss=None if args.miss is None else tuple(args.miss))
+        write(stats, o.path)
     print(markdown(stats))
-    print(f"wrote {args.out}/stats.json and stats.md")
+    print(summary_line(o.files))
     return 0

@@ -21,12 +21,11 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from singav.arms.catalogue import load
 from singav.baselines.registry import solvers as build_solvers
 from singav.experiments import metrics, plots, scenarios
 from singav.experiments.simulate import LoopRun, PathRun, along_path, closed_loop
 from singav.experiments.trajectory import events as path_events
-from singav.params import preset
+from singav.params import DampingParams, preset
 
 Array = NDArray[np.float64]
 
@@ -51,6 +50,8 @@ class Results(NamedTuple):
     K_ref: Array
     path_runs: dict[str, PathRun]
     loop_runs: dict[str, LoopRun]
+    params: DampingParams | None = None  # the damping of the run (None: the paper preset)
+    scenario: scenarios.Scenario | None = None  # the scenario run (None: stored, by name)
 
 
 def _path_metrics(run: PathRun, J: Array, u6: Array, TW: Array, K: Array, eps,
@@ -120,30 +121,33 @@ def _do_keyed(task: tuple[str, str]):
     return task, _do(task)
 
 
-def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
+def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | None = None, *,
         progress: bool = True, loop: dict[str, Any] | None = None,
         modes: tuple[str, ...] = ("along_path", "closed_loop"), workers: int | None = None,
-        log=sys.stderr) -> Results:
-    """Run ``scenario`` for the named solvers (default: all) along the path and in closed loop
-    (``modes`` may drop one of the two), in ``workers`` processes (default: one per core).
+        log=sys.stderr, params: str = "paper") -> Results:
+    """Run ``scenario`` (a stored name or a :class:`~singav.experiments.scenarios.Scenario`,
+    e.g. from :func:`~singav.experiments.scenarios.load_file`) for the named solvers (default:
+    all) along the path and in closed loop (``modes`` may drop one of the two), in ``workers``
+    processes (default: one per core), with the damping preset ``params`` (also the singular
+    regions of the metrics and figures).
 
     With several workers the per-step compute times are measured while the other cores run
     solvers too; ``singav bench`` measures them alone.
     """
     stages: dict[str, float] = {}
     t0 = time.perf_counter()
-    sc = scenarios.get(scenario)
+    sc = scenario if isinstance(scenario, scenarios.Scenario) else scenarios.get(scenario)
     if not sc.available():
-        raise ValueError(f"scenario {scenario!r} needs robot {sc.robot!r}, which is not available")
+        raise ValueError(f"scenario {sc.name!r} needs robot {sc.robot!r}, which is not available")
     arm = sc.arm()
     traj, Q = sc.track(arm)
     ev = path_events(arm, traj, Q)
     J = np.array([arm.jacobian(q) for q in Q])
     u6, sigma6 = metrics.least_singular_directions(J)
     stages["reference_path_s"] = time.perf_counter() - t0
-    params = preset("paper")
+    params = preset(params, arm)
     eps = params.eps
-    solvers = build_solvers(arm, solver_names)
+    solvers = build_solvers(arm, solver_names, params)
     loop_kw = {**LOOP, **(loop or {})}
     # slowest solvers first, closed loop before path, so that the pool ends together
     tasks = sorted(((n, mode) for n in solvers for mode in modes),
@@ -214,7 +218,7 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
         "stages_s": stages,
         "workers": n_workers,
     }
-    return Results(summary, traj.t, Q, ev.factors, path_runs, loop_runs)
+    return Results(summary, traj.t, Q, ev.factors, path_runs, loop_runs, params, sc)
 
 
 def _describe(s) -> dict[str, Any]:
@@ -249,18 +253,18 @@ COLUMNS = [
 ]
 
 
-def _cell(m: dict, key) -> str:
+def _cell(m: dict, key, missing: str = "—") -> str:
     v = m.get(key[0], {}).get(key[1])
     if v is None:
-        return "—"
+        return missing
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
-def table_rows(summary: dict[str, Any]) -> list[list[str]]:
-    """The comparison table: one row per solver."""
+def table_rows(summary: dict[str, Any], missing: str = "—") -> list[list[str]]:
+    """The comparison table: one row per solver; ``missing`` for not applicable."""
     rows = []
     for name, m in summary["methods"].items():
-        rows.append([name] + [_cell(m, key) for _, key in COLUMNS[1:]])
+        rows.append([name] + [_cell(m, key, missing) for _, key in COLUMNS[1:]])
     return rows
 
 
@@ -270,7 +274,7 @@ def write_outputs(res: Results, out: Path) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     t1 = time.perf_counter()
     s = res.summary
-    params = preset("paper")
+    params = res.params or preset("paper")
     eps = params.eps
     t, K = res.t, res.K_ref
     plots.fig2_error_coefficient(params, out / "fig2_error_coefficient.png")
@@ -307,7 +311,7 @@ def write_outputs(res: Results, out: Path) -> dict:
     with open(out / "comparison.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(header)
-        w.writerows(rows)
+        w.writerows(table_rows(s, missing=""))  # empty cell: not applicable
     md = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     md += ["| " + " | ".join(r) + " |" for r in rows]
     (out / "comparison.md").write_text(
@@ -340,7 +344,8 @@ def _clip(res: Results, trio) -> float:
 def animation_inputs(res: Results, names=PAPER_TRIO):
     """(arm, t, runs, desired) of the closed-loop runs of ``names`` for
     :func:`singav.viz.animate`; after a failure a run holds its last valid pose."""
-    arm = load(res.summary["robot"])
+    sc = res.scenario or scenarios.get(res.summary["scenario"]["name"])
+    arm = sc.arm()
     runs = {}
     for n in names:
         if n in res.loop_runs:
@@ -349,5 +354,4 @@ def animation_inputs(res: Results, names=PAPER_TRIO):
             if r.n_ok < len(Q):
                 Q[r.n_ok:] = Q[max(r.n_ok - 1, 0)]
             runs[n] = Q
-    sc = scenarios.get(res.summary["scenario"]["name"])
     return arm, res.t, runs, sc.line().at(res.t).position

@@ -19,17 +19,21 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from functools import cache
 from importlib import resources
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
+import tomllib
 from numpy.typing import ArrayLike, NDArray
 
 from singav import kinematics
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
+from singav.arms.from_urdf import from_urdf
 from singav.exceptions import UnreachablePose
 from singav.experiments.trajectory import (
     StraightLine,
@@ -114,6 +118,137 @@ def get(name: str) -> Scenario:
     if name.startswith("_") or name not in tab:
         raise ValueError(f"unknown scenario {name!r}; known scenarios: {', '.join(names())}")
     return _from_entry(name, tab[name])
+
+
+
+# --------------------------------------------------------------------------- scenario files
+#: Keys of a scenario file (:func:`load_file`); ``robot`` or ``urdf`` + ``tool_frame``.
+FILE_KEYS = {"name", "robot", "urdf", "tool_frame", "x0", "xe", "tf", "ts", "dt", "q0",
+             "description"}
+
+
+class FileScenario(Scenario):
+    """A scenario read from a file (:func:`load_file`); its arm may come from a URDF, named in
+    ``construction["urdf"]`` with the tool frame ``construction["tool_frame"]``."""
+
+    __slots__ = ()
+
+    def available(self) -> bool:
+        """Whether singav can load the scenario's robot (or its URDF exists)."""
+        if "urdf" in self.construction:
+            return Path(self.construction["urdf"]).is_file()
+        return super().available()
+
+    def arm(self) -> Arm:
+        """The scenario's robot: :func:`singav.load` or :func:`singav.from_urdf`."""
+        if "urdf" in self.construction:
+            return from_urdf(self.construction["urdf"], self.construction["tool_frame"],
+                             name=self.robot)
+        return super().arm()
+
+
+def _vector6(path: Path, data: dict[str, Any], key: str) -> Array:
+    v = data[key]
+    ok = isinstance(v, list) and len(v) == 6 and all(
+        isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+    arr = np.array(v, float) if ok else np.zeros(0)
+    if not ok or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{path}: {key!r} must be a list of 6 finite numbers, got {v!r}")
+    return arr
+
+
+def _positive(path: Path, data: dict[str, Any], key: str) -> float:
+    v = data[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
+            math.isfinite(v) and v > 0.0):
+        raise ValueError(f"{path}: {key!r} must be a finite number > 0 (s), got {v!r}")
+    return float(v)
+
+
+def load_file(path: str | Path) -> Scenario:
+    """A scenario from a JSON or TOML file (singav's own format, not the paper's).
+
+    Keys: ``robot`` (a :func:`singav.load` name) or ``urdf`` (a path, relative to the file's
+    folder) with ``tool_frame``; ``x0``, ``xe`` the start and end poses (alpha, beta, gamma
+    Z-Y-X Euler angles in rad, Px, Py, Pz in m; eq. (4)); ``tf``, ``ts`` the trapezoid's
+    duration and acceleration time (s), ``dt`` the sampling step (s, tf / dt an integer);
+    optionally ``q0`` (6 joint angles, rad) the start of the tracked IK branch (default: the IK
+    solution at x0 nearest q = 0), ``name`` (default: the file's stem) and ``description``.
+
+    Raises:
+        ValueError: naming the file and the key for a missing, unknown or invalid key, an
+            unknown robot, a missing URDF, an x0 out of reach or a q0 that does not reach x0.
+    """
+    path = Path(path)
+    if path.suffix not in (".json", ".toml"):
+        raise ValueError(f"scenario file {path} must end in .json or .toml")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ValueError(f"scenario file {path} cannot be read: {exc.strerror or exc}") from None
+    try:
+        data = tomllib.loads(raw.decode()) if path.suffix == ".toml" else json.loads(raw)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not valid {path.suffix[1:].upper()}: {exc}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: must hold a table of keys, got {type(data).__name__}")
+    unknown = sorted(set(data) - FILE_KEYS)
+    if unknown:
+        raise ValueError(f"{path}: unknown key(s) {unknown}; known: {', '.join(sorted(FILE_KEYS))}")
+    missing = [k for k in ("x0", "xe", "tf", "ts", "dt") if k not in data]
+    if missing:
+        raise ValueError(f"{path}: missing key(s) {missing}")
+    for k in ("name", "robot", "urdf", "tool_frame", "description"):
+        if k in data and not (isinstance(data[k], str) and data[k]):
+            raise ValueError(f"{path}: {k!r} must be a non-empty string, got {data[k]!r}")
+    if "name" in data and not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", data["name"]):
+        raise ValueError(f"{path}: 'name' must be letters, digits, '.', '_' or '-' (it names "
+                         f"the output folder), got {data['name']!r}")
+    if ("robot" in data) == ("urdf" in data):
+        raise ValueError(f"{path}: give either 'robot' (a name) or 'urdf' (+ 'tool_frame')")
+    construction: dict[str, Any] = {"source": str(path)}
+    if "urdf" in data:
+        if "tool_frame" not in data:
+            raise ValueError(f"{path}: 'urdf' needs 'tool_frame' (the tool frame's name)")
+        urdf = (path.parent / data["urdf"]).resolve()
+        if not urdf.is_file():
+            raise ValueError(f"{path}: 'urdf' {data['urdf']!r}: no file at {urdf}")
+        construction.update(urdf=str(urdf), tool_frame=data["tool_frame"])
+        robot = data.get("name", urdf.stem)
+    else:
+        if "tool_frame" in data:
+            raise ValueError(f"{path}: 'tool_frame' goes with 'urdf', not 'robot'")
+        robot = data["robot"]
+        if robot not in robots():
+            raise ValueError(f"{path}: 'robot' {robot!r} unknown; known: {', '.join(robots())}")
+    x0, xe = _vector6(path, data, "x0"), _vector6(path, data, "xe")
+    tf, ts, dt = (_positive(path, data, k) for k in ("tf", "ts", "dt"))
+    try:
+        line = StraightLine(x0, xe, tf, ts)
+        line.times(dt)
+    except ValueError as exc:
+        raise ValueError(f"{path}: 'tf', 'ts', 'dt': {exc}") from None
+    sc = FileScenario(data.get("name", path.stem), robot, x0, xe, tf, ts, dt, np.zeros(6),
+                      data.get("description", f"scenario file {path.name}"),
+                      f"user file: {path}", {}, construction)
+    arm = sc.arm()
+    pose = line.at(0.0).pose(0)
+    if "q0" in data:
+        q0 = _vector6(path, data, "q0")
+        err = pin.log6(arm.fk(q0).actInv(pose)).vector
+        if not np.all(np.abs(err) <= 1e-6):
+            raise ValueError(f"{path}: 'q0' does not reach x0 (pose error "
+                             f"{np.abs(err).max():.2e} m or rad > 1e-6)")
+    else:
+        cands = arm.ik(pose)
+        if len(cands) == 0:
+            raise ValueError(f"{path}: 'x0' is out of reach of {robot}")
+        try:
+            q0 = arm.nearest_solution(cands, np.zeros(6))
+        except UnreachablePose as exc:
+            raise ValueError(f"{path}: 'x0': no IK solution within the joint limits ({exc})"
+                             ) from None
+    return sc._replace(q0=q0)
 
 
 # --------------------------------------------------------------------------- shared helpers

@@ -1,0 +1,58 @@
+"""Argument types and name checks of the command line: every mistake is refused in one line
+before any work starts (argparse types for numbers, :func:`known` for names)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Iterable
+
+
+def _number(text: str, kind: type) -> float | int:
+    try:
+        v = kind(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not {'an integer' if kind is int else 'a number'}") from None
+    if kind is float and not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r} is not finite")
+    return v
+
+
+def positive_int(text: str) -> int:
+    """An integer > 0 (counts, workers)."""
+    v = int(_number(text, int))
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"{v} must be > 0")
+    return v
+
+
+def positive_float(text: str) -> float:
+    """A finite number > 0 (time steps in s, frame rates in 1/s, distances in m)."""
+    v = float(_number(text, float))
+    if v <= 0.0:
+        raise argparse.ArgumentTypeError(f"{v} must be > 0")
+    return v
+
+
+def nonneg_float(text: str) -> float:
+    """A finite number >= 0 (noise standard deviations, miss distances)."""
+    v = float(_number(text, float))
+    if v < 0.0:
+        raise argparse.ArgumentTypeError(f"{v} must be >= 0")
+    return v
+
+
+def known(kind: str, given: str | Iterable[str] | None, names: Iterable[str]) -> None:
+    """Refuse names not in ``names`` in one line listing the known ones.
+
+    Raises:
+        ValueError: ``unknown <kind>(s) [...]; known: a, b, c``.
+    """
+    if given is None:
+        return
+    wanted = [given] if isinstance(given, str) else list(given)
+    names = list(names)
+    bad = [n for n in wanted if n not in names]
+    if bad:
+        raise ValueError(f"unknown {kind} {', '.join(map(repr, bad))}; known: {', '.join(names)}")
