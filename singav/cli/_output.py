@@ -203,6 +203,9 @@ class Output:
             self._check()  # again under the lock: another run may have finished meanwhile
             prefix = f".{self.out.name}.singav-tmp-"
             self._tmp = Path(tempfile.mkdtemp(prefix=prefix, dir=self.out.parent))
+            umask = os.umask(0)
+            os.umask(umask)
+            self._tmp.chmod(0o777 & ~umask)  # mkdtemp's 0700 would stay on the moved folder
         except BaseException:
             self._release()
             raise
