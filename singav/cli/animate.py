@@ -29,9 +29,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.out.suffix != ".html":
         raise ValueError(f"--out {args.out} must end in .html")
-    sc = check_viz_options(args)
+    check_viz_options(args)
     with Output(args.out, force=args.force, command="animate", kind="file") as o:
-        arm, t, runs, desired = scenario_runs(args, sc)
+        arm, t, runs, desired = scenario_runs(args)
         from singav.viz import animate
 
         animate(arm, t, runs, desired=desired, epsilon=args.epsilon, out=o.path,

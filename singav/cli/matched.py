@@ -13,7 +13,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the matched-cost table."""
+    from singav.baselines.registry import names
+    from singav.cli._checks import known
+    from singav.experiments import scenarios
     from singav.experiments.matched import markdown, matched_table
 
+    scenarios.get(args.scenario)  # unknown name: one line listing the known ones
+    known("solver", args.reference, names())
     print(markdown(matched_table(args.scenario, args.reference)))
     return 0

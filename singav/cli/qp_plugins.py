@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 
+from singav.cli._checks import positive_int
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav qp-plugins``."""
-    p.add_argument("-n", type=int, default=1000, help="problems per arm and plugin")
+    p.add_argument("-n", type=positive_int, default=1000, help="problems per arm and plugin")
     p.add_argument("--plugins", nargs="*", default=None,
                    help="plugins to time (default: every plugin singav knows)")
 
