@@ -94,6 +94,11 @@ MISTAKES = [
     ("animate", "--epsilon", "0", "1e-3", "0.05"),
     ("animate", "--out", "page.txt"),
     ("view", "--scenario", "nope"),
+    ("qp-search", "-n", "0"),
+    ("qp-search", "--robot", "r2d2"),
+    ("qp-plugins", "-n", "-3"),
+    ("matched", "--reference", "edr"),
+    ("matched", "--scenario", "nope"),
 ]
 
 

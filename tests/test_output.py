@@ -210,6 +210,19 @@ def test_stale_lock_of_a_dead_process_is_taken_over(tmp_path):
     assert (out / "a.txt").read_text() == "1" and _leftovers(tmp_path) == []
 
 
+def test_temporary_folder_of_a_killed_run_is_removed_by_the_next(tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    orphan = tmp_path / f".o.singav-tmp-{dead.pid}-abc"
+    orphan.mkdir()
+    (orphan / "fig.png").write_text("partial")
+    alive = tmp_path / f".o.singav-tmp-{os.getpid()}-def"  # a live process's: kept
+    alive.mkdir()
+    with Output(tmp_path / "o") as o:
+        (o.path / "a.txt").write_text("1")
+    assert not orphan.exists() and alive.is_dir()
+
+
 def test_file_output_refuses_a_foreign_file_and_records_its_own(tmp_path):
     page = tmp_path / "anim.html"
     page.write_text("user page")

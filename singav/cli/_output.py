@@ -201,7 +201,8 @@ class Output:
         self._acquire()
         try:
             self._check()  # again under the lock: another run may have finished meanwhile
-            prefix = f".{self.out.name}.singav-tmp-"
+            self._drop_orphans()
+            prefix = f".{self.out.name}.singav-tmp-{os.getpid()}-"
             self._tmp = Path(tempfile.mkdtemp(prefix=prefix, dir=self.out.parent))
             umask = os.umask(0)
             os.umask(umask)
@@ -210,6 +211,16 @@ class Output:
             self._release()
             raise
         return self
+
+    def _drop_orphans(self) -> None:
+        """Remove temporary folders of runs into ``out`` whose process is gone (killed)."""
+        for p in self.out.parent.glob(f".{self.out.name}.singav-tmp-*"):
+            try:
+                pid = int(p.name.rsplit(".singav-tmp-", 1)[1].split("-", 1)[0])
+            except ValueError:
+                continue
+            if not _pid_alive(pid) and p.is_dir():
+                shutil.rmtree(p, ignore_errors=True)
 
     @property
     def path(self) -> Path:

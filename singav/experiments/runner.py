@@ -157,7 +157,7 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(tasks), desc=f"{scenario}: solvers x modes", file=log,
+        bar = tqdm(total=len(tasks), desc=f"{sc.name}: solvers x modes", file=log,
                    unit="run", leave=True)
     global _JOB
     _JOB = (solvers, traj, Q, sc, loop_kw)
