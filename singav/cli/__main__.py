@@ -1,4 +1,4 @@
-"""``python -m singav.cli``: the ``singav`` command."""
+"""``python -m singav.cli``: the ``singav`` command line."""
 
 import sys
 
