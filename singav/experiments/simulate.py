@@ -7,11 +7,17 @@
   (1 kHz by default), q̇ = solver(q, ẋ_d + K e) with the pose error e, optional seeded
   measurement noise, the same joint-velocity limiting for every solver. A solver that raises,
   returns non-finite rates or diverges is reported as failed at that time.
+
+Both accept any path singav makes: a :class:`~singav.experiments.trajectory.StraightLine` or a
+sampled :class:`~singav.experiments.trajectory.Trajectory` (what ``straight_line()`` returns);
+:func:`closed_loop` also a twist callback ``f(t, q) -> twist`` (teleoperation, visual servoing;
+singav's own extension, not the paper's), integrated open loop with the same velocity limits.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -20,10 +26,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav.exceptions import SingavError
-from singav.experiments.trajectory import StraightLine, Trajectory
+from singav.experiments.trajectory import DT, StraightLine, Trajectory
 from singav.solver import VelocitySolver
 
 Array = NDArray[np.float64]
+
+#: A twist callback ``f(t, q) -> twist``: time (s) and joint angles (rad, (6,)) to the commanded
+#: tool twist [v; w] in the base frame (m/s, rad/s), (6,).
+TwistCallback = Callable[[float, Array], ArrayLike]
+#: What :func:`closed_loop` follows.
+Path = StraightLine | Trajectory | TwistCallback
 
 
 class PathRun(NamedTuple):
@@ -49,9 +61,37 @@ class PathRun(NamedTuple):
         return self.t[self.failed]
 
 
-def along_path(solver: VelocitySolver, traj: Trajectory, Q: ArrayLike) -> PathRun:
-    """Joint rates of ``solver`` at the path configurations ``Q`` for the path's twists."""
+def _uniform_dt(t: Array, name: str) -> float:
+    """The sampling period of the sample times ``t`` (s), refused unless uniform (to 1e-9)."""
+    if t.ndim != 1 or len(t) < 2 or not np.all(np.isfinite(t)):
+        raise ValueError(f"{name}.t must hold at least two finite sample times")
+    d = np.diff(t)
+    dt = float(d[0])
+    if not dt > 0.0 or np.max(np.abs(d - dt)) > 1e-9 * max(dt, 1.0):
+        raise ValueError(f"{name}.t must be increasing with a constant step")
+    return dt
+
+
+def along_path(solver: VelocitySolver, traj: Trajectory | StraightLine, Q: ArrayLike) -> PathRun:
+    """Joint rates of ``solver`` at the path configurations ``Q`` (rad, (N, 6)) for the path's
+    twists.
+
+    Args:
+        traj: a sampled :class:`Trajectory` with N samples, or a :class:`StraightLine`, then
+            evaluated at N times evenly spaced over [0, tf] (``line.sample(tf / (N - 1))``).
+        Q: the configurations, e.g. from :func:`singav.experiments.trajectory.track_ik`.
+
+    Raises:
+        ValueError: if ``traj`` is neither, or ``Q`` does not match its samples.
+    """
     Q = _validate.batch(Q, 6, "Q")
+    if isinstance(traj, StraightLine):
+        if len(Q) < 2:
+            raise ValueError(f"Q must have at least 2 samples along a StraightLine, got {len(Q)}")
+        traj = traj.at(np.linspace(0.0, traj.tf, len(Q)))
+    elif not isinstance(traj, Trajectory):
+        raise ValueError(f"traj must be a Trajectory or a StraightLine, got "
+                         f"{type(traj).__name__}")
     if len(Q) != len(traj):
         raise ValueError(f"Q has {len(Q)} samples, the trajectory {len(traj)}")
     n = len(Q)
@@ -116,38 +156,90 @@ def limit_rates(qd: Array, qd_max: Array) -> tuple[Array, bool]:
     return qd, False
 
 
+def _reference(path: StraightLine | Trajectory, dt: float | None) -> tuple[Array, Trajectory]:
+    """Sample times and reference of a pose path for :func:`closed_loop`."""
+    if isinstance(path, StraightLine):
+        t = path.times(DT if dt is None else dt)
+        return t, path.at(t)
+    dt_path = _uniform_dt(np.asarray(path.t, dtype=float), "path")
+    if dt is not None and abs(float(dt) - dt_path) > 1e-9 * dt_path:
+        raise ValueError(f"dt = {dt!r} s differs from the sampled path's step {dt_path!r} s; "
+                         "leave dt out to run at the path's own step")
+    return np.asarray(path.t, dtype=float), path
+
+
 def closed_loop(
     solver: VelocitySolver,
-    line: StraightLine,
+    path: Path,
     q0: ArrayLike,
     *,
-    dt: float = 1e-3,
+    dt: float | None = None,
     gain: tuple[float, float] = (10.0, 10.0),
     limit: bool = True,
     noise: tuple[float, float] = (0.0, 0.0),
     seed: int = 0,
     diverge: tuple[float, float] = (0.05, 0.5),
+    tf: float | None = None,
+    qd_max: ArrayLike | None = None,
 ) -> LoopRun:
-    """Resolved-rate control along ``line`` from ``q0`` (rad).
+    """Resolved-rate control from ``q0`` (rad) along ``path``, Euler-integrated every ``dt``.
 
     Args:
+        path: what to follow: a :class:`StraightLine` (sampled every ``dt``, default 1e-3 s);
+            a sampled :class:`Trajectory` such as ``straight_line()`` returns (run at its own
+            uniform step; ``dt``, if given, must equal it); or a twist callback
+            ``f(t, q) -> twist`` (m/s, rad/s, base frame) run for ``tf`` seconds: the command
+            is the callback's twist alone (no pose reference, so ``gain``, ``noise`` and
+            ``diverge`` do not apply and ``pos_err``/``ori_err`` are NaN). A callback that
+            raises or returns a non-finite twist stops the run with the error reported.
         gain: (K_p, K_o) in 1/s: command = ẋ_d + [K_p (p_d - p); K_o log(R_d Rᵀ)].
-        limit: scale q̇ uniformly to the arm's velocity limits (:func:`limit_rates`).
+        limit: scale q̇ uniformly to the velocity limits (:func:`limit_rates`).
         noise: standard deviations of the measured position (m) and orientation (rad, a
             random rotation vector), drawn from ``numpy.random.default_rng(seed)``.
         diverge: position (m) and orientation (rad) errors beyond which the run is stopped and
             the solver reported as failed at that time.
+        tf: duration (s) of a callback run (required then, refused otherwise); tf / dt must be
+            an integer.
+        qd_max: joint velocity limits (rad/s, (6,), > 0) used by ``limit``; default the arm's
+            ``qd_max``.
+
+    Raises:
+        ValueError: for a path of another type, a bad ``dt``, ``tf``, ``qd_max``, gain or
+            noise, naming the argument.
     """
     arm = solver.arm
     q = _validate.vector(q0, 6, "q0").copy()
-    dt = _validate.positive(dt, "dt")
+    if dt is not None:
+        dt = _validate.positive(dt, "dt")
     kp, ko = (float(g) for g in gain)
-    if kp < 0 or ko < 0:
-        raise ValueError(f"gains must be >= 0, got {gain}")
+    if not (kp >= 0 and ko >= 0 and np.isfinite(kp) and np.isfinite(ko)):
+        raise ValueError(f"gains must be finite and >= 0, got {gain}")
     sp, so = (float(s) for s in noise)
+    if not (sp >= 0 and so >= 0 and np.isfinite(sp) and np.isfinite(so)):
+        raise ValueError(f"noise must be finite and >= 0, got {noise}")
+    if qd_max is None:
+        qd_max = arm.qd_max
+    else:
+        qd_max = _validate.vector(qd_max, 6, "qd_max")
+        if not np.all(qd_max > 0):
+            raise ValueError(f"qd_max must be > 0 for every joint, got {qd_max}")
+    callback = None
+    if isinstance(path, (StraightLine, Trajectory)):
+        if tf is not None:
+            raise ValueError("tf applies to a twist callback only; a path has its own duration")
+        t, ref = _reference(path, dt)
+        dt = float(t[1] - t[0]) if len(t) > 1 else DT
+    elif callable(path):
+        if tf is None:
+            raise ValueError("tf (s) is required with a twist callback")
+        tf = _validate.positive(tf, "tf")
+        dt = DT if dt is None else dt
+        t = StraightLine(np.zeros(6), np.zeros(6), tf, tf / 2.0).times(dt)
+        callback, ref = path, None
+    else:
+        raise ValueError(f"path must be a StraightLine, a Trajectory or a callable "
+                         f"f(t, q) -> twist, got {type(path).__name__}")
     rng = np.random.default_rng(seed)
-    t = line.times(dt)
-    ref = line.at(t)
     n = len(t)
     Q = np.full((n, 6), np.nan)
     QD = np.full((n, 6), np.nan)
@@ -156,26 +248,37 @@ def closed_loop(
     lim = np.zeros(n, dtype=bool)
     step = np.zeros(n)
     clock = time.perf_counter_ns
-    qd_max = arm.qd_max
     failed, err = None, None
     cmd = np.empty(6)
     for i in range(n):
-        T = arm.fk(q)
-        p, R = T.translation, T.rotation
-        e_p = ref.position[i] - p
-        e_o = pin.log3(ref.rotation[i] @ R.T)
         Q[i] = q
-        ep[i] = np.linalg.norm(e_p)
-        eo[i] = np.linalg.norm(e_o)
-        if ep[i] > diverge[0] or eo[i] > diverge[1]:
-            failed, err = float(t[i]), (f"diverged: position error {ep[i] * 1e3:.1f} mm, "
-                                        f"orientation error {np.degrees(eo[i]):.1f} deg")
-            break
-        if sp or so:  # measured pose
-            e_p = ref.position[i] - (p + rng.normal(0.0, sp, 3))
-            e_o = pin.log3(ref.rotation[i] @ (pin.exp3(rng.normal(0.0, so, 3)) @ R).T)
-        cmd[:3] = ref.twist[i, :3] + kp * e_p
-        cmd[3:] = ref.twist[i, 3:] + ko * e_o
+        if callback is not None:
+            try:
+                tw = np.asarray(callback(float(t[i]), q.copy()), dtype=float)
+            except Exception as exc:  # the user's code: report it as the run's failure
+                failed, err = float(t[i]), f"twist callback: {type(exc).__name__}: {exc}"
+                break
+            if tw.shape != (6,) or not np.all(np.isfinite(tw)):
+                failed, err = float(t[i]), (f"twist callback returned {tw!r}, not 6 finite "
+                                            "values")
+                break
+            cmd[:] = tw
+        else:
+            T = arm.fk(q)
+            p, R = T.translation, T.rotation
+            e_p = ref.position[i] - p
+            e_o = pin.log3(ref.rotation[i] @ R.T)
+            ep[i] = np.linalg.norm(e_p)
+            eo[i] = np.linalg.norm(e_o)
+            if ep[i] > diverge[0] or eo[i] > diverge[1]:
+                failed, err = float(t[i]), (f"diverged: position error {ep[i] * 1e3:.1f} mm, "
+                                            f"orientation error {np.degrees(eo[i]):.1f} deg")
+                break
+            if sp or so:  # measured pose
+                e_p = ref.position[i] - (p + rng.normal(0.0, sp, 3))
+                e_o = pin.log3(ref.rotation[i] @ (pin.exp3(rng.normal(0.0, so, 3)) @ R).T)
+            cmd[:3] = ref.twist[i, :3] + kp * e_p
+            cmd[3:] = ref.twist[i, 3:] + ko * e_o
         t0 = clock()
         try:
             qd = solver.joint_velocity(q, cmd)
