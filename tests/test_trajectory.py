@@ -184,3 +184,78 @@ def test_sign_changes_interpolation_and_zero_runs():
     assert np.allclose(tr.sign_changes(t, [2, 1, 0, -1, -2, -3]), [2.0])
     assert np.allclose(tr.sign_changes(t, [2, 0, 0, -1, 0, 3]), [1.5, 4.0])
     assert len(tr.sign_changes(t, [1, 0, 1, 2, 3, 4])) == 0
+
+
+# --------------------------------------------------------------------------- line_through
+from singav.experiments import line_through  # noqa: E402
+from singav.experiments.paths import MISS_TOL  # noqa: E402
+
+Q_WRIST_PUMA = np.array([0.3, -0.5, 0.4, 1.3, 0.0, -0.2])  # th5 = 0: k3 = 0
+Q_WRIST_JACO = np.array([0.2, 3.6, 1.2, -1.0, math.pi, 0.5])  # Jaco2's wrist: k3 = 0 at q5 = π
+
+
+def _tracked_factor(arm, sl, dt=1e-3):
+    traj = sl.line.sample(dt)
+    Q = tr.track_ik(arm, traj, sl.q0)
+    return traj, Q, np.array([arm.factors(q)[sl.factor] for q in Q])
+
+
+@pytest.mark.parametrize("name, q", [("puma560", Q_WRIST_PUMA), ("jaco2", Q_WRIST_JACO)])
+def test_line_through_passes_the_singular_pose(name, q):
+    arm = singav.load(name)
+    assert abs(arm.factors(q)[2]) < 1e-12
+    sl = line_through(arm, q, tf=10.0, ts=1.0)
+    assert sl.factor == 2 and sl.t_star == 5.0 and sl.miss == 0.0
+    T, ref = arm.fk(q), sl.line.at(sl.t_star)
+    assert np.abs(ref.position[0] - T.translation).max() < 1e-12
+    assert np.abs(ref.rotation[0] - T.rotation).max() < 1e-12
+    # the tracked branch from q0 reaches q* at t* and k3 changes sign there (a real crossing)
+    traj, Q, k = _tracked_factor(arm, sl, dt=1e-2)
+    i = int(np.argmin(np.abs(traj.t - sl.t_star)))
+    assert np.abs(arm.fk(Q[i]).translation - T.translation).max() < 1e-9
+    assert abs(k[i]) < 1e-9 and k[i - 20] * k[i + 20] < 0.0
+
+
+@pytest.mark.parametrize("name, q, miss", [("puma560", Q_WRIST_PUMA, 1e-3),
+                                           ("puma560", Q_WRIST_PUMA, 0.05),
+                                           ("jaco2", Q_WRIST_JACO, 0.01)])
+def test_line_through_misses_by_the_given_factor(name, q, miss):
+    arm = singav.load(name)
+    sl = line_through(arm, q, miss=miss)
+    ref = sl.line.at(sl.t_star)  # q_star is the line's configuration at t*
+    assert np.abs(arm.fk(sl.q_star).translation - ref.position[0]).max() < 1e-9
+    assert np.abs(arm.fk(sl.q_star).rotation - ref.rotation[0]).max() < 1e-9
+    _, _, k = _tracked_factor(arm, sl)
+    # the true minimum is miss (to MISS_TOL); 1 ms samples can only lie above it, by at most
+    # the curvature of |k3| over half a sample (well under 1e-3 relative here)
+    assert np.abs(k).min() >= miss * (1.0 - 10 * MISS_TOL)
+    assert np.abs(k).min() <= miss * (1.0 + 1e-3)
+    assert np.all(np.sign(k) == np.sign(k[0]))  # no crossing: th5 keeps its sign
+
+
+def test_line_through_direction_and_time_are_the_users():
+    arm = singav.load("puma560")
+    D = np.array([0.2, -0.1, 0.3, 0.05, 0.02, -0.03])
+    sl = line_through(arm, Q_WRIST_PUMA, direction=D, tf=8.0, ts=2.0, t_star=3.0)
+    assert np.allclose(sl.line.xe - sl.line.x0, D, atol=1e-15)
+    T = arm.fk(Q_WRIST_PUMA)
+    assert np.abs(sl.line.at(3.0).position[0] - T.translation).max() < 1e-12
+    assert np.abs(arm.fk(sl.q0).translation - sl.line.at(0.0).position[0]).max() < 1e-9
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"q_singular": np.array([0.3, -0.5, 0.4, 1.3, 0.5, -0.2])}, "q_singular is not singular"),
+    ({"miss": -1e-3}, "miss must be finite and >= 0"),
+    ({"miss": float("nan")}, "miss must be finite"),
+    ({"miss": 1.0}, "miss must be < 1 for k3"),
+    ({"t_star": 11.0}, "t_star must be within"),
+    ({"tf": 1.0, "ts": 1.0}, "need 0 < 2 ts <= tf"),
+    ({"direction": np.zeros(6)}, "direction must be non-zero"),
+    ({"direction": np.ones(5)}, "direction"),
+    ({"span": 0.0}, "span"),
+])
+def test_line_through_refuses(kwargs, match):
+    arm = singav.load("puma560")
+    args = {"q_singular": Q_WRIST_PUMA, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        line_through(arm, **args)
