@@ -228,7 +228,8 @@ def closed_loop(
         if tf is not None:
             raise ValueError("tf applies to a twist callback only; a path has its own duration")
         t, ref = _reference(path, dt)
-        dt = float(t[1] - t[0]) if len(t) > 1 else DT
+        if dt is None:  # a line at the default step, a sampled path at its own
+            dt = DT if isinstance(path, StraightLine) else float(t[1] - t[0])
     elif callable(path):
         if tf is None:
             raise ValueError("tf (s) is required with a twist callback")
