@@ -259,3 +259,14 @@ def test_line_through_refuses(kwargs, match):
     args = {"q_singular": Q_WRIST_PUMA, **kwargs}
     with pytest.raises(ValueError, match=match):
         line_through(arm, **args)
+
+
+def test_line_through_a_stretched_elbow_ends_there():
+    arm = singav.load("puma560")
+    q = kinematics.with_factors(arm.dh, Q_WRIST_PUMA + np.r_[0, 0, 0, 0, 0.5, 0], k2=0.0)
+    sl = line_through(arm, q)
+    assert sl.factor == 1 and sl.t_star == 10.0  # the workspace boundary: the line ends at q*
+    assert np.abs(sl.line.at(10.0).position[0] - arm.fk(q).translation).max() < 1e-12
+    _, Q, k = _tracked_factor(arm, sl, dt=1e-2)
+    assert abs(k[-1]) < 1e-9 and np.all(np.abs(k[:-1]) > 0.0)
+    assert np.all(np.diff(np.abs(k)) < 0.0)  # arrives from inside, straight to the boundary

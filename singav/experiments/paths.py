@@ -9,10 +9,12 @@ Miss distance, in the unit of that factor (eq. (14) for the PUMA pattern):
 
 * k1 (shoulder, m): the wrist centre's distance term from axis 1;
 * k2 (elbow, m): the elbow's distance from the stretched (or folded) configuration, along the
-  lever hypot(a3, d4);
+  lever hypot(a3, d4); the stretched elbow bounds the workspace, so by default such a line ends
+  there (t* = tf), arriving along the singular direction from inside;
 * k3 (wrist, 1): sin θ5 = |z4 × z6|, the sine of the angle between axes 4 and 6.
 
-``miss`` is the minimum of |k| along the line. The line is moved off fk(q*) along the arm's
+(URDF arms: the same factors of their family, in ``arm.family.factor_units``.) ``miss`` is
+the minimum of |k| along the line. The line is moved off fk(q*) along the arm's
 singular direction at q* (the tool twist direction the Jacobian loses there, its last left
 singular vector), by the amount that makes min |k| equal ``miss`` to a relative 1e-8 (secant
 steps on that amount; the minimum found by a grid and golden-section search near t*).
@@ -105,7 +107,7 @@ def _min_abs_factor(arm: Arm, line: StraightLine, s_star: float, q_star: Array, 
         q = arm.ik_nearest(pin.SE3(kinematics.rotation_zyx(x[:3]), x[3:]), q_ref)
         return abs(float(arm.factors(q)[j])), q
 
-    grid = np.linspace(-half, half, 2 * n + 1) + s_star
+    grid = np.clip(np.linspace(-half, half, 2 * n + 1) + s_star, 0.0, 1.0)
     vals = np.empty(len(grid))
     qs: list[Array] = [q_star] * len(grid)
     vals[n], qs[n] = k_at(grid[n], q_star)
@@ -143,11 +145,14 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
         direction: the pose-coordinate displacement x_e - x_0 over the whole line (rad, m;
             eq. (4) order alpha, beta, gamma, Px, Py, Pz). Default: the tool motion of a
             joint motion of ``span`` rad along the gradient of the vanishing factor (to first
-            order at q*), so the line crosses the singularity transversally.
+            order at q*), so the line crosses the singularity transversally; for k2 the
+            singular direction times ``span`` times the lever (the family's sizing ``L``), the
+            line ending at q*. A shoulder singularity of an arm with an offset d3 ≠ 0 is the
+            cylinder r = |d3| about axis 1: give a direction tangent to it.
         miss: min |k| wanted along the line, in the factor's unit (module docstring); 0 for a
             line through fk(q*). Must be < 1 for k3.
         tf, ts: duration and acceleration time (s) of the trapezoid (0 < 2 ts ≤ tf).
-        t_star: time (s) of the passage, in [0, tf]; default tf / 2.
+        t_star: time (s) of the passage, in [0, tf]; default tf / 2 (tf for k2).
         span: size (rad) of the default direction's joint motion.
 
     Returns:
@@ -171,11 +176,28 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
         raise ValueError(f"miss must be < 1 for k3 = sin th5, got {miss!r}")
     span = _validate.positive(span, "span")
     trapezoid(0.0, tf, ts)  # validates tf, ts
-    t_star = 0.5 * float(tf) if t_star is None else float(t_star)
+    boundary = j == 1 and direction is None  # the elbow: a workspace boundary, the line ends
+    if t_star is None:
+        t_star = float(tf) if boundary else 0.5 * float(tf)
+    t_star = float(t_star)
     if not (math.isfinite(t_star) and 0.0 <= t_star <= tf):
         raise ValueError(f"t_star must be within [0, tf] = [0, {tf}], got {t_star!r}")
     s_star = float(trapezoid(np.array([t_star]), tf, ts).s[0])
-    if direction is None:
+    if boundary:  # arrive along the lost direction u (radial at a stretched elbow)
+        u = np.linalg.svd(arm.jacobian(q))[0][:, 5]
+        _pose_jacobian(arm, q)  # refuses the Euler-angle singularity
+        E = kinematics.euler_rate_matrix(kinematics.euler_zyx(arm.fk(q).rotation))
+        D = span * arm.family.sizing(arm).L * np.r_[np.linalg.solve(E, u[3:]), u[:3]]
+        x_s = pose_coordinates(arm.fk(q))
+        for sign in (1.0, -1.0):  # the side the workspace is on
+            ln = _line(x_s, sign * D, s_star, tf, ts)
+            try:
+                _walk(arm, ln, s_star, 0.0, q, 20)
+            except UnreachablePose:
+                continue
+            D = sign * D
+            break
+    elif direction is None:
         g = _factor_gradient(arm, q, j)
         ng = float(np.linalg.norm(g))
         if ng == 0.0:
@@ -191,6 +213,10 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
     line, q_line = _line(x_star, D, s_star, tf, ts), q
     if miss > 0.0:
         u = np.linalg.svd(arm.jacobian(q))[0][:, 5]  # the lost tool twist direction [v; w]
+        try:  # its sign: the side the workspace is on (either side for a wrist or shoulder)
+            arm.ik_nearest(pin.exp6(pin.Motion(miss * u)) * T_star, q)
+        except UnreachablePose:
+            u = -u
 
         def shifted(delta: float) -> tuple[StraightLine, Array]:
             X = pin.exp6(pin.Motion(delta * u)) * T_star
