@@ -46,7 +46,7 @@ BASELINES: dict[str, Callable[[Arm], VelocitySolver]] = {
 }
 
 
-def solver_factories(params: str | DampingParams = "paper") -> dict[str, SolverFactory]:
+def solver_factories(params: str | DampingParams = "default") -> dict[str, SolverFactory]:
     """Every solver by registry name: the separation variants with the damping ``params`` (a
     preset name or :class:`~singav.DampingParams`), then the baselines."""
     out: dict[str, SolverFactory] = {
@@ -78,9 +78,10 @@ def _as_names(names_: str | Iterable[str] | None) -> list[str] | None:
 
 
 def solvers(arm: Arm, names: str | Iterable[str] | None = None,
-            params: str | DampingParams = "paper") -> dict[str, VelocitySolver]:
+            params: str | DampingParams = "default") -> dict[str, VelocitySolver]:
     """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
-    separation solvers use the damping ``params`` (default: the "paper" preset).
+    separation solvers use the damping ``params`` (default: the per-robot "default" preset;
+    "paper" for the paper's own numbers).
 
     Raises:
         ValueError: for an unknown solver name, listing the known ones, or an ``arm`` that is

@@ -72,7 +72,10 @@ class SeparationSolver:
         arm: an :class:`~singav.Arm`; its family provides the separated inverse (the DH closed
             form in frames {3}/{5}, or the coordinate-free form of a URDF arm).
         reciprocal: "exact" (1/k: the paper's direct inverse), "dr" or "edr" (eq. 22).
-        params: damping preset name ("paper", "default") or :class:`DampingParams`.
+        params: damping preset name or :class:`DampingParams`. The default ``"default"`` is
+            singav's per-robot preset (λ0 = ε/2, ε sized from the arm's velocity limits;
+            docs/defaults.md), the one to use on a real robot; ``"paper"`` is the paper's own
+            numbers (λ0 = 10 ε3 at the wrist), used to reproduce its figures.
         variant: "paper" (the paper's frame-{3} elbow formula) or "direction" (elbow error
             confined to the forearm direction), as the arm's family offers them.
 
@@ -88,7 +91,7 @@ class SeparationSolver:
     bench_calls = 20000
     nominal_call_us = 1.0
 
-    def __init__(self, arm: Arm, reciprocal: str = "edr", params: str | DampingParams = "paper",
+    def __init__(self, arm: Arm, reciprocal: str = "edr", params: str | DampingParams = "default",
                  variant: str = "paper") -> None:
         if not isinstance(arm, Arm):
             raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")

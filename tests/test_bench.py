@@ -48,7 +48,7 @@ def test_batch_equals_single_near_singular(arm, kind, variant):
     rng = np.random.default_rng(20)
     Q = _near_singular_rows(arm, rng)
     TW = rng.normal(size=Q.shape) * rng.choice([1e-3, 1.0, 1e3], size=(len(Q), 1))
-    s = SeparationSolver(arm, kind, variant=variant)
+    s = SeparationSolver(arm, kind, variant=variant, params="paper")
     if kind == "exact":  # drop the rows at which the exact reciprocal raises
         ok = [i for i in range(len(Q)) if np.all(np.abs(arm.factors(Q[i])) > 1e-12)]
         Q, TW = Q[ok], TW[ok]
@@ -64,7 +64,7 @@ def test_batch_equals_single_near_singular(arm, kind, variant):
 
 def test_fast_path_accepts_other_layouts(paper6r):
     """Strided, read-only, int and list inputs give the same rates as the plain arrays."""
-    s = SeparationSolver(paper6r, "edr")
+    s = SeparationSolver(paper6r, "edr", params="paper")
     rng = np.random.default_rng(21)
     q = configuration_with_factors(paper6r, rng, k3=0.01)
     tw = rng.normal(size=6)
@@ -145,7 +145,7 @@ def test_read_only_install_compiles_and_caches(tmp_path, paper6r):
     site = _read_only_copy(tmp_path)
     home = tmp_path / "home"
     home.mkdir()
-    s = SeparationSolver(paper6r, "edr")
+    s = SeparationSolver(paper6r, "edr", params="paper")
     rng = np.random.default_rng(22)
     Q = np.vstack([paper6r.random_configurations(20, rng),
                    [singular_configuration(paper6r, "k1k2k3", rng)]])

@@ -29,7 +29,7 @@ def window():
     q_start = track_ik(arm, line.at(np.linspace(0.0, 13.4, 13401)), sc.q0)[-1]
     traj = line.at(np.linspace(13.4, 17.4, 4001))
     Q = track_ik(arm, traj, q_start)
-    sv = solvers(arm, NAMES)
+    sv = solvers(arm, NAMES, params="paper")
     return sc, arm, line, q_start, traj, Q, sv, {n: along_path(s, traj, Q) for n, s in sv.items()}
 
 
@@ -72,7 +72,7 @@ def test_damped_within_rate_bound(window):
 def test_edr_continuous_jumps_shrink_with_the_step(window):
     """Quartering dt quarters EDR's largest sample-to-sample jump across the near miss."""
     sc, arm, line, q_start, *_ = window
-    s = solvers(arm, ["sep-edr"])["sep-edr"]
+    s = solvers(arm, ["sep-edr"], params="paper")["sep-edr"]
     j = []
     for dt in (1e-3, 2.5e-4):
         traj = line.at(np.arange(13.4, 17.4 + dt / 2, dt))

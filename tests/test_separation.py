@@ -46,7 +46,7 @@ def test_exact_equals_linear_solve(arm):
 def test_outside_regions_identical_to_exact(arm, kind, variant):
     rng = np.random.default_rng(1)
     exact = SeparationSolver(arm, "exact", variant=variant)
-    damped = SeparationSolver(arm, kind, variant=variant)
+    damped = SeparationSolver(arm, kind, variant=variant, params="paper")
     for q in arm.random_configurations(500, rng):
         if _outside(arm, q):
             tw = rng.normal(size=6)
@@ -87,7 +87,7 @@ def _edge_configuration(arm, rng, i, eps, side):
 @pytest.mark.parametrize("i", [0, 1, 2])
 def test_continuous_across_region_edge(arm, kind, i):
     rng = np.random.default_rng(3)
-    s = SeparationSolver(arm, kind)
+    s = SeparationSolver(arm, kind, params="paper")
     eps = PAPER.eps[i]
     for _ in range(20):
         tw = rng.normal(size=6)
@@ -132,7 +132,7 @@ _ARMS = {n: singav.load(n) for n in ("paper6r", "puma560")}
 @given(case=near_singular(), kind=st.sampled_from(KINDS), variant=st.sampled_from(VARIANTS))
 def test_rates_within_derived_bound(case, kind, variant):
     arm, q, tw = case
-    s = SeparationSolver(arm, kind, variant=variant)
+    s = SeparationSolver(arm, kind, variant=variant, params="paper")
     qd = s.joint_velocity(q, tw)
     assert np.all(np.abs(qd) <= s.rate_bound(tw) * (1 + 1e-12) + 1e-300)
 
@@ -168,7 +168,7 @@ def _off(e, *dirs):
 @pytest.mark.parametrize("kind", KINDS)
 def test_wrist_error_only_along_x5(arm, kind):
     rng = np.random.default_rng(4)
-    s = SeparationSolver(arm, kind)
+    s = SeparationSolver(arm, kind, params="paper")
     for _ in range(200):
         q = _only_inside(arm, rng, 2)
         tw = rng.normal(size=6)
@@ -182,7 +182,7 @@ def test_wrist_error_only_along_x5(arm, kind):
 @pytest.mark.parametrize("kind", KINDS)
 def test_shoulder_error_only_along_z3(arm, kind):
     rng = np.random.default_rng(5)
-    s = SeparationSolver(arm, kind)
+    s = SeparationSolver(arm, kind, params="paper")
     for _ in range(200):
         q = _only_inside(arm, rng, 0)
         tw = rng.normal(size=6)
@@ -195,8 +195,8 @@ def test_shoulder_error_only_along_z3(arm, kind):
 @pytest.mark.parametrize("kind", KINDS)
 def test_elbow_error_in_plane_paper_and_along_forearm_direction(arm, kind):
     rng = np.random.default_rng(6)
-    paper = SeparationSolver(arm, kind, variant="paper")
-    direction = SeparationSolver(arm, kind, variant="direction")
+    paper = SeparationSolver(arm, kind, variant="paper", params="paper")
+    direction = SeparationSolver(arm, kind, variant="direction", params="paper")
     differs = 0
     for _ in range(200):
         q = _only_inside(arm, rng, 1)
@@ -220,8 +220,8 @@ def test_direction_variant_loses_less_speed(arm):
     """Confining the elbow error to one direction never enlarges it (same damping)."""
     rng = np.random.default_rng(7)
     for kind in KINDS:
-        paper = SeparationSolver(arm, kind, variant="paper")
-        direction = SeparationSolver(arm, kind, variant="direction")
+        paper = SeparationSolver(arm, kind, variant="paper", params="paper")
+        direction = SeparationSolver(arm, kind, variant="direction", params="paper")
         for _ in range(200):
             q = _only_inside(arm, rng, 1)
             tw = rng.normal(size=6)
@@ -232,7 +232,7 @@ def test_direction_variant_loses_less_speed(arm):
 
 def test_solve_diagnostics(paper6r):
     rng = np.random.default_rng(8)
-    s = SeparationSolver(paper6r, "edr")
+    s = SeparationSolver(paper6r, "edr", params="paper")
     q = _only_inside(paper6r, rng, 2)
     tw = rng.normal(size=6)
     r = s.solve(q, tw)
@@ -250,7 +250,7 @@ def test_batch_equals_single(arm):
     TW = rng.normal(size=Q.shape)
     for kind in KINDS:
         for variant in VARIANTS:
-            s = SeparationSolver(arm, kind, variant=variant)
+            s = SeparationSolver(arm, kind, variant=variant, params="paper")
             B = s.joint_velocity(Q, TW)
             assert B.shape == Q.shape
             for i in range(len(Q)):
@@ -260,7 +260,7 @@ def test_batch_equals_single(arm):
 
 
 def test_accepts_lists(paper6r):
-    s = SeparationSolver(paper6r, "edr")
+    s = SeparationSolver(paper6r, "edr", params="paper")
     q = [0.3, -0.8, 0.6, 0.4, 0.7, -0.2]
     tw = [0.1, 0, 0, 0, 0, 0.1]
     assert np.array_equal(s.joint_velocity(q, tw), s.joint_velocity(np.array(q), np.array(tw)))
@@ -269,7 +269,7 @@ def test_accepts_lists(paper6r):
 @pytest.mark.parametrize("bad", [np.zeros(5), np.zeros((6, 2)), np.full(6, np.nan),
                                  np.array([0, 0, 0, np.inf, 0, 0]), np.zeros((3, 6))])
 def test_bad_input(paper6r, bad):
-    s = SeparationSolver(paper6r, "edr")
+    s = SeparationSolver(paper6r, "edr", params="paper")
     with pytest.raises(ValueError):
         s.joint_velocity(bad, np.zeros(6))
     with pytest.raises(ValueError):
@@ -291,6 +291,20 @@ def test_satisfies_protocol(paper6r):
     assert isinstance(SeparationSolver(paper6r), singav.VelocitySolver)
 
 
+@pytest.mark.parametrize("name", ["paper6r", "puma560"])
+def test_default_damping_is_the_per_robot_preset(name):
+    """Without ``params`` every entry point uses the robot-sized "default" preset, not the
+    paper's numbers; ``params=`` still selects the paper's."""
+    arm = singav.load(name)
+    want = preset("default", arm)
+    assert want != preset("paper")
+    for s in (SeparationSolver(arm), SeparationSolver(arm, "edr"),
+              singav.solvers(arm, ["sep-edr"])["sep-edr"],
+              singav.solvers(arm, ["sep-dr-dir"])["sep-dr-dir"]):
+        assert s.params == want
+    assert singav.solvers(arm, ["sep-edr"], params="paper")["sep-edr"].params.name == "paper"
+
+
 # ------------------------------------------------------------------------ coordinate-free form
 @pytest.mark.parametrize("name", ["paper6r", "puma560"])
 def test_coordinate_free_form_agrees_with_closed_form(name):
@@ -304,8 +318,8 @@ def test_coordinate_free_form_agrees_with_closed_form(name):
         assert np.allclose(cf_arm.factors(q), dh_arm.factors(q), atol=1e-12)
     for kind in ("exact", "dr", "edr"):
         for variant in VARIANTS:
-            a = SeparationSolver(dh_arm, kind, variant=variant)
-            b = SeparationSolver(cf_arm, kind, variant=variant)
+            a = SeparationSolver(dh_arm, kind, variant=variant, params="paper")
+            b = SeparationSolver(cf_arm, kind, variant=variant, params="paper")
             for j, q in enumerate(Q[:300] if kind == "exact" else Q):
                 tw = rng.normal(size=6)
                 ra, rb = a.joint_velocity(q, tw), b.joint_velocity(q, tw)
@@ -354,5 +368,5 @@ def test_jaco2_damped_finite_at_wrist_singularity():
     q[4] = 0.5 * (a + b)
     assert abs(arm.factors(q)[2]) < 1e-12
     for kind in KINDS:
-        qd = SeparationSolver(arm, kind).joint_velocity(q, rng.normal(size=6))
+        qd = SeparationSolver(arm, kind, params="paper").joint_velocity(q, rng.normal(size=6))
         assert np.all(np.isfinite(qd))

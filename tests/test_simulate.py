@@ -27,7 +27,7 @@ def test_limit_rates_scales_uniformly():
 
 def test_closed_loop_tracks_and_is_deterministic(short):
     arm, line, q0 = short
-    s = SeparationSolver(arm, "edr")
+    s = SeparationSolver(arm, "edr", params="paper")
     a = closed_loop(s, line, q0, noise=(1e-4, 1e-4), seed=3)
     b = closed_loop(s, line, q0, noise=(1e-4, 1e-4), seed=3)
     assert a.failed_at is None and np.array_equal(a.Q, b.Q)

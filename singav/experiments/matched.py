@@ -58,7 +58,7 @@ def matched_table(scenario: str = "paper", reference: str = "sep-edr") -> dict[s
     arm = sc.arm()
     traj, Q = sc.track(arm)
     J = np.array([arm.jacobian(q) for q in Q])
-    ref = build_solvers(arm, [reference])[reference]
+    ref = build_solvers(arm, [reference], params="paper")[reference]
     out: dict[str, Any] = {"scenario": scenario, "reference": reference, "windows": {}}
     for wname, ((t0, t1), kind) in WINDOWS.items():
         sl = slice(int(np.searchsorted(traj.t, t0)), int(np.searchsorted(traj.t, t1)))
