@@ -7,9 +7,10 @@ import json
 import numpy as np
 import pytest
 from singav.baselines.registry import solvers
+from test_plots import check_png
 
+from singav.experiments import load_runs, scenarios
 from singav.experiments import runner as experiment
-from singav.experiments import scenarios
 from singav.experiments.simulate import along_path
 from singav.experiments.trajectory import track_ik
 from singav.params import preset
@@ -74,7 +75,8 @@ def test_direct_wrist_crossing_of_the_reconstructed_path_is_smooth(res):
 
 
 def test_damped_rates_within_derived_bound(res):
-    sv = solvers(scenarios.get("paper").arm(), ["sep-dr", "sep-edr", "sep-edr-dir"])
+    sv = solvers(scenarios.get("paper").arm(), ["sep-dr", "sep-edr", "sep-edr-dir"],
+                 params="paper")
     tw = scenarios.get("paper").trajectory().twist
     for n, s in sv.items():
         QD = res.path_runs[n].QD
@@ -91,7 +93,7 @@ def test_damped_jumps_shrink_with_the_step_while_the_direct_jump_does_not():
     line = sc.line()
     traj0 = line.at(np.linspace(0.0, 2.9, 2901))
     q_start = track_ik(arm, traj0, sc.q0)[-1]
-    sv = solvers(arm, TRIO)
+    sv = solvers(arm, TRIO, params="paper")
     ratios = {}
     for name, s in sv.items():
         j = []
@@ -137,8 +139,70 @@ def test_summary_is_finite_json_with_required_fields(res, tmp_path):
     assert len(d["q0"]) == 6 and {"boundary_touch_s", "wrist_cross_s"} <= set(d["events"])
     for name in TRIO:
         assert {"along_path", "closed_loop"} <= set(d["methods"][name])
-    for f in ("fig2_error_coefficient.png", "fig3_singular_factors.png", "fig4_joint_rates.png",
-              "fig6_closed_loop_rates.png", "fig7_tracking_errors.png", "comparison.md",
-              "comparison.csv", "fig4_baselines_joint_rates.png"):
+    for f in ("comparison.md", "comparison.csv"):
         assert (tmp_path / f).stat().st_size > 300
+    for f in ("fig2_error_coefficient", "fig3_singular_factors", "fig4_joint_rates",
+              "fig6_closed_loop_rates", "fig7_tracking_errors", "fig4_baselines_joint_rates",
+              "fig6_baselines_closed_loop_rates", "fig7_baselines_tracking_errors"):
+        check_png(tmp_path / f"{f}.png")
     assert "| sep-edr |" in (tmp_path / "comparison.md").read_text()
+    assert d["damping"]["preset"] == "paper"  # the paper's figures keep the paper's preset
+
+
+def test_runs_npz_round_trip(res, tmp_path):
+    """runs.npz holds every run's time series; load_runs gives back the same arrays."""
+    path = experiment.write_runs(res, tmp_path / "runs.npz")
+    back = load_runs(path)
+    assert np.array_equal(back.t, res.t) and np.array_equal(back.q_ref, res.Q_ref)
+    assert back.meta["scenario"] == "paper" and back.meta["damping"]["preset"] == "paper"
+    for name, r in res.path_runs.items():
+        b = back.runs["along_path"][name]
+        assert set(b) == set(experiment.RUN_KEYS)
+        assert np.array_equal(b["qd"], r.QD, equal_nan=True)
+        assert np.array_equal(b["failed"], r.failed)
+        assert np.array_equal(b["factors"], res.K_ref)
+    for name, r in res.loop_runs.items():
+        b = back.runs["closed_loop"][name]
+        for key, want in (("q", r.Q), ("qd", r.QD), ("lin_err", r.pos_err),
+                          ("ang_err", r.ori_err)):
+            assert np.array_equal(b[key], want, equal_nan=True), (name, key)
+    arm = scenarios.get("paper").arm()
+    b = back.runs["closed_loop"]["sep-edr"]
+    i = len(res.t) // 3
+    assert np.allclose(b["factors"][i], arm.factors(b["q"][i]), rtol=0, atol=1e-15)
+    lam = b["damping"]
+    inside = np.abs(b["factors"]) <= EPS
+    assert np.all(lam[~inside] == 0) and np.all(lam[inside] > 0)
+    assert np.all(np.isnan(back.runs["closed_loop"]["dls"]["damping"]))
+    # along the path the twist error is |J q̇ − ẋ|: zero outside the regions for EDR
+    out = ~_inside(res).any(axis=1)
+    assert np.nanmax(back.runs["along_path"]["sep-edr"]["lin_err"][out]) < 1e-12
+    with pytest.raises(ValueError, match="path"):
+        load_runs(tmp_path / "nope.npz")
+    np.savez(tmp_path / "other.npz", t=res.t)
+    with pytest.raises(ValueError, match="path"):
+        load_runs(tmp_path / "other.npz")
+
+
+def test_closed_loop_direct_elbow_branch_switch_is_found(res):
+    """The direct inverse crosses k2 = 0 at the boundary touch in closed loop and stays on the
+    other elbow branch (docs/reproduction.md); the separated DR and EDR keep the branch."""
+    sw = experiment.branch_switches(res)
+    assert not {"sep-dr", "sep-edr", "sep-edr-dir"} & set(sw)
+    (te, text), = sw["sep-exact"]
+    assert abs(te - 3.30) <= 0.02 and "elbow" in text and "k2 < 0" in text
+
+
+def test_nearmiss_wrist_peaks_direct_spikes_and_edr_within_bound(tmp_path):
+    """paper-nearmiss (paper preset, along the path): the direct inverse's peak |q̇4|, |q̇6| are
+    at least 10x EDR's and hundreds of times the path's nominal rate; DR and EDR stay within
+    rate_bound() at every sample."""
+    nm = experiment.run("paper-nearmiss", ["sep-exact", "sep-dr", "sep-edr"], progress=False,
+                        modes=("along_path",))
+    peaks = experiment.wrist_peaks(load_runs(experiment.write_runs(nm, tmp_path / "r.npz")))
+    d, e = peaks["sep-exact"], peaks["sep-edr"]
+    for j in ("4", "6"):
+        assert d[f"peak_qd{j}_rad_s"] >= 10 * e[f"peak_qd{j}_rad_s"]
+        assert d[f"peak_qd{j}_over_nominal"] > 100
+    for n in ("sep-dr", "sep-edr"):
+        assert peaks[n]["within_rate_bound"] and peaks[n]["max_share_of_rate_bound"] <= 1.0

@@ -21,6 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from singav import reciprocals as R
 from singav.arms.catalogue import load
 from singav.baselines.registry import solvers as build_solvers
 from singav.experiments import metrics, plots, scenarios
@@ -143,7 +144,7 @@ def run(scenario: str = "paper", solver_names: list[str] | None = None, *,
     stages["reference_path_s"] = time.perf_counter() - t0
     params = preset("paper")
     eps = params.eps
-    solvers = build_solvers(arm, solver_names)
+    solvers = build_solvers(arm, solver_names, params="paper")  # the paper's figures
     loop_kw = {**LOOP, **(loop or {})}
     # slowest solvers first, closed loop before path, so that the pool ends together
     tasks = sorted(((n, mode) for n in solvers for mode in modes),
@@ -264,43 +265,88 @@ def table_rows(summary: dict[str, Any]) -> list[list[str]]:
     return rows
 
 
+def branch_switches(res: Results, eps=PAPER_EPS) -> dict[str, list[tuple[float, str]]]:
+    """Closed-loop runs that leave the reference path's arm branch: per run, the first time
+    (s) where the run's k1 or k2 crosses zero before taking the opposite sign to the reference
+    path's while both lie outside the region (|k| > ε), with a text for the figures; factors
+    sampled every 10 ms. The reference branch is the
+    one the path's closed-form IK keeps (``Q_ref``)."""
+    arm = load(res.summary["robot"])
+    out: dict[str, list[tuple[float, str]]] = {}
+    for name, r in res.loop_runs.items():
+        n = r.n_ok
+        idx = np.arange(0, n, 10)
+        K = np.array([arm.factors(q) for q in r.Q[idx]])
+        Kr = res.K_ref[idx]
+        for i, (part, label) in enumerate((("shoulder", "k1"), ("elbow", "k2"))):
+            far = (np.abs(K[:, i]) > eps[i]) & (np.abs(Kr[:, i]) > eps[i])
+            flip = far & (np.sign(K[:, i]) != np.sign(Kr[:, i]))
+            if flip.any():
+                f = int(np.argmax(flip))
+                # the switch itself: the run's last sign change of k before it
+                ch = np.flatnonzero(np.diff(np.sign(K[:f + 1, i])) != 0)
+                te = float(r.t[idx[ch[-1] + 1]]) if ch.size else float(r.t[idx[f]])
+                sign = "<" if K[f, i] < 0 else ">"
+                out.setdefault(name, []).append(
+                    (te, f"crosses {label} = 0 at {te:.2f} s onto the other {part} branch "
+                         f"({label} {sign} 0 after; closed loop)"))
+    return out
+
+
+def write_figures(res: Results, out: Path) -> list[Path]:
+    """The paper's figures (2, 3, 4, 6, 7) of the paper's three methods, and Figs. 4, 6, 7 of
+    the other solvers, into ``out``; the damping preset of the run shades the regions."""
+    out = Path(out)
+    s = res.summary
+    params = preset(s["damping"]["preset"], load(s["robot"]))
+    eps = params.eps
+    t, K = res.t, res.K_ref
+    arm = load(s["robot"])
+    name = s["scenario"]["name"]
+    tag = f"scenario {name!r}, preset {params.name!r}"
+    written = [plots.fig2_error_coefficient(params, out / "fig2_error_coefficient.png"),
+               plots.fig3_singular_factors(t, K, params, out / "fig3_singular_factors.png",
+                                           s["events"])]
+    trio = [n for n in PAPER_TRIO if n in res.path_runs]
+    others = [n for n in res.path_runs if n not in trio]
+    clip = _clip(res, trio)
+    notes = branch_switches(res, eps)
+    path_fail = {n: [float(x) for x in r.failed_times] for n, r in res.path_runs.items()}
+    loop_fail = {n: [r.failed_at] for n, r in res.loop_runs.items() if r.failed_at is not None}
+    for names, suffix, what, off in ((trio, "", "", 0.1),
+                                     (others, "_baselines", " — other methods", 0.0)):
+        if not names:
+            continue
+        written.append(plots.joint_rate_panels(
+            t, {n: res.path_runs[n].QD for n in names}, K, eps,
+            out / f"fig4{suffix}_joint_rates.png",
+            f"Fig. 4 — joint rates along the reference path{what} ({tag})", offset=off,
+            clip=clip, qd_max=arm.qd_max, failures=path_fail))
+        looped = [n for n in names if n in res.loop_runs]
+        if not looped:
+            continue
+        written.append(plots.joint_rate_panels(
+            t, {n: res.loop_runs[n].QD for n in looped}, K, eps,
+            out / f"fig6{suffix}_closed_loop_rates.png",
+            f"Fig. 6 — closed-loop joint rates{what} ({tag})", offset=off, clip=clip,
+            qd_max=arm.qd_max, failures=loop_fail,
+            notes={n: v for n, v in notes.items() if n in names}))
+        written.append(plots.tracking_error_panels(
+            t, {n: (res.loop_runs[n].pos_err, res.loop_runs[n].ori_err) for n in looped}, K,
+            eps, out / f"fig7{suffix}_tracking_errors.png",
+            f"Fig. 7 — closed-loop tracking errors{what} ({tag})", failures=loop_fail,
+            notes={n: v for n, v in notes.items() if n in names},
+            abort=tuple(s["closed_loop_settings"]["diverge"])))
+    return written
+
+
 def write_outputs(res: Results, out: Path) -> dict:
-    """Write summary.json, comparison.md/.csv and the figures into ``out``."""
+    """Write summary.json, comparison.md/.csv, runs.npz and the figures into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t1 = time.perf_counter()
     s = res.summary
-    params = preset("paper")
-    eps = params.eps
-    t, K = res.t, res.K_ref
-    plots.fig2_error_coefficient(params, out / "fig2_error_coefficient.png")
-    plots.fig3_singular_factors(t, K, params, out / "fig3_singular_factors.png", s["events"])
-    trio = [n for n in PAPER_TRIO if n in res.path_runs]
-    others = [n for n in res.path_runs if n not in trio]
-    clip = _clip(res, trio)
-    if trio:
-        plots.joint_rate_panels(t, {n: res.path_runs[n].QD for n in trio}, K, eps,
-                                out / "fig4_joint_rates.png",
-                                "Fig. 4 — joint rates along the reference path", offset=0.1,
-                                clip=clip)
-        plots.joint_rate_panels(t, {n: res.loop_runs[n].QD for n in trio}, K, eps,
-                                out / "fig6_closed_loop_rates.png",
-                                "Fig. 6 — closed-loop joint rates", clip=clip)
-        plots.tracking_error_panels(t, {n: (res.loop_runs[n].pos_err, res.loop_runs[n].ori_err)
-                                        for n in trio}, K, eps, out / "fig7_tracking_errors.png",
-                                    "Fig. 7 — closed-loop tracking errors")
-    if others:
-        plots.joint_rate_panels(t, {n: res.path_runs[n].QD for n in others}, K, eps,
-                                out / "fig4_baselines_joint_rates.png",
-                                "Joint rates along the reference path — other methods",
-                                clip=clip)
-        plots.joint_rate_panels(t, {n: res.loop_runs[n].QD for n in others}, K, eps,
-                                out / "fig6_baselines_closed_loop_rates.png",
-                                "Closed-loop joint rates — other methods", clip=clip)
-        plots.tracking_error_panels(t, {n: (res.loop_runs[n].pos_err, res.loop_runs[n].ori_err)
-                                        for n in others}, K, eps,
-                                    out / "fig7_baselines_tracking_errors.png",
-                                    "Closed-loop tracking errors — other methods")
+    write_figures(res, out)
     s["stages_s"]["figures_s"] = time.perf_counter() - t1
     header = [c for c, _ in COLUMNS]
     rows = table_rows(s)
@@ -317,8 +363,122 @@ def write_outputs(res: Results, out: Path) -> dict:
         f"{s['closed_loop_settings']['noise']} (m, rad) and velocity limits. '—': not "
         f"applicable (region not entered, or no failure).\n\n"
         + "\n".join(md) + "\n")
+    write_runs(res, out / "runs.npz")
     write_summary(s, out)
     return s
+
+
+# ----------------------------------------------------------------------------- runs.npz
+#: Per-run arrays in ``runs.npz``, stored as ``MODE/SOLVER/KEY`` (MODE: along_path,
+#: closed_loop); see :func:`write_runs`.
+RUN_KEYS = ("q", "qd", "factors", "damping", "lin_err", "ang_err", "failed")
+
+
+def _damping_of(summary: dict[str, Any], name: str, K: Array) -> Array:
+    """λ_i(k_i) (m, m, 1) of a separation solver at the factors K (eq. 23, reconstructed);
+    NaN for a solver without a separated damping (the baselines, the exact inverse)."""
+    d = summary["methods"].get(name, {}).get("parameters", {}).get("damping")
+    if not d or summary["methods"][name]["parameters"].get("reciprocal") == "exact":
+        return np.full(K.shape, np.nan)
+    return np.column_stack([R.schedule(K[:, i], d["eps"][i], d["lam0"][i]) for i in range(3)])
+
+
+def write_runs(res: Results, path: Path) -> Path:
+    """Every run's time series as one compressed ``.npz`` (load it with :func:`load_runs`).
+
+    Keys: ``t`` (N,) s; ``q_ref`` (N, 6) rad, the reference path's configurations;
+    ``factors_ref`` (N, 3) its singular factors k1, k2 (m), k3 (1); ``meta``, a JSON string
+    (scenario, robot, damping preset with ε and λ0, closed-loop settings, solver names); and
+    per solver and mode ``MODE/SOLVER/KEY`` with MODE ``along_path`` or ``closed_loop``:
+
+    - ``q`` (N, 6) rad (closed loop only; along the path the configurations are ``q_ref``);
+    - ``qd`` (N, 6) rad/s, NaN where the solver failed (closed loop: after the failure);
+    - ``factors`` (N, 3) k1, k2 (m), k3 (1) at ``q`` (closed loop only; along the path
+      ``factors_ref``);
+    - ``damping`` (N, 3) λ1, λ2 (m), λ3 (1) of the separation solvers' schedule at those
+      factors (eq. 23, reconstructed; 0 outside the regions), NaN for the other solvers;
+    - ``lin_err`` (N,) m/s and ``ang_err`` (N,) rad/s along the path: |J q̇ − ẋ|, linear and
+      angular parts; in closed loop the pose errors, m and rad;
+    - ``failed`` (N,) bool, the samples where the solver failed (closed loop: from the
+      failure on).
+
+    :func:`load_runs` fills the along-path ``q`` and ``factors`` from the reference, so every
+    run has every key of :data:`RUN_KEYS`.
+    """
+    s = res.summary
+    arm = load(s["robot"])
+    sc = scenarios.get(s["scenario"]["name"])
+    tw = sc.trajectory().twist
+    data: dict[str, Any] = {"t": res.t, "q_ref": res.Q_ref, "factors_ref": res.K_ref}
+    J = None
+    for name, r in res.path_runs.items():
+        if J is None:
+            J = np.array([arm.jacobian(q) for q in res.Q_ref])
+        e = np.einsum("nij,nj->ni", J, np.nan_to_num(r.QD)) - tw
+        lin, ang = np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)
+        lin[r.failed], ang[r.failed] = np.nan, np.nan
+        _put(data, "along_path", name, None, r.QD, None,
+             _damping_of(s, name, res.K_ref), lin, ang, r.failed)
+    for name, r in res.loop_runs.items():
+        K = np.full((len(r.t), 3), np.nan)
+        K[:r.n_ok] = [arm.factors(q) for q in r.Q[:r.n_ok]]
+        failed = np.zeros(len(r.t), bool)
+        failed[r.n_ok:] = True
+        _put(data, "closed_loop", name, r.Q, r.QD, K, _damping_of(s, name, K), r.pos_err,
+             r.ori_err, failed)
+    meta = {"scenario": s["scenario"]["name"], "robot": s["robot"], "damping": s["damping"],
+            "closed_loop_settings": s["closed_loop_settings"],
+            "along_path": list(res.path_runs), "closed_loop": list(res.loop_runs),
+            "keys": list(RUN_KEYS)}
+    data["meta"] = np.array(json.dumps(meta))
+    np.savez_compressed(path, **data)
+    return Path(path)
+
+
+def _put(data, mode, name, q, qd, K, lam, lin, ang, failed) -> None:
+    for key, v in zip(RUN_KEYS, (q, qd, K, lam, lin, ang, failed), strict=True):
+        if v is not None:
+            data[f"{mode}/{name}/{key}"] = np.asarray(v)
+
+
+class StoredRuns(NamedTuple):
+    """``runs.npz`` loaded back: ``t`` (N,) s, ``q_ref`` (N, 6) rad, ``factors_ref`` (N, 3),
+    ``meta`` (dict) and ``runs[mode][solver][key]`` (arrays, keys :data:`RUN_KEYS`)."""
+
+    t: Array
+    q_ref: Array
+    factors_ref: Array
+    meta: dict[str, Any]
+    runs: dict[str, dict[str, dict[str, np.ndarray]]]
+
+
+def load_runs(path: str | Path) -> StoredRuns:
+    """Load a ``runs.npz`` written by ``singav reproduce`` / ``singav compare``
+    (:func:`write_runs`).
+
+    Raises:
+        ValueError: if ``path`` is not such a file (no ``meta``, or a run's key missing).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"path must be an existing runs.npz file, got {str(path)!r}")
+    with np.load(path, allow_pickle=False) as z:
+        files = set(z.files)
+        if not {"t", "q_ref", "factors_ref", "meta"} <= files:
+            raise ValueError(f"path {str(path)!r} is not a runs.npz of singav (keys missing)")
+        meta = json.loads(str(z["meta"]))
+        runs: dict[str, dict[str, dict[str, np.ndarray]]] = {}
+        for mode in ("along_path", "closed_loop"):
+            shared = {"q": z["q_ref"], "factors": z["factors_ref"]} if mode == "along_path" \
+                else {}
+            for name in meta[mode]:
+                missing = [k for k in RUN_KEYS if k not in shared
+                           and f"{mode}/{name}/{k}" not in files]
+                if missing:
+                    raise ValueError(f"path {str(path)!r}: {mode}/{name} lacks {missing}")
+                runs.setdefault(mode, {})[name] = {
+                    k: shared[k] if k in shared else z[f"{mode}/{name}/{k}"] for k in RUN_KEYS}
+        return StoredRuns(z["t"], z["q_ref"], z["factors_ref"], meta, runs)
 
 
 def write_summary(s: dict[str, Any], out: Path) -> None:
@@ -335,6 +495,38 @@ def _clip(res: Results, trio) -> float:
               and n != "direct"]
     vals = [np.nanmax(np.abs(Q)) for Q in damped if np.isfinite(Q).any()]
     return 3.0 * max(vals) if vals else 10.0
+
+
+def wrist_peaks(stored: StoredRuns, names=("sep-exact", "direct", "sep-dr", "sep-edr"),
+                ) -> dict[str, Any]:
+    """Peak |q̇4|, |q̇6| (rad/s) along the path of each solver in ``names``, their ratio to the
+    path's nominal rate (its largest angular speed |ω|, rad/s), and for the damped solvers the
+    largest share of their derived bound ``rate_bound()`` over every sample (≤ 1: within it).
+    ``stored``: :func:`load_runs` of a run (the along-path runs and the damping preset used)."""
+    sc = scenarios.get(stored.meta["scenario"])
+    arm = sc.arm()
+    tw = sc.trajectory().twist
+    nominal = float(np.linalg.norm(tw[:, 3:], axis=1).max())
+    runs = stored.runs.get("along_path", {})
+    out: dict[str, Any] = {"nominal_rate_rad_s": nominal,
+                           "nominal_rate": "largest angular speed |w| of the path's twist"}
+    bound_solvers = build_solvers(arm, [n for n in names if n in runs and n in ("sep-dr",
+                                  "sep-edr", "sep-dr-dir", "sep-edr-dir")],
+                                  params=stored.meta["damping"]["preset"])
+    for n in names:
+        if n not in runs:
+            continue
+        qd = runs[n]["qd"]
+        p4, p6 = float(np.nanmax(np.abs(qd[:, 3]))), float(np.nanmax(np.abs(qd[:, 5])))
+        row = {"peak_qd4_rad_s": p4, "peak_qd6_rad_s": p6, "peak_qd4_over_nominal": p4 / nominal,
+               "peak_qd6_over_nominal": p6 / nominal}
+        if n in bound_solvers:
+            B = np.array([bound_solvers[n].rate_bound(x) for x in tw])
+            share = np.divide(np.abs(qd), B, out=np.zeros_like(B), where=B > 0)
+            row["max_share_of_rate_bound"] = float(np.nanmax(share))
+            row["within_rate_bound"] = bool(np.all(np.abs(qd) <= B))
+        out[n] = row
+    return out
 
 
 def animation_inputs(res: Results, names=PAPER_TRIO):
