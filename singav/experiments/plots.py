@@ -294,7 +294,9 @@ def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, tit
         for n, name in enumerate(runs):
             fl = (failures or {}).get(name, [])
             if fl:
-                yv = [float(np.interp(fl[0], t, np.nan_to_num(np.asarray(runs[name])[:, j])))
+                y = np.asarray(runs[name])[:, j]
+                ok = np.isfinite(y)  # ✕ on the curve: the last valid values around the failure
+                yv = [(float(np.interp(fl[0], t[ok], y[ok])) if ok.any() else 0.0)
                       + n * offset] * len(row)
                 _mark_failures(row, name, {name: fl}, yv, handles)
         for name, evs in (notes or {}).items():
