@@ -98,7 +98,8 @@ def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
     from singav import _formulas, _kernels
     from singav.separation import SeparationSolver
 
-    s = SeparationSolver(arm, kind, variant=variant)
+    # the paper preset: the regions that inside_configuration() and the counts in the README use
+    s = SeparationSolver(arm, kind, variant=variant, params="paper")
     saved: list[tuple[Any, str, Any]] = []
     for mod in (_kernels, _formulas):
         for name, obj in list(vars(mod).items()):

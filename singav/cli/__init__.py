@@ -17,7 +17,8 @@ import sys
 COMMANDS: list[tuple[str, str, str]] = [
     ("robots", "robots", "list the known robots and their singular factors at a pose"),
     ("reproduce", "reproduce",
-     "run the paper's scenario for every solver: summary.json, figures, comparison table"),
+     "run the paper's scenario and its wrist near miss for every solver (paper preset): "
+     "summary.json, figures, comparison tables, runs.npz"),
     ("compare", "compare", "run a stored scenario for every (or some) solver(s)"),
     ("stats", "stats", "every solver along seeded random lines through singular configurations"),
     ("defaults", "defaults",
