@@ -150,7 +150,10 @@ def _legend(fig, handles: list, ncol: int = 4) -> None:
         if h.get_label() not in seen:
             seen.add(h.get_label())
             hs.append(h)
-    fig.legend(handles=hs, loc="outside lower center", ncol=ncol, fontsize=8, frameon=False)
+    longest = max([len(h.get_label()) for h in hs] + [1])
+    fit = int(fig.get_figwidth() / (0.075 * longest + 0.6))  # columns that fit at 8 pt
+    fig.legend(handles=hs, loc="outside lower center", ncol=max(1, min(ncol, fit)), fontsize=8,
+               frameon=False)
 
 
 def _floor_ylim(ax, floor: float) -> None:

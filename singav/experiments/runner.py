@@ -288,8 +288,8 @@ def branch_switches(res: Results, eps=PAPER_EPS) -> dict[str, list[tuple[float, 
                 te = float(r.t[idx[ch[-1] + 1]]) if ch.size else float(r.t[idx[f]])
                 sign = "<" if K[f, i] < 0 else ">"
                 out.setdefault(name, []).append(
-                    (te, f"crosses {label} = 0 at {te:.2f} s onto the other {part} branch "
-                         f"({label} {sign} 0 after; closed loop)"))
+                    (te, f"crosses {label} = 0 at {te:.2f} s, other {part} branch "
+                         f"({label} {sign} 0)"))
     return out
 
 
