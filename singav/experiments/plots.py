@@ -328,12 +328,17 @@ def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, tit
                     k = int(np.nanargmax(np.abs(y)))
                     for ax in row:
                         lo, hi = ax.get_ylim()
-                        if ax.get_xlim()[0] <= t[k] <= ax.get_xlim()[1]:
-                            ax.annotate(f"{style(name).label}: peak {y[k]:+.3g} rad/s "
-                                        f"at {t[k]:.3f} s (cut)", (t[k], hi if y[k] > 0 else lo),
-                                        xytext=(4, -10 if y[k] > 0 else 4),
-                                        textcoords="offset points", fontsize=7,
-                                        color=style(name).color)
+                        x0, x1 = ax.get_xlim()
+                        if x0 <= t[k] <= x1:
+                            right = t[k] > x0 + 0.35 * (x1 - x0)
+                            ann = ax.annotate(
+                                f"{style(name).label}:\npeak {y[k]:+.3g} rad/s\nat {t[k]:.3f} s "
+                                "(cut)", (t[k], hi if y[k] > 0 else lo),
+                                xytext=(-4 if right else 4, -4 if y[k] > 0 else 4),
+                                textcoords="offset points", fontsize=7, color=style(name).color,
+                                ha="right" if right else "left",
+                                va="top" if y[k] > 0 else "bottom")
+                            ann.set_in_layout(False)
         if qd_max is not None:
             lim = float(np.asarray(qd_max)[j])
             lo, hi = row[0].get_ylim()

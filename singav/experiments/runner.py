@@ -309,7 +309,6 @@ def write_figures(res: Results, out: Path) -> list[Path]:
                                            s["events"])]
     trio = [n for n in PAPER_TRIO if n in res.path_runs]
     others = [n for n in res.path_runs if n not in trio]
-    clip = _clip(res, trio)
     notes = branch_switches(res, eps)
     path_fail = {n: [float(x) for x in r.failed_times] for n, r in res.path_runs.items()}
     loop_fail = {n: [r.failed_at] for n, r in res.loop_runs.items() if r.failed_at is not None}
@@ -317,6 +316,7 @@ def write_figures(res: Results, out: Path) -> list[Path]:
                                      (others, "_baselines", " — other methods", 0.0)):
         if not names:
             continue
+        clip = _clip(res, names)
         written.append(plots.joint_rate_panels(
             t, {n: res.path_runs[n].QD for n in names}, K, eps,
             out / f"fig4{suffix}_joint_rates.png",
@@ -488,11 +488,12 @@ def write_summary(s: dict[str, Any], out: Path) -> None:
     (Path(out) / "summary.json").write_text(json.dumps(s, indent=2, ensure_ascii=False) + "\n")
 
 
-def _clip(res: Results, trio) -> float:
-    """Plot range (rad/s): 3x the largest rate of the damped methods, so that the direct
-    inverse's spikes leave the frame visibly instead of flattening the other curves."""
-    damped = [res.path_runs[n].QD for n in res.path_runs if n != "sep-exact"
-              and n != "direct"]
+def _clip(res: Results, names) -> float:
+    """Plot range (rad/s) of a figure of ``names``: 3x the largest rate along the path of its
+    damped methods, so that the direct inverse's spikes leave the frame visibly instead of
+    flattening the other curves."""
+    damped = [res.path_runs[n].QD for n in names if n in res.path_runs
+              and n not in ("sep-exact", "direct")]
     vals = [np.nanmax(np.abs(Q)) for Q in damped if np.isfinite(Q).any()]
     return 3.0 * max(vals) if vals else 10.0
 
