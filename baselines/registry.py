@@ -46,7 +46,7 @@ BASELINES: dict[str, Callable[[Arm], VelocitySolver]] = {
 }
 
 
-def solver_factories(params: str | DampingParams = "paper") -> dict[str, SolverFactory]:
+def solver_factories(params: str | DampingParams = "default") -> dict[str, SolverFactory]:
     """Every solver by registry name: the separation variants with the damping ``params`` (a
     preset name or :class:`~singav.DampingParams`), then the baselines."""
     out: dict[str, SolverFactory] = {
@@ -66,6 +66,15 @@ def offered(arm: Arm, name: str) -> bool:
         return True
     reciprocal, variant = SEPARATION[name]
     return reciprocal == "exact" or variant in arm.family.variants
+
+
+def paper_trio(arm: Arm) -> tuple[str, str, str]:
+    """The paper's three methods (direct inversion, DR, EDR; its Fig. 4) for ``arm``: the
+    registry names of the exact, DR and EDR separation solvers in the first variant the arm's
+    family offers (PUMA: ``sep-exact``, ``sep-dr``, ``sep-edr``; UR: the ``-dir`` forms)."""
+    variant = arm.family.variants[0]
+    pick = [n for n, (r, v) in SEPARATION.items() if r != "exact" and v == variant]
+    return ("sep-exact", *pick)
 
 
 def names() -> list[str]:
@@ -89,11 +98,12 @@ def _as_names(names_: str | Iterable[str] | None) -> list[str] | None:
 
 
 def solvers(arm: Arm, names: str | Iterable[str] | None = None,
-            params: str | DampingParams = "paper") -> dict[str, VelocitySolver]:
+            params: str | DampingParams = "default") -> dict[str, VelocitySolver]:
     """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
-    separation solvers use the damping ``params`` (default: the "paper" preset). Without
-    ``names``, only the separation variants the arm's family offers (:func:`offered`; UR arms:
-    ``sep-exact``, ``sep-dr-dir``, ``sep-edr-dir``).
+    separation solvers use the damping ``params`` (default: the per-robot "default" preset;
+    "paper" for the paper's own numbers). Without ``names``, only the separation variants the
+    arm's family offers (:func:`offered`; UR arms: ``sep-exact``, ``sep-dr-dir``,
+    ``sep-edr-dir``).
 
     Raises:
         ValueError: for an unknown solver name, listing the known ones, or an ``arm`` that is

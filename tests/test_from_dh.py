@@ -63,7 +63,7 @@ def test_default_urdf_location_and_limits():
     np.testing.assert_array_equal(arm.q_min, -np.ones(6))
     with pytest.raises(ValueError, match=r"joint 1 has no velocity limit.*qd_max="):
         singav.SeparationSolver(arm, "edr", params="default")
-    assert singav.SeparationSolver(arm, "edr").params.name == "paper"
+    assert singav.SeparationSolver(arm, "edr", params="paper").params.name == "paper"
 
 
 @pytest.mark.parametrize("dh,match", [

@@ -264,11 +264,16 @@ class Output:
             old_own = set(read_manifest(self.out))
             (self.out / MANIFEST).unlink(missing_ok=True)  # incomplete until the new manifest
             for name in new:
-                os.replace(self._tmp / name, self.out / name)
+                target = self.out / name
+                if target.is_dir() and not target.is_symlink():  # a folder singav wrote
+                    shutil.rmtree(target)
+                os.replace(self._tmp / name, target)
             for name in old_own - set(new):
                 p = self.out / name
                 if p.is_file() or p.is_symlink():
                     p.unlink()
+                elif p.is_dir():
+                    shutil.rmtree(p, ignore_errors=True)
             _write_manifest(self.out, new, self.command)
         self.files = [self.shown / n for n in new]
 

@@ -89,37 +89,35 @@ def compact_table(summary: dict[str, Any]) -> str:
 
 
 def _wrap(text: str) -> str:
+    """``text`` wrapped to the terminal width."""
     return textwrap.fill(text, WIDTH, subsequent_indent="  ", break_on_hyphens=False)
 
 
-def run_scenario(scenario: Any, args: argparse.Namespace, out: Path, command: str) -> int:
-    """Run ``scenario`` (a name or a Scenario), write its outputs into ``out`` atomically
-    (:class:`singav.cli._output.Output`) and print a compact summary and the files written."""
-    from singav.cli._output import Output, summary_line
+def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
+    """Run scenario ``sc`` for ``args.solvers`` and write its outputs (summary, tables, figures,
+    runs.npz, animation) into ``folder``; the summary."""
+    from singav.experiments import runner
 
-    check_run_names(args)
-    sc = resolve_scenario(scenario) if isinstance(scenario, str) else scenario
-    t0 = time.perf_counter()
-    with Output(out, force=args.force, command=command) as o:
-        from singav.experiments import runner
+    res = runner.run(sc, args.solvers, progress=not args.quiet, workers=args.workers,
+                     loop={"noise": tuple(args.noise), "seed": args.seed}, params=args.params)
+    s = runner.write_outputs(res, folder)
+    if not args.no_animation:
+        t1 = time.perf_counter()
+        try:
+            from singav import viz
+        except ImportError as exc:  # viz is optional at run time
+            print(f"animation skipped: {exc}", file=sys.stderr)
+        else:
+            arm, t, runs, desired = runner.animation_inputs(res)
+            viz.animate(arm, t, runs, desired=desired, epsilon=s["damping"]["eps"],
+                        out=folder / "animation.html")
+        s["stages_s"]["animation_s"] = time.perf_counter() - t1
+        runner.write_summary(s, folder)
+    return s
 
-        res = runner.run(sc, args.solvers, progress=not args.quiet, workers=args.workers,
-                         loop={"noise": tuple(args.noise), "seed": args.seed},
-                         params=args.params)
-        s = runner.write_outputs(res, o.path)
-        if not args.no_animation:
-            t1 = time.perf_counter()
-            try:
-                from singav import viz
-            except ImportError as exc:  # viz is optional at run time
-                print(f"animation skipped: {exc}", file=sys.stderr)
-            else:
-                arm, t, runs, desired = runner.animation_inputs(res)
-                viz.animate(arm, t, runs, desired=desired, epsilon=s["damping"]["eps"],
-                            out=o.path / "animation.html")
-            s["stages_s"]["animation_s"] = time.perf_counter() - t1
-            runner.write_summary(s, o.path)
-    total = time.perf_counter() - t0
+
+def print_report(s: dict[str, Any], out: Path, total: float) -> None:
+    """The terminal report of one scenario run written to ``out``."""
     ev = s["events"]
     crossings = (", ".join(f"{x:.3f} s" for x in ev["wrist_crossings_s"]) or "none",
                  ", ".join(f"{x:.3f} s" for x in ev["shoulder_crossings_s"]) or "none")
@@ -131,5 +129,18 @@ def run_scenario(scenario: Any, args: argparse.Namespace, out: Path, command: st
     print(f"(empty: not applicable; full table in {out / 'comparison.md'})")
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())
     print(_wrap(f"stages: {stages}; total {total:.1f} s"))
+
+
+def run_scenario(scenario: Any, args: argparse.Namespace, out: Path, command: str) -> int:
+    """Run ``scenario`` (a name or a Scenario), write its outputs into ``out`` atomically
+    (:class:`singav.cli._output.Output`) and print a compact summary and the files written."""
+    from singav.cli._output import Output, summary_line
+
+    check_run_names(args)
+    sc = resolve_scenario(scenario) if isinstance(scenario, str) else scenario
+    t0 = time.perf_counter()
+    with Output(out, force=args.force, command=command) as o:
+        s = execute(sc, args, o.path)
+    print_report(s, out, time.perf_counter() - t0)
     print(_wrap(summary_line(o.files)))
     return 0

@@ -11,16 +11,14 @@ from typing import Any
 
 from singav.cli._checks import known, nonneg_float, positive_float
 
-#: The solvers animated unless ``--solvers`` names others.
-DEFAULT_SOLVERS = ["sep-exact", "sep-dr", "sep-edr"]
-
 
 def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     """Scenario and solvers of the closed-loop runs to show."""
     p.add_argument("--scenario", default="paper", metavar="NAME|FILE",
                    help="a stored scenario or a .json/.toml scenario file (docs/scenarios.md)")
-    p.add_argument("--solvers", nargs="+", default=DEFAULT_SOLVERS, metavar="NAME",
-                   help="solvers to animate")
+    p.add_argument("--solvers", nargs="+", default=None, metavar="NAME",
+                   help="solvers to animate (default: the paper's three methods for the "
+                   "scenario's arm: sep-exact sep-dr sep-edr on PUMA arms, the -dir forms on UR)")
 
 
 def add_common_arguments(parser: argparse.ArgumentParser) -> None:
@@ -54,8 +52,10 @@ def check_viz_options(args: argparse.Namespace) -> Any:
 def scenario_runs(args: argparse.Namespace, sc: Any = None) -> tuple[Any, Any, Any, Any]:
     """(arm, t, runs, desired) of the closed-loop runs of ``args.solvers`` on the scenario
     (``sc``, or ``args.scenario`` checked by :func:`check_viz_options`)."""
+    from singav.baselines.registry import paper_trio
     from singav.experiments import runner
 
     sc = check_viz_options(args) if sc is None else sc
-    res = runner.run(sc, args.solvers, modes=("closed_loop",))
-    return runner.animation_inputs(res, args.solvers)
+    names = list(args.solvers or paper_trio(sc.arm()))
+    res = runner.run(sc, names, modes=("closed_loop",))
+    return runner.animation_inputs(res, names)
