@@ -30,27 +30,32 @@ def _target(name: str, value: float, target: float, higher_is_better: bool) -> d
 
 
 def evaluate_targets(single: dict[str, Any], batch: dict[str, Any],
-                     urdf_arms: list[str] | tuple[str, ...] = ()) -> list[dict[str, Any]]:
+                     urdf_arms: list[str] | tuple[str, ...] = (),
+                     edr: dict[str, str] | None = None) -> list[dict[str, Any]]:
     """The targets with pass/miss and margin; ``urdf_arms`` (arms read from a URDF) get their
-    own: single call ≤ 2 µs and ≤ 1.5x paper6r's, batch (N ≥ 1e5) ≥ 5 M/s."""
+    own: single call ≤ 2 µs and ≤ 1.5x paper6r's, batch (N ≥ 1e5) ≥ 5 M/s. ``edr``: the
+    registry name of each arm's EDR solver (default ``sep-edr``; UR arms: ``sep-edr-dir``)."""
+    edr = edr or {}
     ref = single[REFERENCE][SEP]["median_us"]
     big = [r["configs_per_s"] for arm, rs in batch.items() if arm not in urdf_arms
            for r in rs if r["n"] >= 10**5]
     out = [_target(f"{SEP} median per call, {REFERENCE} (µs)", ref, TARGETS["single_us"],
                    False)]
     for arm, rs in single.items():
-        out.append(_target(f"DLS-SVD / {SEP}, {arm}", rs["dls"]["median_us"]
-                           / rs[SEP]["median_us"], TARGETS["vs_dls"], True))
-        out.append(_target(f"CasADi QP / {SEP}, {arm}", rs["qp"]["median_us"]
-                           / rs[SEP]["median_us"], TARGETS["vs_qp"], True))
+        e = edr.get(arm, SEP)
+        out.append(_target(f"DLS-SVD / {e}, {arm}", rs["dls"]["median_us"]
+                           / rs[e]["median_us"], TARGETS["vs_dls"], True))
+        out.append(_target(f"CasADi QP / {e}, {arm}", rs["qp"]["median_us"]
+                           / rs[e]["median_us"], TARGETS["vs_qp"], True))
     if big:
         out.append(_target("batch N >= 1e5, slowest DH arm (M configurations/s)",
                            min(big) / 1e6, TARGETS["batch_mps"], True))
     for arm in urdf_arms:
-        sep = single[arm][SEP]["median_us"]
-        out.append(_target(f"{SEP} median per call, {arm} (URDF; µs)", sep,
+        e = edr.get(arm, SEP)
+        sep = single[arm][e]["median_us"]
+        out.append(_target(f"{e} median per call, {arm} (URDF; µs)", sep,
                            TARGETS["single_us"], False))
-        out.append(_target(f"{SEP} {arm} / {REFERENCE}, same run", sep / ref,
+        out.append(_target(f"{e} {arm} / {SEP} {REFERENCE}, same run", sep / ref,
                            TARGETS["urdf_vs_paper6r"], False))
         rates = [r["configs_per_s"] for r in batch[arm] if r["n"] >= 10**5]
         if rates:
@@ -72,18 +77,22 @@ def format_report(r: dict[str, Any]) -> str:
                                   for a, x in r.get("arms", {}).items()), "",
              f"single call joint_velocity(q, twist), µs per call (timer overhead "
              f"{r['timer_overhead_ns']:.0f} ns subtracted; calls: {r['calls']})"]
-    names = list(next(iter(r["single"].values())))
+    names = list(dict.fromkeys(n for rs in r["single"].values() for n in rs))
     head = f"{'solver':12}" + "".join(f" | {a + ' med':>12} {'p95':>8} {'t/tdls':>6}"
                                      for a in r["single"])
     lines += [head, "-" * len(head)]
     for n in names:
         row = f"{n:12}"
         for a in r["single"]:
-            x = r["single"][a][n]
+            x = r["single"][a].get(n)
+            if x is None:  # not offered by this arm's family
+                row += f" | {'—':>12} {'':8} {'':6}"
+                continue
             fail = f" ({x['failures']} failed)" if x["failures"] else ""
             row += f" | {x['median_us']:12.2f} {x['p95_us']:8.2f} {x['ratio_to_dls']:6.3f}{fail}"
         lines.append(row)
-    lines += ["", f"batch {SEP}.joint_velocity(Q, TW), one core "
+    lines += ["", "batch of each arm's EDR solver (sep-edr; UR: sep-edr-dir), "
+              "joint_velocity(Q, TW), one core "
               f"({BYTES_JOINT_VELOCITY} B/configuration: q, twist in, rates out; "
               f"{BYTES_WITH_DIAGNOSTICS} B with the diagnostics array of solve()); best of the "
               "repeats (median in parentheses), memory of inputs + outputs"]

@@ -27,6 +27,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from singav.baselines.registry import paper_trio
 from singav.bench.constants import ARMS, BATCH_N, QUICK_FRACTION, REFERENCE
 from singav.bench.flops import bench_flops
 from singav.bench.report import NOTE, evaluate_targets
@@ -83,7 +84,8 @@ def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
     result["timer_overhead_ns"] = overhead
     arms = bench_arms(robots, urdf, tool)
     result["arms"] = {name: {"family": arm.family.name, "urdf": arm.dh is None,
-                             "kernel": _kernel_name(arm)} for name, arm in arms.items()}
+                             "kernel": _kernel_name(arm), "edr": paper_trio(arm)[2]}
+                      for name, arm in arms.items()}
     single, batch = {}, {}
     for name, arm in arms.items():
         Q, TW = inputs(arm, 1000, seed)
@@ -96,7 +98,8 @@ def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
                        if arm.dh is not None}
     result["jit"] = bench_jit() if jit else None
     result["targets"] = evaluate_targets(
-        single, batch, [n for n, a in arms.items() if a.dh is None])
+        single, batch, [n for n, a in arms.items() if a.dh is None],
+        {n: x["edr"] for n, x in result["arms"].items()})
     result["wall_s"] = time.perf_counter() - t_start
     return result
 

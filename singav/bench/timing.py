@@ -99,7 +99,7 @@ def bench_single(arm: Any, Q: np.ndarray, TW: np.ndarray, calls: dict[str, Any],
     from singav.baselines.registry import solvers
 
     out = {}
-    for name, s in solvers(arm).items():
+    for name, s in solvers(arm, params="paper").items():
         n = calls["calls"] or max(30, round(s.bench_calls * calls["scale"]))
         out[name] = time_calls(s, Q, TW, n, max(50, n // 20), overhead_ns)
     ref = out["dls"]["median_us"]
@@ -118,7 +118,7 @@ def bench_batch(arm: Any, sizes: tuple[int, ...], seed: int, min_time: float = 0
     """
     from singav.separation import SeparationSolver
 
-    s = SeparationSolver(arm, "edr")
+    s = SeparationSolver(arm, "edr", params="paper")  # the arm family's first variant
     Qa, TWa = inputs(arm, max(sizes), seed + 1)
     s.joint_velocity(Qa[:8], TWa[:8])  # compiled before timing
     res = []
