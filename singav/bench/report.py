@@ -55,7 +55,7 @@ def evaluate_targets(single: dict[str, Any], batch: dict[str, Any],
         sep = single[arm][e]["median_us"]
         out.append(_target(f"{e} median per call, {arm} (URDF; µs)", sep,
                            TARGETS["single_us"], False))
-        out.append(_target(f"{e} {arm} / {SEP} {REFERENCE}, same run", sep / ref,
+        out.append(_target(f"{e} {arm} / {REFERENCE}, same run", sep / ref,
                            TARGETS["urdf_vs_paper6r"], False))
         rates = [r["configs_per_s"] for r in batch[arm] if r["n"] >= 10**5]
         if rates:
