@@ -26,9 +26,11 @@ import numpy as np
 from numba import njit
 
 from singav._formulas import EXACT, damping, factors_from_trig, reciprocal
+from singav._trig import BLOCK, block_sincos, sincos
 from singav._validate import ANGLE_MAX, TWIST_MAX
 
 PAPER, DIRECTION = 0, 1  # variants
+_NAN6 = (math.nan, math.nan, math.nan, math.nan, math.nan, math.nan)
 #: |k| below which the exact reciprocal reports a singular configuration (m for k1, k2; 1 for
 #: k3): the rates would exceed 1e12 times the command and carry no correct digit.
 SINGULAR_TOL = 1e-12
@@ -45,6 +47,13 @@ def _within6(x, bound) -> bool:
     """Every |x_i| ≤ bound (False for NaN): finiteness and magnitude in one test."""
     return (abs(x[0]) <= bound and abs(x[1]) <= bound and abs(x[2]) <= bound
             and abs(x[3]) <= bound and abs(x[4]) <= bound and abs(x[5]) <= bound)
+
+
+@njit(cache=True, inline="always")
+def _row(A, i):
+    """Row i of an (N, 6) array as a tuple: the batch loops pass rows in registers, which is
+    about 1.5x faster per row than an array view (a view is a struct built on every row)."""
+    return A[i, 0], A[i, 1], A[i, 2], A[i, 3], A[i, 4], A[i, 5]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -75,25 +84,51 @@ def dh_constants(g, p, kind: int, variant: int) -> np.ndarray:
     return c
 
 
+@njit(cache=True, inline="always")
+def _trig5(q):
+    """(s1, c1, ..., s5, c5) of the first five angles (single calls; the batch loops take them
+    from :func:`singav._trig.block_sincos`)."""
+    s1, c1 = sincos(q[0])
+    s2, c2 = sincos(q[1])
+    s3, c3 = sincos(q[2])
+    s4, c4 = sincos(q[3])
+    s5, c5 = sincos(q[4])
+    return s1, c1, s2, c2, s3, c3, s4, c4, s5, c5
+
+
+@njit(cache=True, inline="always")
+def _block5(S, C, j):
+    """The trig tuple of :func:`_trig5` for row j of a block (:func:`singav._trig.block_sincos`)."""
+    return (S[j], C[j], S[BLOCK + j], C[BLOCK + j], S[2 * BLOCK + j], C[2 * BLOCK + j],
+            S[3 * BLOCK + j], C[3 * BLOCK + j], S[4 * BLOCK + j], C[4 * BLOCK + j])
+
+
 @njit(cache=True, inline="always", error_model="numpy")
-def _dh_rates(q, tw, c, out, diag):
+def _dh_rates(q, tw, c, diag):
+    """Separated joint rates of a DH arm (eqs. 15-21 and 24): input test, then :func:`_dh_core`.
+
+    q (6,) rad, tw (6,) = [v; w] of the tool point in the base frame, c the constants
+    (:data:`C_SIZE`). Returns (status, rates).
+    """
+    if not (_within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX)):
+        return 1, _NAN6
+    return _dh_core(_trig5(q), tw, c, diag)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _dh_core(t, tw, c, diag):
     """Separated joint rates of a DH arm (eqs. 15-21 and 24; docs/derivations.md, sections 1 and 5).
 
     The one formula of the closed form, inlined into the single call and the batch loop.
-    q (6,) rad, tw (6,) = [v; w] of the tool point in the base frame, c the constants
-    (:data:`C_SIZE`: DH lengths (m), p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], kind EXACT/DR/EDR,
-    variant PAPER/DIRECTION).
+    t = (s1, c1, ..., s5, c5) the sines and cosines of the joint angles, tw (6,) = [v; w] of
+    the tool point in the base frame, c the constants (:data:`C_SIZE`: DH lengths (m), p =
+    [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], kind EXACT/DR/EDR, variant PAPER/DIRECTION). Returns
+    (status, rates): 0 ok, 2 non-finite rates.
     """
-    if not (_within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX)):
-        return 1
     a1, a2, a3, d3, d4, d6 = c[0], c[1], c[2], c[3], c[4], c[5]
     kind, variant = int(c[12]), int(c[13])
-    s1, c1 = math.sin(q[0]), math.cos(q[0])
-    s2, c2 = math.sin(q[1]), math.cos(q[1])
-    s3, c3 = math.sin(q[2]), math.cos(q[2])
-    s23, c23 = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3  # angle addition: two trig calls fewer
-    s4, c4 = math.sin(q[3]), math.cos(q[3])
-    s5, c5 = math.sin(q[4]), math.cos(q[4])
+    s1, c1, s2, c2, s3, c3, s4, c4, s5, c5 = t
+    s23, c23 = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3  # angle addition: one sincos fewer
     k1, k2, k3 = factors_from_trig(a1, a2, a3, d4, c2, s3, c3, s23, c23, s5)  # eq. (14)
     # eq. (15): the twist in frame {3}, 3v = 0R3^T v, 0R3 = Rz(th1) Rx(-90°) Rz(th23)
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
@@ -129,15 +164,13 @@ def _dh_rates(q, tw, c, out, diag):
     w5y = -c4 * s5 * wrx + c5 * wry + s4 * s5 * wrz
     w5z = s4 * wrx + c4 * wrz
     thd4 = _rho(kind, k3, c[10], c[11], diag, 2) * w5x
-    out[0] = thd1
-    out[1] = thd2
-    out[2] = thd3
-    out[3] = thd4
-    out[4] = w5z
-    out[5] = w5y - c5 * thd4
-    if not _finite6(out):
-        return 2
-    return 0
+    r = (thd1, thd2, thd3, thd4, w5z, w5y - c5 * thd4)
+    return (0 if _finite6(r) else 2), r
+
+
+@njit(cache=True, inline="always")
+def _put(out, r):
+    out[0], out[1], out[2], out[3], out[4], out[5] = r[0], r[1], r[2], r[3], r[4], r[5]
 
 
 @njit(cache=True, error_model="numpy")
@@ -152,7 +185,9 @@ def separated_dh(q, tw, c, out):
         return 3
     if q.shape[0] != 6 or tw.shape[0] != 6:
         return 3
-    return _dh_rates(q, tw, c, out, c[14:20])
+    st, r = _dh_rates(q, tw, c, c[14:20])
+    _put(out, r)
+    return st
 
 
 @njit(cache=True, error_model="numpy")
@@ -163,11 +198,22 @@ def separated_dh_batch(Q, TW, c, OUT, DIAG):
     when they are not wanted (no N-row array to allocate and fill).
     """
     status = 0
-    full = DIAG.shape[0] == Q.shape[0]
-    for i in range(Q.shape[0]):
-        s = _dh_rates(Q[i], TW[i], c, OUT[i], DIAG[i] if full else DIAG[0])
-        if s != 0 and status == 0:
-            status = s
+    n = Q.shape[0]
+    full = DIAG.shape[0] == n
+    X, S, C = np.zeros(5 * BLOCK), np.empty(5 * BLOCK), np.empty(5 * BLOCK)
+    for i0 in range(0, n, BLOCK):
+        m = min(BLOCK, n - i0)
+        block_sincos(Q, i0, m, 5, c, -1, X, S, C)
+        for j in range(m):
+            i = i0 + j
+            q, tw = _row(Q, i), _row(TW, i)
+            if _within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX):
+                s, r = _dh_core(_block5(S, C, j), tw, c, DIAG[i] if full else DIAG[0])
+            else:
+                s, r = 1, _NAN6
+            _put(OUT[i], r)
+            if s != 0 and status == 0:
+                status = s
     return status
 
 
@@ -282,20 +328,32 @@ def mapped_constants(g, p, kind: int, variant: int, Rb, signs, offsets, e6,
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _mapped_rates(q, tw, c, out, diag):
-    """The DH closed form (:func:`_dh_rates`, unchanged) for a URDF arm identified with a DH
-    table: θ = s q + o, the twist rotated into the DH base frame {0} (and moved to the wrist
-    centre for a tool point off axis 6), the rates multiplied by the signs (singav's own).
+def _mapped_rates(q, tw, c, diag):
+    """Input test, θ = s q + o and its sines and cosines, then :func:`_mapped_core` (single
+    calls; the batch loop takes the sines and cosines from :func:`singav._trig.block_sincos`)."""
+    if not (_within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX)):
+        return 1, _NAN6
+    S, O = _SIGNS, _OFFS
+    s1, c1 = sincos(c[S] * q[0] + c[O])
+    s2, c2 = sincos(c[S + 1] * q[1] + c[O + 1])
+    s3, c3 = sincos(c[S + 2] * q[2] + c[O + 2])
+    s4, c4 = sincos(c[S + 3] * q[3] + c[O + 3])
+    s5, c5 = sincos(c[S + 4] * q[4] + c[O + 4])
+    s6, c6 = sincos(c[S + 5] * q[5] + c[O + 5]) if c[_GENERAL] != 0.0 else (0.0, 1.0)
+    return _mapped_core((s1, c1, s2, c2, s3, c3, s4, c4, s5, c5), s6, c6, tw, c, diag)
 
-    θ and the twist are passed to :func:`_dh_rates` as tuples (kept in registers); its
-    finiteness test of them is that of q and tw (o and R_b are finite: θ and the rotated twist
-    are finite exactly when q and tw are, short of overflow, which is reported alike)."""
-    s = c[_SIGNS:_SIGNS + 6]
-    o = c[_OFFS:_OFFS + 6]
-    th = (s[0] * q[0] + o[0], s[1] * q[1] + o[1], s[2] * q[2] + o[2],
-          s[3] * q[3] + o[3], s[4] * q[4] + o[4], s[5] * q[5] + o[5])
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _mapped_core(t, s6, c6, tw, c, diag):
+    """The DH closed form (:func:`_dh_core`, unchanged) for a URDF arm identified with a DH
+    table (singav's own): θ = s q + o, with t = (sin θ1, cos θ1, ..., sin θ5, cos θ5) and
+    (s6, c6) of θ6 (read only for a tool point off axis 6); the twist rotated into the DH base
+    frame {0} (and moved to the wrist centre for a tool point off axis 6), the rates
+    multiplied by the signs. The entries of c are read in place (a slice is a view built on
+    every row of a batch)."""
+    S, R = _SIGNS, _RB
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
-    r = c[_RB:_RB + 9]
+    r = (c[R], c[R + 1], c[R + 2], c[R + 3], c[R + 4], c[R + 5], c[R + 6], c[R + 7], c[R + 8])
     ux = r[0] * vx + r[3] * vy + r[6] * vz  # R_b^T v
     uy = r[1] * vx + r[4] * vy + r[7] * vz
     uz = r[2] * vx + r[5] * vy + r[8] * vz
@@ -305,27 +363,23 @@ def _mapped_rates(q, tw, c, out, diag):
     if c[_GENERAL] != 0.0:
         # e = 0R6 e6 with 0R6 = Rz(θ1) Rx(-90°) Rz(θ2+θ3) Rx(-90°) Rz(θ4) Rx(90°) Rz(θ5)
         # Rx(-90°) Rz(θ6); then v_w = v - w x e
+        s1, c1, s2, c2, s3, c3, s4, c4, s5, c5 = t
         ex, ey, ez = c[_E6], c[_E6 + 1], c[_E6 + 2]
-        sn, co = math.sin(th[5]), math.cos(th[5])
-        ex, ey = co * ex - sn * ey, sn * ex + co * ey
+        ex, ey = c6 * ex - s6 * ey, s6 * ex + c6 * ey
         ey, ez = ez, -ey  # Rx(-90°)
-        sn, co = math.sin(th[4]), math.cos(th[4])
-        ex, ey = co * ex - sn * ey, sn * ex + co * ey
+        ex, ey = c5 * ex - s5 * ey, s5 * ex + c5 * ey
         ey, ez = -ez, ey  # Rx(90°)
-        sn, co = math.sin(th[3]), math.cos(th[3])
+        ex, ey = c4 * ex - s4 * ey, s4 * ex + c4 * ey
+        ey, ez = ez, -ey  # Rx(-90°)
+        sn, co = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3  # θ2 + θ3
         ex, ey = co * ex - sn * ey, sn * ex + co * ey
         ey, ez = ez, -ey  # Rx(-90°)
-        sn, co = math.sin(th[1] + th[2]), math.cos(th[1] + th[2])
-        ex, ey = co * ex - sn * ey, sn * ex + co * ey
-        ey, ez = ez, -ey  # Rx(-90°)
-        sn, co = math.sin(th[0]), math.cos(th[0])
-        ex, ey = co * ex - sn * ey, sn * ex + co * ey
+        ex, ey = c1 * ex - s1 * ey, s1 * ex + c1 * ey
         cx, cy, cz = _cross(ox, oy, oz, ex, ey, ez)
         ux, uy, uz = ux - cx, uy - cy, uz - cz
-    st = _dh_rates(th, (ux, uy, uz, ox, oy, oz), c, out, diag)
-    for i in range(6):
-        out[i] *= s[i]
-    return st
+    st, r = _dh_core(t, (ux, uy, uz, ox, oy, oz), c, diag)
+    return st, (c[S] * r[0], c[S + 1] * r[1], c[S + 2] * r[2], c[S + 3] * r[3],
+                c[S + 4] * r[4], c[S + 5] * r[5])
 
 
 @njit(cache=True, error_model="numpy")
@@ -340,16 +394,32 @@ def separated_dh_mapped(q, tw, c, out):
         return 3
     if q.shape[0] != 6 or tw.shape[0] != 6:
         return 3
-    return _mapped_rates(q, tw, c, out, c[_MDIAG:MAPPED_SIZE])
+    st, r = _mapped_rates(q, tw, c, c[_MDIAG:MAPPED_SIZE])
+    _put(out, r)
+    return st
 
 
 @njit(cache=True, error_model="numpy")
 def separated_dh_mapped_batch(Q, TW, c, OUT, DIAG):
     """Row-wise :func:`separated_dh_mapped`; returns the first failing row's status (or 0)."""
     status = 0
-    full = DIAG.shape[0] == Q.shape[0]
-    for i in range(Q.shape[0]):
-        s = _mapped_rates(Q[i], TW[i], c, OUT[i], DIAG[i] if full else DIAG[0])
-        if s != 0 and status == 0:
-            status = s
+    n = Q.shape[0]
+    full = DIAG.shape[0] == n
+    X, S, C = np.zeros(6 * BLOCK), np.empty(6 * BLOCK), np.empty(6 * BLOCK)
+    nang = 6 if c[_GENERAL] != 0.0 else 5
+    k6 = 5 * BLOCK
+    for i0 in range(0, n, BLOCK):
+        m = min(BLOCK, n - i0)
+        block_sincos(Q, i0, m, nang, c, _SIGNS, X, S, C)
+        for j in range(m):
+            i = i0 + j
+            q, tw = _row(Q, i), _row(TW, i)
+            if _within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX):
+                s, r = _mapped_core(_block5(S, C, j), S[k6 + j], C[k6 + j], tw, c,
+                                    DIAG[i] if full else DIAG[0])
+            else:
+                s, r = 1, _NAN6
+            _put(OUT[i], r)
+            if s != 0 and status == 0:
+                status = s
     return status

@@ -428,9 +428,16 @@ def test_batch_names_the_bad_row(paper6r, reciprocal):
                 call(Qb, TWb)
 
 
-def test_coordinate_free_batch_names_the_bad_row():
-    jaco2 = singav.load("jaco2")
-    s = SeparationSolver(jaco2, "edr")
+@pytest.mark.parametrize("name", ["jaco2", "ur5"])
+def test_urdf_arm_batch_names_the_bad_row(name):
+    """A bad row in a batch is reported by its index, also after the rows around it (the
+    blocked batch loops of the mapped DH and planar UR kernels: row 3 of 5, row 70 of 130)."""
+    s = SeparationSolver(singav.load(name), "edr")
+    for n, row in ((5, 3), (130, 70)):
+        Q, TW = np.zeros((n, 6)), np.ones((n, 6))
+        Q[row, 1] = 2 * ANGLE_MAX
+        with pytest.raises(ValueError, match=rf"q\[{row}\] \(joint 2\)"):
+            s.joint_velocity(Q, TW)
     Q, TW = np.zeros((5, 6)), np.ones((5, 6))
     Q[3, 1] = 2 * ANGLE_MAX
     with pytest.raises(ValueError, match=r"q\[3\] \(joint 2\)"):

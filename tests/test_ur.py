@@ -338,26 +338,57 @@ def test_ur5_reconstruct_reproduces_stored_poses(name):
 
 
 @pytest.mark.parametrize("name", ARMS)
-def test_compiled_form_equals_kernel_on_chain_geometry(name):
-    """separated_ur (shortened geometry) = ur_cf_rates on the full chain geometry, bit for bit;
-    statuses 1 (non-finite) and 3 (shape) as the DH kernels."""
+def test_chain_form_equals_kernel_on_chain_geometry(name):
+    """separated_ur (shortened chain geometry) = ur_cf_rates on the full chain geometry, bit for
+    bit; statuses 1 (non-finite) and 3 (shape) as the DH kernels."""
     from singav._formulas import EDR
     from singav.arms import ur as U
     from singav.arms._chain import chain_geometry_py
     from singav.arms._ur_kernels import separated_ur_cf
 
     a = arm(name)
-    s = singav.SeparationSolver(a, "edr", WIDE)
+    c = U.ur_constants(a.family._chain(a)[0], WIDE.as_array(), EDR)
     rng = np.random.default_rng(2)
     for q in a.random_configurations(300, rng):
         tw = rng.standard_normal(6)
-        out, diag = np.empty(6), np.empty(6)
-        Z, P, pw, pe = chain_geometry_py(q, s._c[:U.PARAMS])
+        out, diag, ref = np.empty(6), np.empty(6), np.empty(6)
+        Z, P, pw, pe = chain_geometry_py(q, c[:U.PARAMS])
         assert separated_ur_cf(Z, P, pw, pe, tw, WIDE.as_array(), EDR, out, diag) == 0
-        res = s.solve(q, tw)
-        assert np.array_equal(res.qd, out) and np.array_equal(res.factors, diag[:3])
+        assert U.separated_ur(q, tw, c, ref) == 0
+        assert np.array_equal(ref, out) and np.array_equal(c[U.DIAG:U.DIAG + 3], diag[:3])
     out = np.empty(6)
-    assert U.separated_ur(np.full(6, np.nan), np.ones(6), s._c, out) == 1
-    assert U.separated_ur(np.ones(5), np.ones(6), s._c, out) == 3
+    assert U.separated_ur(np.full(6, np.nan), np.ones(6), c, out) == 1
+    assert U.separated_ur(np.ones(5), np.ones(6), c, out) == 3
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_planar_form_serves_and_equals_chain_form(name):
+    """The solver runs the planar form (singav's own arrangement; docs/ur.md, "Planar form");
+    with the same damping it equals the chain's coordinate-free form to 1e-10 relative and its
+    factors to 1e-12, damped and exact, single and batch (batch = single bit for bit);
+    statuses 1 (non-finite, beyond bounds) and 3 (shape)."""
+    from singav._formulas import EDR
+    from singav._validate import ANGLE_MAX
+    from singav.arms import ur as U
+    from singav.arms._ur_kernels import separated_ur_planar, separated_ur_planar_batch
+
+    a = arm(name)
+    s = singav.SeparationSolver(a, "edr", WIDE)
+    assert s._kernel is separated_ur_planar and s._batch_kernel is separated_ur_planar_batch
+    c = U.ur_constants(a.family._chain(a)[0], WIDE.as_array(), EDR)
+    rng = np.random.default_rng(3)
+    Q = a.random_configurations(400, rng)
+    TW = rng.standard_normal((400, 6))
+    res = s.solve(Q, TW)
+    for i, (q, tw) in enumerate(zip(Q, TW, strict=True)):
+        ref = np.empty(6)
+        assert U.separated_ur(q, tw, c, ref) == 0
+        assert np.max(np.abs(res.qd[i] - ref)) <= 1e-10 * np.max(np.abs(ref))
+        assert np.max(np.abs(res.factors[i] - c[U.DIAG:U.DIAG + 3])) <= 1e-12
+        assert np.array_equal(s.joint_velocity(q, tw), res.qd[i])
+    out = np.empty(6)
+    for bad in (np.full(6, np.nan), np.full(6, 2 * ANGLE_MAX)):
+        assert separated_ur_planar(bad, np.ones(6), s._c, out) == 1
+    assert separated_ur_planar(np.ones(5), np.ones(6), s._c, out) == 3
     with pytest.raises(ValueError, match=r"(q|twist).*(must be finite|exceeds)"):
         s.joint_velocity(np.ones(6), np.array([0, 0, np.inf, 0, 0, 0.0]))

@@ -34,8 +34,14 @@ from numba import njit
 
 from singav import _validate
 from singav._formulas import EXACT
-from singav._kernels import _cross, _finite6, _rho, _within6
-from singav._validate import TWIST_MAX
+from singav._kernels import _block5, _cross, _finite6, _put, _rho, _row, _trig5, _within6
+from singav._trig import BLOCK, block_sincos, sincos
+from singav._validate import ANGLE_MAX, TWIST_MAX
+
+
+@njit(cache=True, inline="always")
+def _v3(A, i):
+    return A[i, 0], A[i, 1], A[i, 2]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -56,69 +62,96 @@ def ur_cf_rates(Z, P, pw, pe, tw, p, kind, out, diag):
     Returns:
         0 ok, 1 non-finite twist, 2 non-finite output.
 
+    The formula is :func:`ur_core` (vectors passed as tuples).
+    """
+    a = _v3(Z, 1)
+    f2 = _perp2(_v3(Z, 4), a)
+    nu2 = math.sqrt(_perp2((P[2, 0] - P[1, 0], P[2, 1] - P[1, 1], P[2, 2] - P[1, 2]), a))
+    g2 = _perp2((P[3, 0] - P[2, 0], P[3, 1] - P[2, 1], P[3, 2] - P[2, 2]), a)
+    st, r = ur_core(_v3(Z, 0), a, _v3(Z, 2), _v3(Z, 3), _v3(Z, 4), _v3(Z, 5),
+                    _v3(P, 0), _v3(P, 1), _v3(P, 2), _v3(P, 3), (pw[0], pw[1], pw[2]),
+                    (pe[0], pe[1], pe[2]), tw, p[0], p[1], p[2], p[3], p[4], p[5], kind, diag,
+                    1.0 / math.sqrt(f2), 1.0 / f2, 1.0 / nu2, 1.0 / g2)
+    out[0], out[1], out[2], out[3], out[4], out[5] = r[0], r[1], r[2], r[3], r[4], r[5]
+    return st
+
+
+_NAN6 = (math.nan, math.nan, math.nan, math.nan, math.nan, math.nan)
+
+
+@njit(cache=True, inline="always")
+def _perp2(x, a):
+    """|x - (x·a) a|² for a unit a (3-tuples)."""
+    t = x[0] * a[0] + x[1] * a[1] + x[2] * a[2]
+    y0, y1, y2 = x[0] - t * a[0], x[1] - t * a[1], x[2] - t * a[2]
+    return y0 * y0 + y1 * y1 + y2 * y2
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def ur_core(z1, a, z3, z4, z5, z6, p1, p2, p3, p4, pw, pe, tw, e1, l1, e2, l2, e3, l3, kind,
+            diag, inv_f, inv_f2, inv_u2, inv_g2):
+    """The one formula of the UR separated inverse (singav's extension), on 3-tuples.
+
+    z1, a = z2, z3, z4, z5, z6 the unit joint axes and p1..p4 points on axes 1-4, pw the
+    wrist point, pe the tool point (m), all in one frame (any: the rates and factors do not
+    depend on it), tw = [v; w] of the tool point in that frame (m/s, rad/s), (e_i, l_i) the
+    damping (ε_i, λ0_i) of k_i, kind EXACT/DR/EDR, diag (6,) receives [k1, k2, k3, λ1, λ2, λ3];
+    inv_f = 1/|z5p|, inv_f2 = 1/|z5p|², inv_u2 = 1/|u2| (1/m), inv_g2 = 1/|u3|² (1/m²), constants
+    of the arm (z5 is fixed in link 4 and turns about a with it; u2, u3 are link lengths), so
+    a caller that knows them passes them and the formula divides by nothing else. Returns (status, rates): status 0 ok, 1 twist beyond the accepted bound, 2 non-finite rates.
+
     Steps (docs/ur.md, "Separated inverse"): v_w = v + w × (p_w - p_e);
     q̇1 = (a·v_w) ρ(D1); w_r = w - q̇1 z1; q̇6 = (w_r·n) ρ(D3);
     q̇5 = (w_r·z5p - q̇6 z6·z5p)/|z5p|²; w_a = a·(w_r - q̇5 z5 - q̇6 z6);
     v_o = v_w - q̇1 z1 × (p_w - p1) - w_a a × (p_w - p4);
     q̇2 = s2 (v_o·u3) ρ(D2)/|u2|; q̇3 = s3 (v_o·(a × u3) - s2 q̇2 (u2 + u3)·u3)/|u3|²;
-    q̇4 = s4 (w_a - s2 q̇2 - s3 q̇3). Here s2 = 1 (a = z2).
+    q̇4 = s4 (w_a - s2 q̇2 - s3 q̇3). Here s2 = 1 (a = z2), s_j = sign(z_j·a).
     """
     if not _within6(tw, TWIST_MAX):
-        return 1
+        return 1, _NAN6
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
     # step 0: v_w = v_e + w × (p_w - p_e)
     cx, cy, cz = _cross(wx, wy, wz, pw[0] - pe[0], pw[1] - pe[1], pw[2] - pe[2])
     vx, vy, vz = vx + cx, vy + cy, vz + cz
-    ax, ay, az = Z[1, 0], Z[1, 1], Z[1, 2]
-    z1x, z1y, z1z = Z[0, 0], Z[0, 1], Z[0, 2]
+    ax, ay, az = a[0], a[1], a[2]
+    z1x, z1y, z1z = z1[0], z1[1], z1[2]
     # shoulder: b1 = z1 × (p_w - p1), D1 = a·b1, q̇1 = (a·v_w) ρ(D1)
-    b1x, b1y, b1z = _cross(z1x, z1y, z1z, pw[0] - P[0, 0], pw[1] - P[0, 1], pw[2] - P[0, 2])
+    b1x, b1y, b1z = _cross(z1x, z1y, z1z, pw[0] - p1[0], pw[1] - p1[1], pw[2] - p1[2])
     k1 = -(ax * b1x + ay * b1y + az * b1z)
-    thd1 = -_rho(kind, k1, p[0], p[1], diag, 0) * (ax * vx + ay * vy + az * vz)
+    thd1 = -_rho(kind, k1, e1, l1, diag, 0) * (ax * vx + ay * vy + az * vz)
     # wrist: w_r = w - q̇1 z1; n = a × z5 / |z5p|, D3 = z6·n, q̇6 = (w_r·n) ρ(D3)
     wrx, wry, wrz = wx - thd1 * z1x, wy - thd1 * z1y, wz - thd1 * z1z
-    z5x, z5y, z5z = Z[4, 0], Z[4, 1], Z[4, 2]
-    z6x, z6y, z6z = Z[5, 0], Z[5, 1], Z[5, 2]
+    z5x, z5y, z5z = z5[0], z5[1], z5[2]
+    z6x, z6y, z6z = z6[0], z6[1], z6[2]
     t = ax * z5x + ay * z5y + az * z5z
     fx, fy, fz = z5x - t * ax, z5y - t * ay, z5z - t * az  # z5p
-    f2 = fx * fx + fy * fy + fz * fz
-    f = math.sqrt(f2)
     nx, ny, nz = _cross(ax, ay, az, z5x, z5y, z5z)
-    nx, ny, nz = nx / f, ny / f, nz / f
+    nx, ny, nz = nx * inv_f, ny * inv_f, nz * inv_f
     k3 = -(z6x * nx + z6y * ny + z6z * nz)
-    thd6 = -_rho(kind, k3, p[4], p[5], diag, 2) * (wrx * nx + wry * ny + wrz * nz)
-    thd5 = ((wrx * fx + wry * fy + wrz * fz) - thd6 * (z6x * fx + z6y * fy + z6z * fz)) / f2
+    thd6 = -_rho(kind, k3, e3, l3, diag, 2) * (wrx * nx + wry * ny + wrz * nz)
+    thd5 = ((wrx * fx + wry * fy + wrz * fz) - thd6 * (z6x * fx + z6y * fy + z6z * fz)) * inv_f2
     wa = (ax * wrx + ay * wry + az * wrz) - thd5 * t - thd6 * (ax * z6x + ay * z6y + az * z6z)
     # arm: v_o = v_w - q̇1 b1 - w_a a × (p_w - p4), the velocity left to joints 2, 3, 4
-    ex, ey, ez = _cross(ax, ay, az, pw[0] - P[3, 0], pw[1] - P[3, 1], pw[2] - P[3, 2])
+    ex, ey, ez = _cross(ax, ay, az, pw[0] - p4[0], pw[1] - p4[1], pw[2] - p4[2])
     vox = vx - thd1 * b1x - wa * ex
     voy = vy - thd1 * b1y - wa * ey
     voz = vz - thd1 * b1z - wa * ez
-    ux, uy, uz = P[2, 0] - P[1, 0], P[2, 1] - P[1, 1], P[2, 2] - P[1, 2]
+    ux, uy, uz = p3[0] - p2[0], p3[1] - p2[1], p3[2] - p2[2]
     t = ax * ux + ay * uy + az * uz
     ux, uy, uz = ux - t * ax, uy - t * ay, uz - t * az  # u2
-    gx, gy, gz = P[3, 0] - P[2, 0], P[3, 1] - P[2, 1], P[3, 2] - P[2, 2]
+    gx, gy, gz = p4[0] - p3[0], p4[1] - p3[1], p4[2] - p3[2]
     t = ax * gx + ay * gy + az * gz
     gx, gy, gz = gx - t * ax, gy - t * ay, gz - t * az  # u3
-    nu2 = math.sqrt(ux * ux + uy * uy + uz * uz)
-    g2 = gx * gx + gy * gy + gz * gz
     hx, hy, hz = _cross(ux, uy, uz, gx, gy, gz)
-    k2 = -(ax * hx + ay * hy + az * hz) / nu2
-    thd2 = -_rho(kind, k2, p[2], p[3], diag, 1) / nu2 * (vox * gx + voy * gy + voz * gz)
+    k2 = -(ax * hx + ay * hy + az * hz) * inv_u2
+    thd2 = -_rho(kind, k2, e2, l2, diag, 1) * inv_u2 * (vox * gx + voy * gy + voz * gz)
     hx, hy, hz = _cross(ax, ay, az, gx, gy, gz)  # a × u3
-    s3 = math.copysign(1.0, ax * Z[2, 0] + ay * Z[2, 1] + az * Z[2, 2])
-    s4 = math.copysign(1.0, ax * Z[3, 0] + ay * Z[3, 1] + az * Z[3, 2])
+    s3 = math.copysign(1.0, ax * z3[0] + ay * z3[1] + az * z3[2])
+    s4 = math.copysign(1.0, ax * z4[0] + ay * z4[1] + az * z4[2])
     thd3 = s3 * ((vox * hx + voy * hy + voz * hz)
-                 - thd2 * ((ux + gx) * gx + (uy + gy) * gy + (uz + gz) * gz)) / g2
-    out[0] = thd1
-    out[1] = thd2
-    out[2] = thd3
-    out[3] = s4 * (wa - thd2 - s3 * thd3)
-    out[4] = thd5
-    out[5] = thd6
-    if not _finite6(out):
-        return 2
-    return 0
+                 - thd2 * ((ux + gx) * gx + (uy + gy) * gy + (uz + gz) * gz)) * inv_g2
+    r = (thd1, thd2, thd3, s4 * (wa - thd2 - s3 * thd3), thd5, thd6)
+    return (0 if _finite6(r) else 2), r
 
 
 @njit(cache=True, error_model="numpy")
@@ -163,3 +196,210 @@ def ur_factors(Z: np.ndarray, P: np.ndarray, pw: np.ndarray) -> np.ndarray:
     diag = np.empty(6)
     _ur_factors(Z, P, pw, diag)
     return diag[:3].copy()
+
+
+# ----------------------------------------------------------------------------- planar form
+#: Layout of the constants ``c`` of :func:`separated_ur_planar` (:func:`planar_constants`;
+#: singav's own arrangement of the UR form, docs/ur.md, "Planar form"). The geometry is
+#: written in the *arm-plane frame* W, fixed to link 1: origin on axis 2, W_z = a (the
+#: common direction of axes 2-4), W_x along u2 at q = 0. In W the arm's joints 2-4 turn about
+#: the z axis, so the geometry at q needs only planar rotations; the twist is brought into W by
+#: v_W = M2 Rz(-q1) M1 v. Entries: c[0:9] M1, c[9:18] M2 (row-major), c[18:21] z1 and c[21:24]
+#: a point of axis 1 (in W), c[24] |u2| (m), c[25:27] u3 at q = 0 (x, y in W, m), c[27] s3,
+#: c[28] s4 (= sign(z_j·a)), c[29:32] z5 at q = 0, c[32:35] p_w - p4 at q = 0 (m),
+#: c[35:44] (A, B, C) with z6 = Rz(φ4) (A cos q5 + B sin q5 + C) in W, c[44] 1.0 if the tool
+#: point is on axis 6, c[45] its signed distance from p_w along z6 (m), c[46:55] (A', B', C')
+#: with p_e - p_w = Rz(φ4) Rot(z5, q5) (A' cos q6 + B' sin q6 + C') otherwise, c[55:61] the
+#: damping [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], c[61] the reciprocal kind, c[62:66] the constants
+#: 1/|z5p|, 1/|z5p|², 1/|u2|, 1/|u3|² of :func:`ur_core`, c[66:72] the diagnostics of a single
+#: call (the last six).
+PLANAR_SIZE = 72
+_P_DAMP, _P_KIND, _P_INV, _P_DIAG = 55, 61, 62, 66
+
+
+@njit(cache=True, inline="always")
+def _m3(c, o, x, y, z):
+    """The 3x3 matrix stored row-major at c[o:o+9] times (x, y, z)."""
+    return (c[o] * x + c[o + 1] * y + c[o + 2] * z,
+            c[o + 3] * x + c[o + 4] * y + c[o + 5] * z,
+            c[o + 6] * x + c[o + 7] * y + c[o + 8] * z)
+
+
+@njit(cache=True, inline="always")
+def _rz(s, co, x, y, z):
+    return co * x - s * y, s * x + co * y, z
+
+
+@njit(cache=True, inline="always")
+def _rod(c, o, s, co):
+    """A co + B s + C with (A, B, C) at c[o:o+9]: a constant vector turned about a unit axis."""
+    return (c[o] * co + c[o + 3] * s + c[o + 6],
+            c[o + 1] * co + c[o + 4] * s + c[o + 7],
+            c[o + 2] * co + c[o + 5] * s + c[o + 8])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _planar_rates(q, tw, c, diag):
+    """Input test, the sines and cosines of q, then :func:`_planar_core` (single calls; the
+    batch loop takes them from :func:`singav._trig.block_sincos`)."""
+    if not (_within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX)):
+        return 1, _NAN6
+    s6, c6 = sincos(q[5]) if c[44] == 0.0 else (0.0, 1.0)
+    return _planar_core(_trig5(q), s6, c6, tw, c, diag)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _planar_core(t, s6, c6, tw, c, diag):
+    """UR geometry at q in the arm-plane frame W, then :func:`ur_core` (singav's extension).
+
+    t = (s1, c1, ..., s5, c5) the sines and cosines of q1..q5, (s6, c6) those of q6 (read only
+    for a tool point off axis 6), tw (6,) the tool twist in the base frame, c the constants
+    (:data:`PLANAR_SIZE`)."""
+    s1, c1, s2, c2, s3, c3, s4, c4, s5, c5 = t
+    g3, g4 = c[27], c[28]
+    # φ3 = q2 + s3 q3, φ4 = φ3 + s4 q4 by angle addition (sin(s q) = s sin q)
+    sp3, cp3 = s2 * c3 + c2 * (g3 * s3), c2 * c3 - s2 * (g3 * s3)
+    sp4, cp4 = sp3 * c4 + cp3 * (g4 * s4), cp3 * c4 - sp3 * (g4 * s4)
+    # the twist in W: v_W = M2 Rz(-q1) M1 v
+    x, y, z = _m3(c, 0, tw[0], tw[1], tw[2])
+    vx, vy, vz = _m3(c, 9, c1 * x + s1 * y, c1 * y - s1 * x, z)
+    x, y, z = _m3(c, 0, tw[3], tw[4], tw[5])
+    wx, wy, wz = _m3(c, 9, c1 * x + s1 * y, c1 * y - s1 * x, z)
+    # joints 2-4: points of axes 3 and 4 (a = W_z; axial parts do not enter the rates)
+    u2 = c[24]
+    p3 = (u2 * c2, u2 * s2, 0.0)
+    ux, uy, _ = _rz(sp3, cp3, c[25], c[26], 0.0)
+    p4 = (p3[0] + ux, p3[1] + uy, 0.0)
+    z5 = _rz(sp4, cp4, c[29], c[30], c[31])
+    x, y, z = _rz(sp4, cp4, c[32], c[33], c[34])
+    pw = (p4[0] + x, p4[1] + y, z)
+    x, y, z = _rod(c, 35, s5, c5)
+    z6 = _rz(sp4, cp4, x, y, z)
+    if c[44] != 0.0:
+        e = c[45]
+        pe = (pw[0] + e * z6[0], pw[1] + e * z6[1], pw[2] + e * z6[2])
+    else:
+        dx, dy, dz = _rod(c, 46, s6, c6)
+        k0, k1, k2 = c[29], c[30], c[31]  # Rot(z5_0, q5) by Rodrigues
+        kx, ky, kz = _cross(k0, k1, k2, dx, dy, dz)
+        t = (k0 * dx + k1 * dy + k2 * dz) * (1.0 - c5)
+        x, y, z = _rz(sp4, cp4, dx * c5 + kx * s5 + k0 * t, dy * c5 + ky * s5 + k1 * t,
+                      dz * c5 + kz * s5 + k2 * t)
+        pe = (pw[0] + x, pw[1] + y, pw[2] + z)
+    a = (0.0, 0.0, 1.0)
+    z3 = (0.0, 0.0, g3)
+    z4 = (0.0, 0.0, g4)
+    p = _P_DAMP
+    return ur_core((c[18], c[19], c[20]), a, z3, z4, z5, z6, (c[21], c[22], c[23]),
+                   (0.0, 0.0, 0.0), p3, p4, pw, pe, (vx, vy, vz, wx, wy, wz),
+                   c[p], c[p + 1], c[p + 2], c[p + 3], c[p + 4], c[p + 5], int(c[_P_KIND]),
+                   diag, c[_P_INV], c[_P_INV + 1], c[_P_INV + 2], c[_P_INV + 3])
+
+
+@njit(cache=True, error_model="numpy")
+def separated_ur_planar(q, tw, c, out):
+    """Separated joint rates of a UR-pattern arm in its planar form (singav's extension).
+
+    q (6,) rad, tw (6,) = [v; w] (m/s, rad/s) of the tool point in the base frame, c from
+    :func:`planar_constants` (its last six entries receive the diagnostics [k1, k2, k3, λ1, λ2,
+    λ3]), out (6,) the joint rates (rad/s). Status 0 ok, 1 input beyond the accepted bounds,
+    2 non-finite output, 3 q or tw not a vector of 6 entries (as
+    :func:`singav._kernels.separated_dh`).
+    """
+    if q.ndim != 1 or tw.ndim != 1:
+        return 3
+    if q.shape[0] != 6 or tw.shape[0] != 6:
+        return 3
+    st, r = _planar_rates(q, tw, c, c[_P_DIAG:PLANAR_SIZE])
+    out[0], out[1], out[2], out[3], out[4], out[5] = r[0], r[1], r[2], r[3], r[4], r[5]
+    return st
+
+
+@njit(cache=True, error_model="numpy")
+def separated_ur_planar_batch(Q, TW, c, OUT, DIAG):
+    """Row-wise :func:`separated_ur_planar`; returns the first failing row's status (or 0).
+
+    Q, TW, OUT (N, 6); DIAG (N, 6) receives the diagnostics per row, or (1, 6) as scratch.
+    """
+    status = 0
+    n = Q.shape[0]
+    full = DIAG.shape[0] == n
+    X, S, C = np.zeros(6 * BLOCK), np.empty(6 * BLOCK), np.empty(6 * BLOCK)
+    nang = 5 if c[44] != 0.0 else 6
+    k6 = 5 * BLOCK
+    for i0 in range(0, n, BLOCK):
+        m = min(BLOCK, n - i0)
+        block_sincos(Q, i0, m, nang, c, -1, X, S, C)
+        for j in range(m):
+            i = i0 + j
+            q, tw = _row(Q, i), _row(TW, i)
+            if _within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX):
+                s, r = _planar_core(_block5(S, C, j), S[k6 + j], C[k6 + j], tw, c,
+                                    DIAG[i] if full else DIAG[0])
+            else:
+                s, r = 1, _NAN6
+            _put(OUT[i], r)
+            if s != 0 and status == 0:
+                status = s
+    return status
+
+
+def _unit(x: np.ndarray) -> np.ndarray:
+    return x / np.linalg.norm(x)
+
+
+def planar_constants(Z0: np.ndarray, P0: np.ndarray, pw0: np.ndarray, pe0: np.ndarray,
+                     p: np.ndarray, kind: int) -> np.ndarray:
+    """The constant array of :func:`separated_ur_planar` from the geometry at q = 0.
+
+    Args:
+        Z0, P0: (6, 3) joint axes (positive senses) and points on them at q = 0, base frame (m).
+        pw0, pe0: (3,) the wrist point and the tool point at q = 0 (m).
+        p: (6,) damping [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3].
+        kind: EXACT, DR or EDR.
+
+    The form takes axes 3 and 4 as ±a exactly (a = z2), as the coordinate-free kernel does;
+    the family checks it against that kernel when it builds the form.
+    """
+    Z0, P0 = np.asarray(Z0, float), np.asarray(P0, float)
+    z1, a = Z0[0], Z0[1]
+    e = (P0[2] - P0[1]) - ((P0[2] - P0[1]) @ a) * a
+    u2 = float(np.linalg.norm(e))
+    e = e / u2
+    f = np.cross(a, e)
+    W = np.column_stack([e, f, a])
+    cand = min((e, f, a), key=lambda v: abs(v @ z1))  # x_b: the least parallel to z1
+    xb = _unit(cand - (cand @ z1) * z1)
+    RB = np.column_stack([xb, np.cross(z1, xb), z1])
+    c = np.zeros(PLANAR_SIZE)
+    c[0:9] = RB.T.reshape(9)
+    c[9:18] = (W.T @ RB).reshape(9)
+    o = P0[1]
+    c[18:21] = W.T @ z1
+    c[21:24] = W.T @ (P0[0] - o)
+    c[24] = u2
+    u3 = W.T @ (P0[3] - P0[2])
+    c[25:27] = u3[:2]
+    g3, g4 = math.copysign(1.0, Z0[2] @ a), math.copysign(1.0, Z0[3] @ a)
+    c[27], c[28] = g3, g4
+    k5 = W.T @ Z0[4]
+    c[29:32] = k5
+    c[32:35] = W.T @ (pw0 - o) - np.array([u2 + u3[0], u3[1], 0.0])
+
+    def turned(k: np.ndarray, v: np.ndarray) -> np.ndarray:  # (A, B, C) of Rodrigues
+        C = k * (k @ v)
+        return np.concatenate([v - C, np.cross(k, v), C])
+
+    k6 = W.T @ Z0[5]
+    c[35:44] = turned(k5, k6)
+    d = W.T @ (pe0 - pw0)
+    ed = float(d @ k6)
+    on_axis = float(np.linalg.norm(d - ed * k6)) <= 1e-15 * max(1.0, float(np.linalg.norm(d)))
+    c[44] = 1.0 if on_axis else 0.0
+    c[45] = ed
+    c[46:55] = turned(k6, d)
+    c[_P_DAMP:_P_DAMP + 6] = p
+    c[_P_KIND] = kind
+    f2 = float(k5[0] ** 2 + k5[1] ** 2)  # |z5p|² (W_z = a)
+    c[_P_INV:_P_INV + 4] = [1.0 / math.sqrt(f2), 1.0 / f2, 1.0 / u2, 1.0 / float(u3[0] ** 2 + u3[1] ** 2)]
+    return c

@@ -26,6 +26,7 @@ separated inverse composes the chain's geometry (:func:`_ur_geometry`, the quant
 from __future__ import annotations
 
 import math
+import warnings
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -39,7 +40,13 @@ from singav._kernels import _within6
 from singav._validate import ANGLE_MAX, TWIST_MAX
 from singav.arms import _chain
 from singav.arms._chain import CHAIN_SIZE, TOOL, WRIST, ChainData, _move, _turn
-from singav.arms._ur_kernels import ur_cf_rates, ur_factors
+from singav.arms._ur_kernels import (
+    planar_constants,
+    separated_ur_planar,
+    separated_ur_planar_batch,
+    ur_cf_rates,
+    ur_factors,
+)
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
 from singav.arms.ur_geometry import (
     URGeometry,
@@ -163,6 +170,39 @@ def separated_ur_batch(Q, TW, c, OUT, DIAG_):
 _KINDS = (EXACT, DR, EDR)
 
 
+#: Largest relative difference (max |Δq̇| / max |q̇|) accepted between the planar and the chain
+#: forms in exact mode at well-conditioned configurations.
+PLANAR_TOL = 1e-10
+
+
+def planar_agrees(chain: ChainData, q0_geometry: tuple[Array, Array, Array, Array],
+                  n_random: int = 20, seed: int = 0) -> bool:
+    """The planar form's exact rates and factors equal the chain form's (:data:`PLANAR_TOL`,
+    1e-12) at q = 0 and ``n_random`` random q with cond of the rates' map modest (factors
+    |k_i| > 1e-3 of their unit)."""
+    cp = planar_constants(*q0_geometry, np.zeros(6), EXACT)
+    cc = ur_constants(chain, np.zeros(6), EXACT)
+    rng = np.random.default_rng(seed)
+    out_p, out_c = np.empty(6), np.empty(6)
+    tried = 0
+    while tried < n_random + 1:
+        q = np.zeros(6) if tried == 0 else rng.uniform(-np.pi, np.pi, 6)
+        tw = rng.normal(size=6)
+        sc = separated_ur(q, tw, cc, out_c)
+        sp = separated_ur_planar(q, tw, cp, out_p)
+        kc, kp = cc[DIAG:DIAG + 3], cp[-6:-3]
+        if sc != 0 or np.min(np.abs(kc)) < 1e-3:
+            if tried == 0:
+                tried += 1
+            continue
+        tried += 1
+        if sp != 0 or not np.all(np.abs(kp - kc) <= 1e-12):
+            return False
+        if not np.max(np.abs(out_p - out_c)) <= PLANAR_TOL * np.max(np.abs(out_c)):
+            return False
+    return True
+
+
 def ur_constants(chain: ChainData, p: ArrayLike, kind: int) -> Array:
     """The constant array of :func:`separated_ur` (layout: :data:`C_SIZE` and above).
 
@@ -208,6 +248,8 @@ class URCoordinateFree(ArmFamily):
             raise ValueError(f"pattern must be a URModel, got {type(pattern).__name__}")
         self.pattern = pattern
         self._chains: dict[tuple[int, int], tuple[pin.Model, ChainData, URGeometry]] = {}
+        self._planar: dict[tuple[int, int], bool] = {}
+        self._exact: dict[tuple[int, int], Array] = {}  # planar constants for factors()
 
     @property
     def description(self) -> str:
@@ -259,7 +301,18 @@ class URCoordinateFree(ArmFamily):
         return _chain.chain_jacobian(_validate.angles(q, "q"), self._chain(arm)[0].data)
 
     def factors(self, arm: Arm, q: ArrayLike) -> Array:
-        """[k1 (m), k2 (m), k3 (1)] (module docstring; evaluated by the kernel itself)."""
+        """[k1 (m), k2 (m), k3 (1)] (module docstring), evaluated by the kernel that serves
+        the arm's separated inverse (the planar form, or the chain's where it is refused), so
+        they equal the diagnostics of ``SeparationSolver.solve`` bit for bit."""
+        if self._planar_ok(arm):
+            q = _validate.angles(q, "q")
+            key = (id(arm.model), arm.tool_frame_id)
+            c = self._exact.get(key)
+            if c is None:
+                c = self._exact[key] = planar_constants(*self._q0_geometry(arm), np.zeros(6),
+                                                        EXACT)
+            separated_ur_planar(q, np.zeros(6), c, np.empty(6))
+            return c[-6:-3].copy()
         Z, P, pw, _ = self.geometry(arm, q)
         return ur_factors(Z, P, pw)
 
@@ -272,11 +325,34 @@ class URCoordinateFree(ArmFamily):
         return ur_error_directions(Z, P, pw, pe)
 
     def separated(self, arm: Arm, kind: int, variant: str, p: Array) -> SeparatedForm:
+        """The planar form (:func:`~singav.arms._ur_kernels.separated_ur_planar`), checked at
+        first use against the chain's coordinate-free form; that form where they disagree."""
         if variant not in self.variants:
             raise ValueError(f"variant must be one of {list(self.variants)} for the UR family "
                              f"(its elbow has the direction form only), got {variant!r}")
-        return SeparatedForm(separated_ur, separated_ur_batch,
-                             ur_constants(self._chain(arm)[0], p, kind))
+        chain = self._chain(arm)[0]
+        if self._planar_ok(arm):
+            return SeparatedForm(separated_ur_planar, separated_ur_planar_batch,
+                                 planar_constants(*self._q0_geometry(arm), p, kind))
+        return SeparatedForm(separated_ur, separated_ur_batch, ur_constants(chain, p, kind))
+
+    def _q0_geometry(self, arm: Arm) -> tuple[Array, Array, Array, Array]:
+        return _chain.chain_geometry_py(np.zeros(6), self._chain(arm)[0].data)
+
+    def _planar_ok(self, arm: Arm) -> bool:
+        """Whether the planar form equals the chain's coordinate-free form on this arm: exact
+        rates within :data:`PLANAR_TOL` (relative) and factors within 1e-12 at q = 0 and 20
+        random configurations (the chain itself is checked against Pinocchio to 1e-10)."""
+        key = (id(arm.model), arm.tool_frame_id)
+        ok = self._planar.get(key)
+        if ok is None:
+            ok = planar_agrees(self._chain(arm)[0], self._q0_geometry(arm))
+            if not ok:
+                warnings.warn(f"{arm.name}: the planar UR form disagrees with the chain form "
+                              f"(axes 2-4 not parallel to 1e-10?); using the chain form",
+                              stacklevel=3)
+            self._planar[key] = ok
+        return ok
 
     def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:
         """:func:`~singav.arms.ur_geometry.ur_rate_bound` with the arm's constant geometry."""

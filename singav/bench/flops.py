@@ -70,7 +70,8 @@ class CountingFloat(float):
 
 
 class _CountingMath:
-    """Stand-in for ``math``: sqrt counts as a flop, sin/cos/exp/expm1 as function calls."""
+    """Stand-in for ``math``: sqrt counts as a flop, sin/cos/exp/expm1 as function calls (the
+    kernels' sin-cos pairs come from :func:`singav._trig.sincos`, counted as one call each)."""
 
     def __getattr__(self, name: str) -> Any:
         real = getattr(math, name)
@@ -82,6 +83,15 @@ class _CountingMath:
             r = real(*(float(a) for a in args))
             return CountingFloat(r) if isinstance(r, float) else r
         return f
+
+
+def _counting_sincos(x: float) -> tuple[CountingFloat, CountingFloat]:
+    """:func:`singav._trig.sincos` (compiled) tallied as one function call ``sincos``."""
+    from singav._trig import sincos
+
+    _TALLY.add("sincos")
+    sn, co = sincos(float(x))
+    return CountingFloat(sn), CountingFloat(co)
 
 
 def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
@@ -108,19 +118,21 @@ def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
                 setattr(mod, name, obj.py_func)
         saved.append((mod, "math", mod.math))
         mod.math = _CountingMath()
+    _kernels.sincos = _counting_sincos  # one call, like a C library's sincos (restored below)
     _TALLY.ops = {}
     try:
         c = [CountingFloat(x) for x in s._c]
-        out, diag = [0.0] * 6, [0.0] * 6
-        status = _kernels._dh_rates([CountingFloat(x) for x in q],
-                                    [CountingFloat(x) for x in twist], c, out, diag)
+        diag = [0.0] * 6
+        status, out = _kernels._dh_rates([CountingFloat(x) for x in q],
+                                         [CountingFloat(x) for x in twist], c, diag)
         ops = dict(_TALLY.ops)
     finally:
         for mod, name, obj in saved:
             setattr(mod, name, obj)
     ref = s.joint_velocity(np.asarray(q, float), np.asarray(twist, float))
     flops = sum(ops.get(k, 0) for k in ("add", "sub", "mul", "div", "sqrt"))
-    calls = {k: v for k, v in ops.items() if k in ("sin", "cos", "exp", "expm1", "log")}
+    calls = {k: v for k, v in ops.items()
+             if k in ("sin", "cos", "sincos", "exp", "expm1", "log")}
     return {"status": int(status), "flops": flops, "ops": ops, "function_calls": calls,
             "function_calls_total": sum(calls.values()), "factors": [float(x) for x in diag[:3]],
             "active": [bool(x > 0) for x in diag[3:]],
