@@ -7,14 +7,16 @@ argument reduction and two short polynomials (about 3 ns per pair in a loop, whi
 can vectorise), written out so numba inlines it.
 
 Method (the textbook one, as in fdlibm): n = round(x·2/π); r = x - n·π/2 with π/2 split into
-three parts of 33, 33 and 53 bits (Cody-Waite), so that n·(part) is exact for |n| < 2^20, i.e.
-|x| ≤ 1.6e6 rad, which covers :data:`singav._validate.ANGLE_MAX` (1e6 rad); then the minimax
+four parts, three of 33 bits and a tail (Cody-Waite), so that n·(part) is exact for |n| < 2^20,
+i.e. |x| ≤ 1.6e6 rad, which covers :data:`singav._validate.ANGLE_MAX` (1e6 rad); then the minimax
 polynomials of fdlibm's ``__kernel_sin`` / ``__kernel_cos`` on |r| ≤ π/4 and the quadrant n mod 4.
 
-Accuracy (``tests/test_trig.py``, 2·10^6 random angles per range up to 1e6 rad and the multiples
-of π/2): |error| ≤ 2.3e-16 absolute against ``numpy.sin`` / ``numpy.cos``, within 2 units in the
-last place of the result. sincos(±0) = (±0, 1); a non-finite x gives NaN (the kernels test
-their inputs before).
+Accuracy (``tests/test_trig.py``: 4·10^5 random angles per range up to 1e6 rad, and the
+multiples of π/2 up to 1e6 rad with their neighbours): |error| ≤ 2.3e-16 absolute against
+``numpy.sin`` / ``numpy.cos``, within 2 units in the last place of the result (also where the
+result is tiny, beside multiples of π/2). sincos(±0) = (0, 1) (the sign of a zero sine is not
+kept); a non-finite x gives a non-finite result (the kernels test their inputs before), an x
+beyond :data:`SINCOS_MAX` a wrong one.
 """
 
 from __future__ import annotations
@@ -23,10 +25,12 @@ import math
 
 from numba import njit
 
-# π/2 = _PIO2_1 + _PIO2_2 + _PIO2_3 (+ 8.5e-32); the first two have 33 significant bits
+# π/2 = _PIO2_1 + _PIO2_2 + _PIO2_3 + _PIO2_3T (fdlibm's split); the first three have 33
+# significant bits, so n times each is exact for |n| < 2^20
 _PIO2_1 = 1.57079632673412561417e+00
 _PIO2_2 = 6.07710050630396597660e-11
 _PIO2_3 = 2.02226624871116645580e-21
+_PIO2_3T = 8.47842766036889956997e-32
 _TWO_OVER_PI = 6.36619772367581382433e-01
 #: The argument range over which the reduction is exact (rad): |n| < 2^20.
 SINCOS_MAX = 1.6e6
@@ -50,8 +54,10 @@ _C6 = -1.13596475577881948265e-11
 @njit(cache=True, inline="always")
 def sincos(x: float) -> tuple[float, float]:
     """(sin x, cos x) for |x| ≤ :data:`SINCOS_MAX` rad (module docstring: method, accuracy)."""
-    n = math.floor(x * _TWO_OVER_PI + 0.5)
-    r = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_3
+    # n = round(x 2/π) (an integer); beyond the range (or NaN) n = 0 so that no out-of-range
+    # float is converted to an integer, and r = x stays non-finite for a non-finite x
+    n = math.floor((x if abs(x) <= SINCOS_MAX else 0.0) * _TWO_OVER_PI + 0.5)
+    r = (((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_3) - n * _PIO2_3T
     z = r * r
     z2 = z * z
     z4 = z2 * z2
@@ -60,7 +66,7 @@ def sincos(x: float) -> tuple[float, float]:
     pc = (_C1 + z * _C2) + z2 * (_C3 + z * _C4) + z4 * (_C5 + z * _C6)
     s = r + (r * z) * ps
     c = (1.0 - 0.5 * z) + z2 * pc
-    m = int(n) & 3 if math.isfinite(n) else 0
+    m = n & 3
     if m & 1:
         s, c = c, s
     if m == 1 or m == 2:

@@ -211,7 +211,11 @@ def test_bench_json_smoke(tmp_path):
         assert [b["n"] for b in data["batch"][arm]] == [10**3, 10**4, 10**5]
         assert all(b["configs_per_s"] > 0 and b["bytes_per_config"] == 144
                    for b in data["batch"][arm])
-    assert list(data["flops"]) == ["paper6r", "puma560"]  # the DH closed form's count
+    # every arm whose kernel has a row function to count (DH, identified DH table, UR planar)
+    assert list(data["flops"]) == arms
+    assert {a: f["kernel"] for a, f in data["flops"].items()} == {
+        "paper6r": "_dh_rates, EDR", "puma560": "_dh_rates, EDR", "jaco2": "_mapped_rates, EDR",
+        "urdf:myarm": "_mapped_rates, EDR"}
     for f in data["flops"].values():
         assert f["inside"]["equals_compiled"] and f["outside"]["equals_compiled"]
         assert f["inside"]["active"] == [True, True, True]
@@ -259,3 +263,27 @@ def test_bench_arms_options():
         bench_arms("puma560")
     with pytest.raises(ValueError, match="tool frame 'base_link' is not below joint 6"):
         bench_arms(urdf=urdf_dir() / "paper6r.urdf", tool="base_link")
+
+
+@pytest.mark.parametrize("name, kernel, active_inside", [
+    ("jaco2", "_mapped_rates", [True, True, True]),
+    ("ur5", "_planar_rates", [True, True, True]),
+])
+def test_flop_count_of_urdf_kernels(name, kernel, active_inside):
+    """The counter runs the row function of the kernel serving the arm (identified DH table,
+    UR planar form), bit-equal to the compiled kernel; five sincos (tool point on axis 6), an
+    expm1 per damped factor, and the mapping costs flops on top of the DH closed form's."""
+    from singav.bench.flops import bench_flops, countable
+
+    arm = singav.load(name)
+    assert countable(arm)
+    f = bench_flops(arm)
+    ref = bench_flops(singav.load("paper6r"))
+    for where in ("inside", "outside"):
+        x = f[where]
+        assert x["kernel"] == kernel and x["equals_compiled"] and x["status"] == 0
+        assert x["function_calls"].get("sincos") == 5
+        assert x["flops"] > ref[where]["flops"]
+    assert f["inside"]["active"] == active_inside and f["inside"]["function_calls"]["expm1"] == 3
+    assert f["outside"]["active"] == [False, False, False]
+    assert "expm1" not in f["outside"]["function_calls"]

@@ -502,3 +502,20 @@ def test_rate_bound_finite_or_refused(paper6r, reciprocal):
         SeparationSolver(paper6r, reciprocal, params=undamped).rate_bound(np.zeros(6))
     with pytest.raises(ValueError, match="exact reciprocal"):
         SeparationSolver(paper6r, "exact").rate_bound(np.zeros(6))
+
+
+@pytest.mark.parametrize("name", ["jaco2", "ur5"])
+def test_largest_accepted_twist_in_a_rotated_frame(name):
+    """A twist at the accepted bound (every |twist_i| just below TWIST_MAX) is served: the
+    kernels of URDF arms rotate it into their own frame, where one component can reach sqrt(3)
+    times the bound, and must not refuse it there (single call and batch)."""
+    from singav._validate import TWIST_MAX
+
+    s = SeparationSolver(singav.load(name), "edr")
+    q = np.array([0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
+    tw = np.full(6, 0.99 * TWIST_MAX)
+    qd = s.joint_velocity(q, tw)
+    assert np.all(np.isfinite(qd))
+    assert np.array_equal(s.joint_velocity(np.tile(q, (3, 1)), np.tile(tw, (3, 1)))[1], qd)
+    small = s.joint_velocity(q, tw / TWIST_MAX)  # the map is linear in the twist
+    assert np.allclose(qd / TWIST_MAX, small, rtol=1e-12, atol=0)

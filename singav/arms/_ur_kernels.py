@@ -64,6 +64,8 @@ def ur_cf_rates(Z, P, pw, pe, tw, p, kind, out, diag):
 
     The formula is :func:`ur_core` (vectors passed as tuples).
     """
+    if not _within6(tw, TWIST_MAX):
+        return 1
     a = _v3(Z, 1)
     f2 = _perp2(_v3(Z, 4), a)
     nu2 = math.sqrt(_perp2((P[2, 0] - P[1, 0], P[2, 1] - P[1, 1], P[2, 2] - P[1, 2]), a))
@@ -107,8 +109,6 @@ def ur_core(z1, a, z3, z4, z5, z6, p1, p2, p3, p4, pw, pe, tw, e1, l1, e2, l2, e
     q̇2 = s2 (v_o·u3) ρ(D2)/|u2|; q̇3 = s3 (v_o·(a × u3) - s2 q̇2 (u2 + u3)·u3)/|u3|²;
     q̇4 = s4 (w_a - s2 q̇2 - s3 q̇3). Here s2 = 1 (a = z2), s_j = sign(z_j·a).
     """
-    if not _within6(tw, TWIST_MAX):
-        return 1, _NAN6
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
     # step 0: v_w = v_e + w × (p_w - p_e)
     cx, cy, cz = _cross(wx, wy, wz, pw[0] - pe[0], pw[1] - pe[1], pw[2] - pe[2])

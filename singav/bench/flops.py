@@ -94,37 +94,63 @@ def _counting_sincos(x: float) -> tuple[CountingFloat, CountingFloat]:
     return CountingFloat(sn), CountingFloat(co)
 
 
-def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
-               variant: str = "paper") -> dict[str, Any]:
-    """Operations of one closed-form step (``_dh_rates``) at ``q``, counted in pure Python.
+#: Row functions counted, by the name of the compiled kernel that serves the arm:
+#: (module, row function); each is ``row(q, tw, c, diag) -> (status, rates)``.
+_ROWS = {"separated_dh": ("singav._kernels", "_dh_rates"),
+         "separated_dh_mapped": ("singav._kernels", "_mapped_rates"),
+         "separated_ur_planar": ("singav.arms._ur_kernels", "_planar_rates")}
+#: Regions wide enough to hold any configuration (ε_i = 1e3, the largest accepted): the
+#: "inside" count of an arm without a DH table damps all three factors this way (the count of
+#: operations depends only on which branches run, not on the widths).
+WIDE_EPS = (1e3, 1e3, 1e3)
 
-    The module globals of :mod:`singav._kernels` and :mod:`singav._formulas` are patched for
-    the duration of the count: ``math`` by a counting stand-in and every compiled function by
-    its ``py_func``, so the inner calls run (and count) in Python too. The rates are checked to
-    equal the compiled kernel's bit for bit.
+
+def countable(arm: Any) -> bool:
+    """Whether :func:`count_step` can count the kernel that serves ``arm`` (DH closed form,
+    identified DH table, UR planar form; not the compiled chains)."""
+    from singav.separation import SeparationSolver
+
+    return SeparationSolver(arm, "edr", params="paper")._kernel.py_func.__name__ in _ROWS
+
+
+def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
+               variant: str | None = "paper", params: Any = "paper") -> dict[str, Any]:
+    """Operations of one separated step at ``q``, counted in pure Python.
+
+    The row function of the arm's kernel (:data:`_ROWS`) runs with a counting float: the module
+    globals of :mod:`singav._kernels`, :mod:`singav._formulas` and
+    :mod:`singav.arms._ur_kernels` are patched for the duration of the count, ``math`` by a
+    counting stand-in, :func:`singav._trig.sincos` by one counted call, every other compiled
+    function by its ``py_func``, so the inner calls run (and count) in Python too. The rates
+    are checked to equal the compiled kernel's bit for bit. ``variant=None``: the family's own.
     """
+    import importlib
+
     from numba.core.registry import CPUDispatcher
 
     from singav import _formulas, _kernels
+    from singav.arms import _ur_kernels
     from singav.separation import SeparationSolver
 
-    # the paper preset: the regions that inside_configuration() and the counts in the README use
-    s = SeparationSolver(arm, kind, variant=variant, params="paper")
+    s = SeparationSolver(arm, kind, variant=variant, params=params)
+    mod_name, row_name = _ROWS[s._kernel.py_func.__name__]
     saved: list[tuple[Any, str, Any]] = []
-    for mod in (_kernels, _formulas):
+    for mod in (_kernels, _formulas, _ur_kernels):
         for name, obj in list(vars(mod).items()):
             if isinstance(obj, CPUDispatcher):
                 saved.append((mod, name, obj))
                 setattr(mod, name, obj.py_func)
         saved.append((mod, "math", mod.math))
         mod.math = _CountingMath()
-    _kernels.sincos = _counting_sincos  # one call, like a C library's sincos (restored below)
+        if "sincos" in vars(mod):
+            mod.sincos = _counting_sincos  # one call, like a C library's sincos
+    row = getattr(importlib.import_module(mod_name), row_name)
     _TALLY.ops = {}
     try:
         c = [CountingFloat(x) for x in s._c]
         diag = [0.0] * 6
-        status, out = _kernels._dh_rates([CountingFloat(x) for x in q],
-                                         [CountingFloat(x) for x in twist], c, diag)
+        status, out = row([CountingFloat(x) for x in q], [CountingFloat(x) for x in twist], c,
+                          diag)
         ops = dict(_TALLY.ops)
     finally:
         for mod, name, obj in saved:
@@ -135,7 +161,7 @@ def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
              if k in ("sin", "cos", "sincos", "exp", "expm1", "log")}
     return {"status": int(status), "flops": flops, "ops": ops, "function_calls": calls,
             "function_calls_total": sum(calls.values()), "factors": [float(x) for x in diag[:3]],
-            "active": [bool(x > 0) for x in diag[3:]],
+            "active": [bool(x > 0) for x in diag[3:]], "kernel": row_name,
             "equals_compiled": bool(np.array_equal(np.array(out, float), ref))}
 
 
@@ -149,15 +175,27 @@ def inside_configuration(arm: Any, frac: float = 0.5) -> np.ndarray:
 
 
 def bench_flops(arm: Any) -> dict[str, Any]:
-    """Counted closed-form step inside/outside the regions vs the textbook DLS-SVD count."""
+    """Counted separated step inside/outside the regions vs the textbook DLS-SVD count.
+
+    DH arms: inside at :func:`inside_configuration` (paper preset), the paper variant. Other
+    countable arms (:func:`countable`): the family's first variant, inside with every region
+    :data:`WIDE_EPS` wide at the outside configuration."""
+    from singav.params import DampingParams, resolve
+
     tw = np.array([0.1, -0.05, 0.08, 0.2, -0.1, 0.3])
-    q_in = inside_configuration(arm)
     q_out = np.array([0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
-    inside, outside = count_step(arm, q_in, tw), count_step(arm, q_out, tw)
+    if arm.dh is not None:
+        q_in = inside_configuration(arm)
+        inside, outside = count_step(arm, q_in, tw), count_step(arm, q_out, tw)
+    else:
+        q_in = q_out
+        wide = DampingParams(WIDE_EPS, resolve("paper", arm).lam0, "wide")
+        inside = count_step(arm, q_in, tw, variant=None, params=wide)
+        outside = count_step(arm, q_out, tw, variant=None)
     m = n = 6
     svd = 4 * m * m * n + 8 * m * n * n + 9 * n**3
     dls = JACOBIAN_FLOPS + svd + PRODUCT_FLOPS
-    return {"kernel": "_dh_rates, EDR, paper variant", "inside": inside, "outside": outside,
+    return {"kernel": f"{inside['kernel']}, EDR", "inside": inside, "outside": outside,
             "q_inside": q_in.tolist(), "q_outside": q_out.tolist(),
             "svd_formula": SVD_FORMULA, "svd_flops": svd, "jacobian_flops": JACOBIAN_FLOPS,
             "jacobian_trig": JACOBIAN_TRIG, "product_flops": PRODUCT_FLOPS,

@@ -113,14 +113,15 @@ def format_report(r: dict[str, Any]) -> str:
                          f"{x['first_single_s']:.3f} s, second {1e6 * x['second_single_s']:.1f} "
                          f"µs, first batch {x['first_batch_s']:.3f} s, process "
                          f"{x['process_s']:.2f} s")
-    lines += ["", "arithmetic per step (DH arms; counted in pure Python, _dh_rates EDR paper "
-              "variant; flops = + - * / sqrt):"]
+    lines += ["", "arithmetic per step (counted in pure Python, EDR; DH arms: _dh_rates, paper "
+              "variant, inside at k_i = ε_i/2; URDF arms: their kernel's row function, inside "
+              "with regions 1e3 wide; flops = + - * / sqrt; a sincos is one call):"]
     for a, f in r["flops"].items():
         for where in ("inside", "outside"):
             x = f[where]
             lines.append(
-                f"  {a:8} {where:7}: {x['flops']:3d} flops "
-                f"(add {x['ops'].get('add', 0)}, sub {x['ops'].get('sub', 0)}, mul "
+                f"  {a:8} {where:7}: {x['flops']:3d} flops ({x['kernel']}; "
+                f"add {x['ops'].get('add', 0)}, sub {x['ops'].get('sub', 0)}, mul "
                 f"{x['ops'].get('mul', 0)}, div {x['ops'].get('div', 0)}), function calls "
                 f"{x['function_calls']}, plus {x['ops'].get('neg', 0)} neg, "
                 f"{x['ops'].get('abs', 0)} abs, {x['ops'].get('cmp', 0)} compares, "

@@ -29,7 +29,7 @@ from typing import Any
 
 from singav.baselines.registry import paper_trio
 from singav.bench.constants import ARMS, BATCH_N, QUICK_FRACTION, REFERENCE
-from singav.bench.flops import bench_flops
+from singav.bench.flops import bench_flops, countable
 from singav.bench.report import NOTE, evaluate_targets
 from singav.bench.timing import (
     bench_batch,
@@ -94,8 +94,7 @@ def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
         batch[name] = bench_batch(arm, sizes, seed, 0.05 if quick else 0.3)
     result["single"] = single
     result["batch"] = batch
-    result["flops"] = {name: bench_flops(arm) for name, arm in arms.items()
-                       if arm.dh is not None}
+    result["flops"] = {name: bench_flops(arm) for name, arm in arms.items() if countable(arm)}
     result["jit"] = bench_jit() if jit else None
     result["targets"] = evaluate_targets(
         single, batch, [n for n, a in arms.items() if a.dh is None],
