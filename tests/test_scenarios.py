@@ -246,3 +246,51 @@ def test_random_lines_refuse_a_bad_miss():
     for bad in ((1e-3, 1e-3), (1e-3, -1e-3, 1e-3), (0.0, 0.0, 1.0), (np.nan, 0.0, 0.0)):
         with pytest.raises(ValueError, match="miss"):
             random_lines(arm, 1, miss=bad)
+
+
+@pytest.mark.parametrize("name", ["ur5", "jaco2"])
+def test_random_lines_of_urdf_arms(name):
+    """Arms without a DH table (Newton IK): each line passes its singular configuration exactly
+    (|k_j| ≤ 1e-9 at q_singular, the tool pose fk(q*) at t_singular), the tracked joints
+    reach it, the factor changes sign there (wrist, shoulder) or the line ends there (elbow);
+    seeded: reproducible."""
+    arm = singav.load(name)
+    lines = random_lines(arm, 3, seed=2)
+    again = random_lines(arm, 3, seed=2)
+    for a, b in zip(lines, again, strict=True):
+        assert np.array_equal(a.x0, b.x0) and np.array_equal(a.xe, b.xe)
+    for sc in lines:
+        kind, ts = sc.expected["kind"], sc.expected["t_singular"]
+        j = {"shoulder": 0, "elbow": 1, "wrist": 2}[kind]
+        qs = np.array(sc.construction["q_singular"])
+        assert abs(arm.factors(qs)[j]) <= 1e-9 and arm.within_limits(qs)
+        line = tr.StraightLine(sc.x0, sc.xe, sc.tf, sc.ts)
+        at = line.at(np.array([ts]))
+        T = arm.fk(qs)
+        assert np.abs(at.position[0] - T.translation).max() < 1e-9
+        assert np.abs(at.rotation[0] - T.rotation).max() < 1e-9
+        traj = sc.trajectory(dt=1e-2)
+        Q = tr.track_ik(arm, traj, sc.q0)
+        assert _fk_error(arm, traj, Q, stride=10) < 1e-10
+        k = np.array([arm.factors(q)[j] for q in Q])
+        i = int(np.argmin(np.abs(traj.t - ts)))
+        assert abs(k[i]) < 0.05 * np.abs(k).max()
+        if kind != "elbow":  # crossed at t* (the elbow line ends there, t* = tf)
+            assert k[i - 20] * k[i + 20] < 0.0
+
+
+@pytest.mark.parametrize("name", ["ur5"])
+def test_random_near_miss_lines_of_urdf_arms(name):
+    """With ``miss``: min |k_j| = miss_j near t_singular on one continuous branch (steps below
+    0.2 rad at dt), the factor keeps its sign."""
+    arm = singav.load(name)
+    miss = (2e-3, 1e-3, 1e-3)
+    for sc in random_lines(arm, 3, seed=2, dt=2e-3, miss=miss):
+        kind = sc.expected["kind"]
+        j = {"shoulder": 0, "elbow": 1, "wrist": 2}[kind]
+        traj = sc.trajectory()
+        Q = tr.track_ik(arm, traj, sc.q0)
+        assert np.abs(np.diff(Q, axis=0)).max() < 0.2
+        k = np.array([arm.factors(q)[j] for q in Q])
+        assert np.all(k > 0) or np.all(k < 0)
+        assert np.abs(k).min() == pytest.approx(miss[j], rel=1e-2)

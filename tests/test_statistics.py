@@ -36,3 +36,18 @@ def test_seeded_and_reproducible():
     a = statistics.random_line_stats("paper6r", n=2, seed=5, dt=0.05, solver_names=["sep-dr"])
     b = statistics.random_line_stats("paper6r", n=2, seed=5, dt=0.05, solver_names=["sep-dr"])
     assert a == b
+
+
+def test_stats_cli_on_a_ur_arm(tmp_path, capsys):
+    """``singav stats --robot ur5``: lines of an arm without a DH table, its family's solver
+    names (sep-edr-dir), every line run, no damped failure."""
+    from singav.cli import main
+
+    out = tmp_path / "s"
+    assert main(["stats", "--robot", "ur5", "--n", "3", "--dt", "0.02", "--out", str(out),
+                 "--solvers", "sep-exact", "sep-edr-dir", "dls"]) == 0
+    data = json.loads((out / "stats.json").read_text())
+    assert data["robot"] == "ur5" and data["n_lines"] == 3 and data["skipped"] == 0
+    assert sorted(data["kinds"]) == ["elbow", "shoulder", "wrist"]
+    assert data["solvers"]["sep-edr-dir"]["lines_failed"] == 0
+    assert "| sep-edr-dir |" in capsys.readouterr().out

@@ -100,7 +100,10 @@ def ur_core(z1, a, z3, z4, z5, z6, p1, p2, p3, p4, pw, pe, tw, e1, l1, e2, l2, e
     damping (ε_i, λ0_i) of k_i, kind EXACT/DR/EDR, diag (6,) receives [k1, k2, k3, λ1, λ2, λ3];
     inv_f = 1/|z5p|, inv_f2 = 1/|z5p|², inv_u2 = 1/|u2| (1/m), inv_g2 = 1/|u3|² (1/m²), constants
     of the arm (z5 is fixed in link 4 and turns about a with it; u2, u3 are link lengths), so
-    a caller that knows them passes them and the formula divides by nothing else. Returns (status, rates): status 0 ok, 1 twist beyond the accepted bound, 2 non-finite rates.
+    a caller that knows them passes them and the formula divides by nothing else. Returns
+    (status, rates): status 0 ok, 2 non-finite rates. The caller tests its input (|q_i| ≤
+    ANGLE_MAX, |twist_i| ≤ TWIST_MAX: status 1) before: a twist rotated into another frame
+    may have a component up to sqrt(3) times the largest input one.
 
     Steps (docs/ur.md, "Separated inverse"): v_w = v + w × (p_w - p_e);
     q̇1 = (a·v_w) ρ(D1); w_r = w - q̇1 z1; q̇6 = (w_r·n) ρ(D3);
@@ -401,5 +404,6 @@ def planar_constants(Z0: np.ndarray, P0: np.ndarray, pw0: np.ndarray, pe0: np.nd
     c[_P_DAMP:_P_DAMP + 6] = p
     c[_P_KIND] = kind
     f2 = float(k5[0] ** 2 + k5[1] ** 2)  # |z5p|² (W_z = a)
-    c[_P_INV:_P_INV + 4] = [1.0 / math.sqrt(f2), 1.0 / f2, 1.0 / u2, 1.0 / float(u3[0] ** 2 + u3[1] ** 2)]
+    g2 = float(u3[0] ** 2 + u3[1] ** 2)  # |u3|²
+    c[_P_INV:_P_INV + 4] = [1.0 / math.sqrt(f2), 1.0 / f2, 1.0 / u2, 1.0 / g2]
     return c

@@ -11,7 +11,9 @@ from singav.cli._run_options import add_force_argument
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav stats``."""
-    p.add_argument("--robot", default="paper6r", help="a DH robot (paper6r, puma560)")
+    p.add_argument("--robot", default="paper6r",
+                   help="a robot of `singav robots` (DH arms: closed-form lines; others: lines "
+                   "built with line_through, singav.experiments.random_lines)")
     p.add_argument("--n", type=positive_int, default=12, help="number of random lines")
     p.add_argument("--seed", type=int, default=0, help="seed of the lines")
     p.add_argument("--dt", type=positive_float, default=0.01,

@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 from singav import kinematics
 from singav.arms.arm import Arm
 from singav.exceptions import UnreachablePose
+from singav.experiments.paths import _factor_gradient, _pose_jacobian, line_through
 from singav.experiments.scenarios import (
     Scenario,
     branch_start,
@@ -17,15 +18,23 @@ from singav.experiments.scenarios import (
     tilted_line,
     wrist_miss_axis,
 )
+from singav.experiments.singular import bisect_factor, factor_dependence
 from singav.experiments.trajectory import DT, StraightLine, pose_coordinates, track_ik
 
 Array = NDArray[np.float64]
+
+_KINDS = ("shoulder", "elbow", "wrist")  # the singularity of factor k1, k2, k3
+#: |k| a configuration found by bisection must reach to count as singular (the factor's unit;
+#: :data:`singav.experiments.paths.SINGULAR_TOL` is 1e-9).
+_BISECT_TOL = 1e-12
+#: |k3| (= |sin θ5| on DH arms) kept off the wrist singularity at shoulder and elbow lines.
+_WRIST_CLEAR = 0.2
 
 
 def _singular_q(arm: Arm, kind: str, rng: np.random.Generator, k2: float = 0.0) -> Array:
     """A random configuration within the limits, exactly singular in k3, k1 or k2 (for
     "elbow": at k2 = ``k2`` (m) instead)."""
-    if kind not in ("wrist", "elbow", "shoulder"):
+    if kind not in _KINDS:
         raise ValueError(f"unknown singularity kind {kind!r}")
     factor = {"shoulder": "k1", "elbow": "k2", "wrist": "k3"}[kind]
     value = k2 if kind == "elbow" else 0.0
@@ -39,6 +48,10 @@ def _singular_q(arm: Arm, kind: str, rng: np.random.Generator, k2: float = 0.0) 
         if arm.within_limits(q) and (kind == "wrist" or abs(math.sin(q[4])) > 0.2):
             return q
     raise RuntimeError(f"{arm.name}: no {kind} singular configuration within the limits")
+
+
+def _article(word: str) -> str:
+    return "an" if word[0] in "aeiou" else "a"
 
 
 def _check_miss(miss: ArrayLike | None) -> tuple[float, float, float] | None:
@@ -86,10 +99,15 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
     step above 0.2 rad), since the wrist and shoulder swings are faster than ``check_dt``
     resolves. A zero entry keeps that kind exact. The random draws are the same with and
     without ``miss``, until a line is rejected that the other would keep.
+
+    Arms without a DH table (URDF arms, the UR family): lines built with
+    :func:`~singav.experiments.paths.line_through` instead (:func:`_random_lines_any`; their
+    directions lie in the range of the Jacobian at the singular configuration, so the exact
+    inverse stays finite along exact lines, unlike on the DH arms' lines).
     """
-    if arm.dh is None:
-        raise ValueError(f"{arm.name}: random_lines needs a DH arm (closed-form IK)")
     m = _check_miss(miss)
+    if arm.dh is None:
+        return _random_lines_any(arm, n, seed, tf, ts, dt, kinds, max_tries, m)
     rng = np.random.default_rng(seed)
     out: list[Scenario] = []
     for i in range(n):
@@ -139,8 +157,8 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
                 if q0 is None or (mk > 0.0 and not _continuous(arm, line, q0, dt, 0.2)):
                     continue
             name = f"random-{arm.name}-{seed}-{i}"
-            what = (f"a {kind} singularity" if mk == 0.0
-                    else f"near a {kind} singularity (miss {mk:g})")
+            what = (f"{_article(kind)} {kind} singularity" if mk == 0.0
+                    else f"near {_article(kind)} {kind} singularity (miss {mk:g})")
             out.append(Scenario(
                 name, arm.name, x0, xe, float(tf), float(ts), float(dt), q0,
                 f"random line through {what} at t = {t_star:.6g} s",
@@ -153,3 +171,82 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
     return out
 
 
+
+
+def _singular_q_any(arm: Arm, j: int, joints: Array, rng: np.random.Generator) -> Array:
+    """A random configuration within the limits with k_j = 0 (to :data:`_BISECT_TOL`), by
+    bisection on one of the ``joints`` that k_j depends on; k3 kept ≥ :data:`_WRIST_CLEAR`
+    unless j is the wrist."""
+    for _ in range(1000):
+        q = bisect_factor(arm, arm.random_configurations(1, rng)[0], j,
+                          int(rng.choice(joints)), 0.0, rng)
+        if q is None or not arm.within_limits(q):
+            continue
+        k = arm.factors(q)
+        if abs(k[j]) <= _BISECT_TOL and (j == 2 or abs(k[2]) >= _WRIST_CLEAR):
+            return q
+    raise RuntimeError(f"{arm.name}: no {_KINDS[j]} singular configuration within the limits")
+
+
+def _random_lines_any(arm: Arm, n: int, seed: int, tf: float, ts: float, dt: float,
+                      kinds: tuple[str, ...], max_tries: int,
+                      m: tuple[float, float, float] | None) -> list[Scenario]:
+    """:func:`random_lines` for an arm without a DH table (singav's own construction).
+
+    The singular configuration comes from a bisection on a joint its factor depends on
+    (:func:`singav.experiments.singular.bisect_factor`), the line from
+    :func:`singav.experiments.paths.line_through`: wrist and shoulder lines through it at a
+    random s* ∈ [0.3, 0.7], along the tool motion of a random joint motion of 0.3-0.8 rad that
+    crosses the surface (at cos ≈ 0.82 to the factor's gradient in joint space: with
+    Newton IK a line must be in the range of J at q*, where the DH arms' closed-form IK
+    follows any direction), elbow lines along the lost direction ending there (t* = tf); with
+    ``miss`` the line is moved off along the singular direction until min |k| = miss. A line
+    is kept if its Newton IK tracks it within the limits at ``dt`` (the step it is run at; an
+    exact crossing may switch branch there, as on DH arms), a near miss only on one continuous
+    branch (no joint step above 0.2 rad)."""
+    for kind in kinds:
+        if kind not in _KINDS:
+            raise ValueError(f"unknown singularity kind {kind!r}")
+    rng = np.random.default_rng(seed)
+    dep = factor_dependence(arm, rng)
+    out: list[Scenario] = []
+    for i in range(n):
+        kind = kinds[i % len(kinds)]
+        j = _KINDS.index(kind)
+        mk = 0.0 if m is None else m[j]
+        joints = np.flatnonzero(dep[j])
+        for _ in range(max_tries):
+            qs = _singular_q_any(arm, j, joints, rng)
+            try:
+                if kind == "elbow":
+                    sl = line_through(arm, qs, miss=mk, tf=tf, ts=ts,
+                                      span=float(rng.uniform(0.3, 0.8)))
+                else:  # the tool motion of a joint motion that crosses k_j = 0
+                    g = _factor_gradient(arm, qs, j)
+                    g /= np.linalg.norm(g)
+                    r = rng.normal(size=6)
+                    r -= (r @ g) * g
+                    dq = g + 0.7 * r / np.linalg.norm(r)
+                    dq *= rng.uniform(0.3, 0.8) / np.linalg.norm(dq)
+                    t_star = t_of_s(float(rng.uniform(0.3, 0.7)), tf, ts)
+                    sl = line_through(arm, qs, _pose_jacobian(arm, qs) @ dq, miss=mk, tf=tf,
+                                      ts=ts, t_star=t_star)
+            except (ValueError, UnreachablePose):
+                continue
+            step = math.inf if mk == 0.0 else 0.2
+            if not _continuous(arm, sl.line, sl.q0, dt, step):
+                continue
+            what = (f"{_article(kind)} {kind} singularity" if mk == 0.0
+                    else f"near {_article(kind)} {kind} singularity (miss {mk:g})")
+            out.append(Scenario(
+                f"random-{arm.name}-{seed}-{i}", arm.name, sl.line.x0, sl.line.xe, float(tf),
+                float(ts), float(dt), sl.q0,
+                f"random line through {what} at t = {sl.t_star:.6g} s",
+                f"generated: singav.experiments.random_lines.random_lines(seed={seed}"
+                + ("" if m is None else f", miss={list(m)}") + f"), line {i}",
+                {"kind": kind, "t_singular": sl.t_star, "miss": mk},
+                {"q_singular": qs.tolist()}))
+            break
+        else:
+            raise RuntimeError(f"{arm.name}: no valid {kind} line in {max_tries} tries")
+    return out
