@@ -2,9 +2,12 @@
 
 One formula per form, compiled with numba and shared by the single call and the batch loop:
 
-* :func:`_dh_rates` — the closed form in frames {3} and {5} (docs/derivations.md, sections 1
-  and 5) for an arm with a DH table g = [a1, a2, a3, d3, d4, d6], inlined into the single call
-  :func:`separated_dh` and the batch loop :func:`separated_dh_batch`;
+* :func:`_dh_core` — the closed form in frames {3} and {5} (docs/derivations.md, sections 1
+  and 5) for an arm with a DH table g = [a1, a2, a3, d3, d4, d6], from the sines and cosines of
+  the joint angles; inlined into the single call :func:`separated_dh` (through
+  :func:`_dh_rates`) and the batch loop :func:`separated_dh_batch`, and (through
+  :func:`_mapped_core`) into :func:`separated_dh_mapped` for a URDF arm with an identified
+  DH table;
 * :func:`separated_cf` — the coordinate-free form (docs/derivations.md, section 7) from joint
   axes and points of any PUMA-pattern arm.
 
@@ -15,7 +18,11 @@ They write the joint rates into ``out`` and the diagnostics [k1, k2, k3, λ1, λ
 
 Speed (``singav bench``): a single call from Python costs mostly the numba dispatch, which
 looks up the type of every argument; the DH kernels therefore take their constants (DH lengths,
-damping parameters, reciprocal kind, variant, diagnostics scratch) as one array ``c``.
+damping parameters, reciprocal kind, variant, diagnostics scratch) as one array ``c``. In a
+batch the rows' arithmetic dominates: the loops pass each row as a tuple (:func:`_row`, no
+array view per row), read constants in place, and take the rows' sines and cosines from
+:func:`singav._trig.block_sincos`, computed for 64 rows at a time in one vectorised loop. The
+batch and the single call give the same rates bit for bit (``tests/test_trig.py``).
 """
 
 from __future__ import annotations

@@ -196,14 +196,16 @@ def test_bench_json_smoke(tmp_path):
     data = json.loads(r.stdout)
     _finite_numbers(data)
     names = set(singav.solver_factories())
-    arms = ["paper6r", "puma560", "jaco2", "urdf:myarm"]
+    arms = ["paper6r", "puma560", "jaco2", "ur5", "urdf:myarm"]
     assert list(data["single"]) == arms and list(data["batch"]) == arms
     assert {a: x["kernel"] for a, x in data["arms"].items()} == {
         "paper6r": "separated_dh", "puma560": "separated_dh", "jaco2": "separated_dh_mapped",
-        "urdf:myarm": "separated_dh_mapped"}
+        "ur5": "separated_ur_planar", "urdf:myarm": "separated_dh_mapped"}
+    ur_names = {"sep-exact", "sep-dr-dir", "sep-edr-dir"} | {
+        n for n in names if not n.startswith("sep-")}  # the UR family's variants only
     for arm in arms:
         single = data["single"][arm]
-        assert set(single) == names
+        assert set(single) == (ur_names if arm == "ur5" else names)
         for v in single.values():
             assert v["median_us"] > 0 and v["p95_us"] >= v["median_us"] * 0.999
             assert v["ratio_to_dls"] > 0
@@ -215,7 +217,7 @@ def test_bench_json_smoke(tmp_path):
     assert list(data["flops"]) == arms
     assert {a: f["kernel"] for a, f in data["flops"].items()} == {
         "paper6r": "_dh_rates, EDR", "puma560": "_dh_rates, EDR", "jaco2": "_mapped_rates, EDR",
-        "urdf:myarm": "_mapped_rates, EDR"}
+        "ur5": "_planar_rates, EDR", "urdf:myarm": "_mapped_rates, EDR"}
     for f in data["flops"].values():
         assert f["inside"]["equals_compiled"] and f["outside"]["equals_compiled"]
         assert f["inside"]["active"] == [True, True, True]
@@ -225,7 +227,8 @@ def test_bench_json_smoke(tmp_path):
     assert {"cpu", "cores", "python", "numpy", "numba", "pinocchio", "casadi", "date"} <= set(
         data["machine"])
     # 1 + 2 per arm + 1 (DH batch) + 3 per URDF arm
-    assert data["jit"] is None and len(data["targets"]) == 1 + 2 * 4 + 1 + 3 * 2
+    assert data["jit"] is None and len(data["targets"]) == 1 + 2 * 5 + 1 + 3 * 3
+    assert "sep-edr-dir median per call, ur5 (URDF; µs)" in {t["name"] for t in data["targets"]}
     assert all(isinstance(t["pass"], bool) for t in data["targets"])
     urdf_targets = {t["name"]: t for t in data["targets"] if "urdf:myarm" in t["name"]}
     ratio = urdf_targets["sep-edr urdf:myarm / paper6r, same run"]
@@ -252,7 +255,7 @@ def test_evaluate_targets_for_urdf_arms():
 
 def test_bench_arms_options():
     arms = bench_arms(["puma560", "paper6r"])
-    assert list(arms) == ["paper6r", "puma560", "jaco2"]
+    assert list(arms) == ["paper6r", "puma560", "jaco2", "ur5"]
     with pytest.raises(ValueError, match="unknown robot 'nope'"):
         bench_arms(["nope"])
     with pytest.raises(ValueError, match="--urdf PATH and --tool FRAME go together"):

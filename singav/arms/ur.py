@@ -16,11 +16,13 @@ solved exactly across the forearm, so a damped elbow loses only the forearm dire
 PUMA ``"paper"`` form, both elbow rates scaled by ρ2, is not derived for this pattern).
 
 Kinematics are the compiled serial chain of :mod:`singav.arms._chain` (checked against
-Pinocchio when the arm's chain is first built, :func:`~singav.arms._chain.verify_chain`); the
-separated inverse composes the chain's geometry (:func:`_ur_geometry`, the quantities of
-:func:`~singav.arms._chain.chain_geometry` that the rates read) with
-:func:`~singav.arms._ur_kernels.ur_cf_rates` in one compiled call (:func:`separated_ur`,
-:func:`separated_ur_batch`).
+Pinocchio when the arm's chain is first built, :func:`~singav.arms._chain.verify_chain`). The
+separated inverse runs the planar form
+(:func:`~singav.arms._ur_kernels.separated_ur_planar`: the geometry in closed form in the
+arm-plane frame, then :func:`~singav.arms._ur_kernels.ur_core`), checked at first use per arm
+against the chain form (:func:`separated_ur`, :func:`separated_ur_batch`: the chain's geometry,
+:func:`_ur_geometry`, composed with :func:`~singav.arms._ur_kernels.ur_cf_rates` in one
+compiled call), which serves where that check fails (:func:`planar_agrees`).
 """
 
 from __future__ import annotations

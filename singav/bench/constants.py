@@ -2,8 +2,9 @@
 
 from singav.arms.robots import DH_ROBOTS
 
-#: The arms timed side by side by default: the shipped DH robots and the Jaco2 (a URDF arm).
-ARMS = (*DH_ROBOTS, "jaco2")
+#: The arms timed side by side by default: the shipped DH robots, the Jaco2 (a PUMA-pattern
+#: URDF arm) and the UR5 (the UR family, singav's extension).
+ARMS = (*DH_ROBOTS, "jaco2", "ur5")
 #: The arm every other is compared with.
 REFERENCE = "paper6r"
 SEP = "sep-edr"

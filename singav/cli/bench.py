@@ -19,7 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="skip the JIT measurement (two fresh subprocesses)")
     p.add_argument("--robot", action="append", default=[], metavar="NAME",
                    help="also time this robot of `singav robots` (repeatable; paper6r, "
-                        "puma560 and jaco2 are always timed)")
+                        "puma560, jaco2 and ur5 are always timed)")
     p.add_argument("--urdf", default=None, metavar="PATH",
                    help="also time the arm of this URDF (with --tool)")
     p.add_argument("--tool", default=None, metavar="FRAME",
