@@ -392,3 +392,28 @@ def test_planar_form_serves_and_equals_chain_form(name):
     assert separated_ur_planar(np.ones(5), np.ones(6), s._c, out) == 3
     with pytest.raises(ValueError, match=r"(q|twist).*(must be finite|exceeds)"):
         s.joint_velocity(np.ones(6), np.array([0, 0, np.inf, 0, 0, 0.0]))
+
+
+def test_planar_check_fails_on_a_wrong_geometry_and_the_chain_form_serves(monkeypatch):
+    """planar_agrees compares the planar form with the chain form: built from a geometry that
+    is off by 1e-6 rad (axis 6 tilted), it disagrees; a family whose check fails warns, runs
+    the chain form and takes its factors from that form."""
+    from singav.arms import ur as U
+    from singav.arms._chain import chain_geometry_py
+
+    a = singav.load("ur5")
+    chain = a.family._chain(a)[0]
+    Z, P, pw, pe = chain_geometry_py(np.zeros(6), chain.data)
+    assert U.planar_agrees(chain, (Z, P, pw, pe))
+    Zb = Z.copy()
+    Zb[5] = Zb[5] + 1e-6 * np.cross(Zb[5], Zb[4])
+    Zb[5] /= np.linalg.norm(Zb[5])
+    assert not U.planar_agrees(chain, (Zb, P, pw, pe))
+
+    monkeypatch.setattr(U, "planar_agrees", lambda *args, **kw: False)
+    b = singav.from_urdf(a.urdf_path, a.model.frames[a.tool_frame_id].name)
+    with pytest.warns(UserWarning, match="planar UR form disagrees"):
+        s = singav.SeparationSolver(b, "edr")
+    assert s._kernel is U.separated_ur and s._batch_kernel is U.separated_ur_batch
+    q = np.array([0.3, -1.0, 1.2, 0.4, 0.7, 0.2])
+    assert np.array_equal(b.factors(q), s.solve(q, np.ones(6)).factors)

@@ -170,8 +170,10 @@ def test_bad_input_is_refused(tmp_path):
         _meshes.resolved_urdf(tmp_path / "notrobot.urdf")
 
 
-def test_jaco2_meshes_all_found_as_triangle_meshes():
-    arm = singav.load("jaco2")
+@pytest.mark.parametrize("name", ["jaco2", "ur5"])
+def test_example_robot_data_meshes_all_found_as_triangle_meshes(name):
+    """The Kinova and UR meshes (package:// paths into example-robot-data) are all found."""
+    arm = singav.load(name)
     vm = _meshes.load_visual_model(arm.model, arm.urdf_path)
     assert vm.missing == ()
     assert len(vm.geom_model.geometryObjects) > 6
