@@ -175,9 +175,49 @@ def _dh_core(t, tw, c, diag):
     return (0 if _finite6(r) else 2), r
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _dh_core6(t, s6, c6, tw, c, diag):
+    """:func:`_dh_core` with the signature :func:`batch_rows` calls (angle 6 is not read)."""
+    return _dh_core(t, tw, c, diag)
+
+
 @njit(cache=True, inline="always")
 def _put(out, r):
     out[0], out[1], out[2], out[3], out[4], out[5] = r[0], r[1], r[2], r[3], r[4], r[5]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def batch_rows(Q, TW, c, OUT, DIAG, core, nang, so):
+    """The batch loop of every separation kernel; returns the first failing row's status (or 0).
+
+    Q, TW, OUT (N, 6); DIAG (N, 6) receives the diagnostics per row, or (1, 6) as scratch when
+    they are not wanted. Per block of :data:`~singav._trig.BLOCK` rows the sines and cosines of
+    the first ``nang`` angles (θ = c[so + k] q + c[so + 6 + k] with so ≥ 0, else q) come from
+    :func:`singav._trig.block_sincos`; then each row with |q_i| ≤ ANGLE_MAX and |twist_i| ≤
+    TWIST_MAX gets ``core(t, s6, c6, tw, c, diag) -> (status, rates)`` with t = (s1, c1, ...,
+    s5, c5) and (s6, c6) of angle 6 (stale unless nang = 6), the others status 1 and NaN rates.
+    ``core`` is a compiled function passed as an argument (numba compiles one loop per core).
+    """
+    status = 0
+    n = Q.shape[0]
+    full = DIAG.shape[0] == n
+    X, S, C = np.zeros(6 * BLOCK), np.empty(6 * BLOCK), np.empty(6 * BLOCK)
+    k6 = 5 * BLOCK
+    for i0 in range(0, n, BLOCK):
+        m = min(BLOCK, n - i0)
+        block_sincos(Q, i0, m, nang, c, so, X, S, C)
+        for j in range(m):
+            i = i0 + j
+            q, tw = _row(Q, i), _row(TW, i)
+            if _within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX):
+                s, r = core(_block5(S, C, j), S[k6 + j], C[k6 + j], tw, c,
+                            DIAG[i] if full else DIAG[0])
+            else:
+                s, r = 1, _NAN6
+            _put(OUT[i], r)
+            if s != 0 and status == 0:
+                status = s
+    return status
 
 
 @njit(cache=True, error_model="numpy")
@@ -204,24 +244,7 @@ def separated_dh_batch(Q, TW, c, OUT, DIAG):
     Q, TW, OUT (N, 6); DIAG (N, 6) receives the diagnostics per row, or (1, 6) as scratch
     when they are not wanted (no N-row array to allocate and fill).
     """
-    status = 0
-    n = Q.shape[0]
-    full = DIAG.shape[0] == n
-    X, S, C = np.zeros(5 * BLOCK), np.empty(5 * BLOCK), np.empty(5 * BLOCK)
-    for i0 in range(0, n, BLOCK):
-        m = min(BLOCK, n - i0)
-        block_sincos(Q, i0, m, 5, c, -1, X, S, C)
-        for j in range(m):
-            i = i0 + j
-            q, tw = _row(Q, i), _row(TW, i)
-            if _within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX):
-                s, r = _dh_core(_block5(S, C, j), tw, c, DIAG[i] if full else DIAG[0])
-            else:
-                s, r = 1, _NAN6
-            _put(OUT[i], r)
-            if s != 0 and status == 0:
-                status = s
-    return status
+    return batch_rows(Q, TW, c, OUT, DIAG, _dh_core6, 5, -1)
 
 
 # ----------------------------------------------------------------------------- coordinate-free
@@ -409,24 +432,5 @@ def separated_dh_mapped(q, tw, c, out):
 @njit(cache=True, error_model="numpy")
 def separated_dh_mapped_batch(Q, TW, c, OUT, DIAG):
     """Row-wise :func:`separated_dh_mapped`; returns the first failing row's status (or 0)."""
-    status = 0
-    n = Q.shape[0]
-    full = DIAG.shape[0] == n
-    X, S, C = np.zeros(6 * BLOCK), np.empty(6 * BLOCK), np.empty(6 * BLOCK)
-    nang = 6 if c[_GENERAL] != 0.0 else 5
-    k6 = 5 * BLOCK
-    for i0 in range(0, n, BLOCK):
-        m = min(BLOCK, n - i0)
-        block_sincos(Q, i0, m, nang, c, _SIGNS, X, S, C)
-        for j in range(m):
-            i = i0 + j
-            q, tw = _row(Q, i), _row(TW, i)
-            if _within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX):
-                s, r = _mapped_core(_block5(S, C, j), S[k6 + j], C[k6 + j], tw, c,
-                                    DIAG[i] if full else DIAG[0])
-            else:
-                s, r = 1, _NAN6
-            _put(OUT[i], r)
-            if s != 0 and status == 0:
-                status = s
-    return status
+    return batch_rows(Q, TW, c, OUT, DIAG, _mapped_core, 6 if c[_GENERAL] != 0.0 else 5,
+                      _SIGNS)

@@ -34,8 +34,8 @@ from numba import njit
 
 from singav import _validate
 from singav._formulas import EXACT
-from singav._kernels import _block5, _cross, _finite6, _put, _rho, _row, _trig5, _within6
-from singav._trig import BLOCK, block_sincos, sincos
+from singav._kernels import _cross, _finite6, _rho, _trig5, _within6, batch_rows
+from singav._trig import sincos
 from singav._validate import ANGLE_MAX, TWIST_MAX
 
 
@@ -324,27 +324,7 @@ def separated_ur_planar_batch(Q, TW, c, OUT, DIAG):
 
     Q, TW, OUT (N, 6); DIAG (N, 6) receives the diagnostics per row, or (1, 6) as scratch.
     """
-    status = 0
-    n = Q.shape[0]
-    full = DIAG.shape[0] == n
-    X, S, C = np.zeros(6 * BLOCK), np.empty(6 * BLOCK), np.empty(6 * BLOCK)
-    nang = 5 if c[44] != 0.0 else 6
-    k6 = 5 * BLOCK
-    for i0 in range(0, n, BLOCK):
-        m = min(BLOCK, n - i0)
-        block_sincos(Q, i0, m, nang, c, -1, X, S, C)
-        for j in range(m):
-            i = i0 + j
-            q, tw = _row(Q, i), _row(TW, i)
-            if _within6(q, ANGLE_MAX) and _within6(tw, TWIST_MAX):
-                s, r = _planar_core(_block5(S, C, j), S[k6 + j], C[k6 + j], tw, c,
-                                    DIAG[i] if full else DIAG[0])
-            else:
-                s, r = 1, _NAN6
-            _put(OUT[i], r)
-            if s != 0 and status == 0:
-                status = s
-    return status
+    return batch_rows(Q, TW, c, OUT, DIAG, _planar_core, 5 if c[44] != 0.0 else 6, -1)
 
 
 def _unit(x: np.ndarray) -> np.ndarray:
