@@ -294,3 +294,17 @@ def test_random_near_miss_lines_of_urdf_arms(name):
         k = np.array([arm.factors(q)[j] for q in Q])
         assert np.all(k > 0) or np.all(k < 0)
         assert np.abs(k).min() == pytest.approx(miss[j], rel=1e-2)
+
+
+def test_random_lines_leave_out_singularities_outside_the_limits():
+    """The Z1's wrist (|q5| ≤ 1.34 rad keeps |k3| ≥ 0.23) and elbow do not vanish within its
+    joint limits: their lines are left out with a warning naming them; only shoulder lines."""
+    z1 = singav.load("z1")
+    with pytest.warns(UserWarning) as rec:
+        lines = random_lines(z1, 2, seed=0)
+    text = " ".join(str(w.message) for w in rec)
+    assert "no wrist singular configuration" in text and "no elbow singular" in text
+    assert [sc.expected["kind"] for sc in lines] == ["shoulder", "shoulder"]
+    with pytest.warns(UserWarning, match="no wrist"), pytest.raises(
+            ValueError, match="none of the singularities"):
+        random_lines(z1, 1, kinds=("wrist",))

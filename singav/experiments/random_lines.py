@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -173,11 +174,17 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
 
 
 
-def _singular_q_any(arm: Arm, j: int, joints: Array, rng: np.random.Generator) -> Array:
+def _singular_q_any(arm: Arm, j: int, joints: Array, rng: np.random.Generator,
+                    tries: int = 1000) -> Array:
     """A random configuration within the limits with k_j = 0 (to :data:`_BISECT_TOL`), by
     bisection on one of the ``joints`` that k_j depends on; k3 kept ≥ :data:`_WRIST_CLEAR`
-    unless j is the wrist."""
-    for _ in range(1000):
+    unless j is the wrist.
+
+    Raises:
+        ValueError: if ``tries`` random starts find none (e.g. the factor does not vanish
+            within the joint limits).
+    """
+    for _ in range(tries):
         q = bisect_factor(arm, arm.random_configurations(1, rng)[0], j,
                           int(rng.choice(joints)), 0.0, rng)
         if q is None or not arm.within_limits(q):
@@ -185,7 +192,8 @@ def _singular_q_any(arm: Arm, j: int, joints: Array, rng: np.random.Generator) -
         k = arm.factors(q)
         if abs(k[j]) <= _BISECT_TOL and (j == 2 or abs(k[2]) >= _WRIST_CLEAR):
             return q
-    raise RuntimeError(f"{arm.name}: no {_KINDS[j]} singular configuration within the limits")
+    raise ValueError(f"{arm.name}: no {_KINDS[j]} singular configuration (k{j + 1} = 0) found "
+                     f"within the joint limits in {tries} random starts")
 
 
 def _random_lines_any(arm: Arm, n: int, seed: int, tf: float, ts: float, dt: float,
@@ -203,12 +211,27 @@ def _random_lines_any(arm: Arm, n: int, seed: int, tf: float, ts: float, dt: flo
     ``miss`` the line is moved off along the singular direction until min |k| = miss. A line
     is kept if its Newton IK tracks it within the limits at ``dt`` (the step it is run at; an
     exact crossing may switch branch there, as on DH arms), a near miss only on one continuous
-    branch (no joint step above 0.2 rad)."""
+    branch (no joint step above 0.2 rad). A kind whose factor vanishes nowhere within the joint
+    limits (200 random starts find no zero; e.g. the Z1's wrist, |q5| ≤ 1.34 rad) is left out
+    with a warning; ``ValueError`` if none is left."""
     for kind in kinds:
         if kind not in _KINDS:
             raise ValueError(f"unknown singularity kind {kind!r}")
     rng = np.random.default_rng(seed)
     dep = factor_dependence(arm, rng)
+    probe = np.random.default_rng([seed, 1])  # its own draws: the lines' do not depend on it
+    kept = []
+    for kind in kinds:
+        j = _KINDS.index(kind)
+        try:
+            _singular_q_any(arm, j, np.flatnonzero(dep[j]), probe, tries=200)
+            kept.append(kind)
+        except ValueError as exc:
+            warnings.warn(f"{exc}: its lines are left out", stacklevel=3)
+    if not kept:
+        raise ValueError(f"{arm.name}: none of the singularities {list(kinds)} is reachable "
+                         "within the joint limits")
+    kinds = tuple(kept)
     out: list[Scenario] = []
     for i in range(n):
         kind = kinds[i % len(kinds)]
