@@ -28,7 +28,7 @@ solver = singav.SeparationSolver(arm, "edr")
 x, z = np.meshgrid(np.linspace(-0.9, 0.9, 241), np.linspace(-0.9, 0.9, 241))
 P = np.stack([x.ravel(), np.full(x.size, 0.15), z.ravel()], axis=1)  # plane y = 0.15 m
 R = np.repeat(kinematics.rotation_zyx([0.0, 0.6, 0.4])[None], len(P), axis=0)
-C, _ = kinematics.ik_candidates(arm.dh, R, P)
+C, _ = kinematics.ik_candidates(arm.family.dh, R, P)
 Q = C[:, 1]  # one branch (th1 +, th3 +, th5 -); NaN where it does not reach
 ok = ~np.isnan(Q[:, 0])
 K = np.full((len(P), 3), np.nan)

@@ -1,13 +1,16 @@
-"""singav: singularity separation + exponential damped reciprocal for PUMA-type 6-DOF arms.
+"""singav: singularity separation + exponential damped reciprocal for 6-DOF robot arms.
 
-Cui, Li, Han, Li, "A novel avoid-singularity algorithm for 6-DOF manipulators",
-China Mechanical Engineering 28(11), 2017. Units: m, rad, s; twists [v; w] in the base frame.
+The method of Cui, Li, Han, Li, "A novel avoid-singularity algorithm for 6-DOF manipulators",
+China Mechanical Engineering 28(11), 2017, for its PUMA-pattern arms (three intersecting wrist
+axes) and, as singav's own extension, for UR-pattern arms (three parallel axes), with
+Pinocchio-based baselines that run on any serial arm. Units: m, rad, s; twists [v; w] in the
+base frame.
 """
 
 from singav import kinematics
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
-from singav.arms.from_dh import from_dh
+from singav.arms.puma.from_dh import from_dh
 from singav.arms.from_urdf import from_urdf
 from singav.exceptions import (
     PatternError,
@@ -16,9 +19,10 @@ from singav.exceptions import (
     SolverFailure,
     UnreachablePose,
 )
-from singav.kinematics import DH, euler_zyx, rotation_zyx
+from singav.arms.puma.kinematics import DH
 from singav.params import DampingParams
 from singav.separation import SeparationResult, SeparationSolver
+from singav.spatial import euler_zyx, rotation_zyx
 from singav.solver import VelocitySolver
 
 __version__ = "0.1.0"

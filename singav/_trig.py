@@ -1,8 +1,9 @@
 """Sine and cosine of one angle in one compiled call, for the separation kernels.
 
-A kernel row needs the sine and cosine of five joint angles. The C library's ``sin`` and ``cos``
-are two opaque calls each (about 22 ns per pair on the 2.1 GHz Xeon of ``singav bench``), which
-made the trigonometry three quarters of a batch row. :func:`sincos` computes both from one
+A kernel row needs the sine and cosine of five joint angles (the batch loops compute them a
+block of rows at a time, :func:`singav.kernels_common.block_sincos`). The C library's ``sin``
+and ``cos`` are two opaque calls each (about 22 ns per pair on the 2.1 GHz Xeon of
+``singav bench``), which made the trigonometry three quarters of a batch row. :func:`sincos` computes both from one
 argument reduction and two short polynomials (about 3 ns per pair in a loop, which the compiler
 can vectorise), written out so numba inlines it.
 
@@ -74,29 +75,3 @@ def sincos(x: float) -> tuple[float, float]:
     if m >= 2:
         s = -s
     return s, c
-
-
-#: Rows per block of the batch kernels: their sines and cosines are computed first, for the
-#: whole block, in one loop the compiler vectorises (about 5 ns per pair instead of 11 ns
-#: within the row's own arithmetic, ``singav bench``); 64 rows x 6 angles fit in the L1 cache.
-BLOCK = 64
-
-
-@njit(cache=True, inline="always")
-def block_sincos(Q, i0, m, nang, c, so, X, S, C):
-    """Sines and cosines of the angles of rows i0 .. i0+m-1 of Q (N, 6) into S, C.
-
-    Angle k of row i0+j goes to entry k·BLOCK + j (k < nang). With so ≥ 0 the angle is
-    θ = c[so + k] q + c[so + 6 + k] (joint signs, then offsets, as the mapped DH kernel
-    stores them); with so < 0 it is q itself. X, S, C: scratch of nang·BLOCK entries.
-    """
-    for k in range(nang):
-        if so >= 0:
-            g, o = c[so + k], c[so + 6 + k]
-            for j in range(m):
-                X[k * BLOCK + j] = g * Q[i0 + j, k] + o
-        else:
-            for j in range(m):
-                X[k * BLOCK + j] = Q[i0 + j, k]
-    for j in range(nang * BLOCK):
-        S[j], C[j] = sincos(X[j])

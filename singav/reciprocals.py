@@ -9,9 +9,10 @@ singav uses (docs/derivations.md, section 2), chosen to satisfy every property t
 * error coefficient:          η = 1 - k ρ, so a damped joint rate is (1 - η) × the exact one;
   η_DR = λ²/(k² + λ²) (algebraic decay), η_EDR = exp(-k²/λ²) (exponential decay).
 
-All functions are numpy ufuncs compiled from the scalar formulas in :mod:`singav._formulas` (the
-same code the separation kernels run) and broadcast over arrays. k and λ share a unit (m for k1,
-k2; 1 for k3); ρ has the inverse unit.
+The scalar formulas (:func:`damping`, :func:`reciprocal`, numba ``njit``) are the ones every
+separation kernel inlines, with the reciprocal codes :data:`EXACT`, :data:`DR`, :data:`EDR`;
+the public functions (:func:`dr`, :func:`edr`, :func:`schedule`, :func:`error_coefficient`)
+are numpy ufuncs compiled from them that broadcast over arrays. k and λ share a unit (m for k1, k2; 1 for k3); ρ has the inverse unit.
 """
 
 from __future__ import annotations
@@ -19,15 +20,54 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import vectorize
+from numba import njit, vectorize
 from numpy.typing import ArrayLike, NDArray
 
-from singav import _formulas as F
 from singav import _validate
+
+# ----------------------------------------------------------------------------- eqs. (22)-(23)
+# Reconstructed (docs/derivations.md, section 2): the available text of the paper lost the
+# display equations.
+
+#: Reciprocal codes of the compiled kernels: EXACT (1/k), DR, EDR (eq. 22). ``SeparationSolver``
+#: names them "exact", "dr", "edr" (:data:`CODES`).
+EXACT, DR, EDR = 0, 1, 2
+#: Reciprocal name → code.
+CODES = {"exact": EXACT, "dr": DR, "edr": EDR}
+#: |k| below which the exact reciprocal reports a singular configuration (m for k1, k2; 1 for
+#: k3): the rates would exceed 1e12 times the command and carry no correct digit.
+SINGULAR_TOL = 1e-12
+
+
+@njit(cache=True, inline="always")
+def damping(k: float, eps: float, lam0: float) -> float:
+    """Eq. (23), reconstructed: λ(k) = λ0 (1 - (k/ε)²) for |k| ≤ ε, else 0 (units of k)."""
+    if abs(k) <= eps:
+        r = k / eps
+        return lam0 * (1.0 - r * r)
+    return 0.0
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def reciprocal(code: int, k: float, lam: float) -> float:
+    """Eq. (22), reconstructed: the reciprocal ρ that replaces 1/k.
+
+    code EXACT: 1/k. code DR: k/(k² + λ²). code EDR: (1 - exp(-k²/λ²))/k, evaluated with
+    expm1; ρ(0) = 0 for λ > 0 and ρ = 1/k exactly when λ = 0 (both DR and EDR).
+    """
+    if code == EXACT or lam == 0.0:
+        return 1.0 / k
+    if code == DR:
+        return k / (k * k + lam * lam)
+    if k == 0.0:
+        return 0.0
+    x = k / lam
+    return -math.expm1(-x * x) / k
+
 
 #: Accepted range of a region half-width ε_i (unit of k_i: m for k1, k2; 1 for k3).
 #: singav's own bounds, chosen so that every derived number stays finite: the lower end is
-#: ``singav._kernels.SINGULAR_TOL`` (1e-12), the |k| below which the exact reciprocal already
+#: :data:`SINGULAR_TOL` (1e-12), the |k| below which the exact reciprocal already
 #: declares the configuration singular, so a narrower region damps nothing that matters; the
 #: upper end 1e3 exceeds every factor of any arm (k1, k2 are at most the arm's reach, a few m;
 #: |k3| ≤ 1), so a wider region changes nothing either. Within these ranges the reciprocal
@@ -67,17 +107,17 @@ _sig = ["float64(float64, float64)"]
 
 @vectorize(_sig, cache=True)
 def _dr(k, lam):
-    return F.reciprocal(F.DR, k, lam)
+    return reciprocal(DR, k, lam)
 
 
 @vectorize(_sig, cache=True)
 def _edr(k, lam):
-    return F.reciprocal(F.EDR, k, lam)
+    return reciprocal(EDR, k, lam)
 
 
 @vectorize(["float64(float64, float64, float64)"], cache=True)
 def _schedule(k, eps, lam0):
-    return F.damping(k, eps, lam0)
+    return damping(k, eps, lam0)
 
 
 def dr(k: ArrayLike, lam: ArrayLike) -> NDArray[np.float64]:

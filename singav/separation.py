@@ -36,16 +36,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav._formulas import DR, EDR, EXACT
-from singav._kernels import SINGULAR_TOL
 from singav.arms.arm import Arm
-from singav.exceptions import SingularConfiguration, SolverFailure
+from singav.exceptions import PatternError, SingularConfiguration, SolverFailure
 from singav.params import DampingParams, resolve
-from singav.reciprocals import dr, edr, peak_reciprocal
+from singav.reciprocals import CODES, DR, EDR, EXACT, SINGULAR_TOL, dr, edr, peak_reciprocal
 
 Array = NDArray[np.float64]
 
-_KINDS = {"exact": EXACT, "dr": DR, "edr": EDR}
 _empty = np.empty
 _ndarray = np.ndarray
 _F64 = np.dtype(np.float64)
@@ -111,8 +108,11 @@ class SeparationSolver:
                  variant: str | None = None) -> None:
         if not isinstance(arm, Arm):
             raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
-        if not isinstance(reciprocal, str) or reciprocal not in _KINDS:
-            raise ValueError(f"reciprocal must be one of {list(_KINDS)}, got {reciprocal!r}")
+        if not isinstance(reciprocal, str) or reciprocal not in CODES:
+            raise ValueError(f"reciprocal must be one of {list(CODES)}, got {reciprocal!r}")
+        if arm.family is None:
+            raise PatternError(f"{arm.name}: no arm family serves this arm (family=None), so "
+                               "it has no separated inverse; the baselines run on it")
         variants = arm.family.variants
         variant = variants[0] if variant is None else variant
         if not isinstance(variant, str) or variant not in variants:
@@ -125,11 +125,13 @@ class SeparationSolver:
         # the exact rates do not depend on the elbow form: one name, "sep-exact"
         self.name = f"sep-{reciprocal}" + ("-dir" if variant == "direction"
                                            and reciprocal != "exact" else "")
-        self._kind = _KINDS[reciprocal]
+        self._code = CODES[reciprocal]
         self._p = self.params.as_array()
         self._scratch = np.empty((1, 6))  # diagnostics of a batch that does not return them
-        form = arm.family.separated(arm, self._kind, variant, self._p)
-        self._kernel, self._batch_kernel, self._c = form.single, form.batch, form.constants
+        #: the compiled separated inverse serving the solver (the family's)
+        self.form = arm.family.separated(arm, self._code, variant, self._p)
+        self._kernel, self._batch_kernel, self._c = (self.form.single, self.form.batch,
+                                                     self.form.constants)
 
     def __repr__(self) -> str:
         return (f"SeparationSolver({self.arm.name!r}, reciprocal={self.reciprocal!r}, "
@@ -161,7 +163,7 @@ class SeparationSolver:
             where, qi, ti = "", q, twist
         else:
             where, qi, ti = f" (row {row})", q[row], twist[row]
-        if self._kind == EXACT:
+        if self._code == EXACT:
             k = np.asarray(self.arm.factors(qi))
             if np.min(np.abs(k)) < SINGULAR_TOL:
                 raise SingularConfiguration(
@@ -243,8 +245,8 @@ class SeparationSolver:
         qd, diag = self._batch(np.atleast_2d(q), np.atleast_2d(twist))
         k, lam = diag[:, :3], diag[:, 3:]
         eps = np.array(self.params.eps)
-        active = np.abs(k) <= eps if self._kind != EXACT else np.zeros_like(k, dtype=bool)
-        rho = {EXACT: lambda k, lam: 1.0 / k, DR: dr, EDR: edr}[self._kind]
+        active = np.abs(k) <= eps if self._code != EXACT else np.zeros_like(k, dtype=bool)
+        rho = {EXACT: lambda k, lam: 1.0 / k, DR: dr, EDR: edr}[self._code]
         with np.errstate(divide="ignore", invalid="ignore"):
             eta = np.where(lam > 0, 1.0 - k * rho(k, lam), 0.0)
         res = SeparationResult(qd, k, lam, active, eta)
@@ -255,7 +257,7 @@ class SeparationSolver:
     # ------------------------------------------------------------------ bounds
     def reciprocal_bounds(self) -> Array:
         """B_i with |ρ_i(k)| ≤ B_i for every k (1/m, 1/m, 1); inf for ``"exact"``."""
-        if self._kind == EXACT:
+        if self._code == EXACT:
             return np.full(3, math.inf)
         kind = self.reciprocal
         return np.array([peak_reciprocal(kind, e, lam0)
@@ -275,7 +277,7 @@ class SeparationSolver:
         twist = _validate.twist(twist)  # |twist_i| ≤ TWIST_MAX keeps the bound finite
         B = self.reciprocal_bounds()
         if not np.all(np.isfinite(B)):
-            why = ("the exact reciprocal 1/k is unbounded" if self._kind == EXACT else
+            why = ("the exact reciprocal 1/k is unbounded" if self._code == EXACT else
                    f"a standard damping λ0_i = 0 leaves 1/k undamped (lam0 = "
                    f"{list(self.params.lam0)})")
             raise ValueError(f"{self.name}: rate_bound has no finite value: {why}")

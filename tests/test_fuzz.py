@@ -79,11 +79,11 @@ def near_singular(draw, arm: singav.Arm) -> np.ndarray:
     """A configuration on or near singular surfaces (DH arms: exact factor values)."""
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     q = arm.random_configurations(1, rng)[0]
-    if arm.dh is None:
+    if not arm.family.closed_form:
         return q
     tiny = st.sampled_from([0.0, -0.0, 5e-324, 1e-300, 1e-15, 1e-9, 1e-6, 1e-4, 1e-2])
     ks = {k: draw(tiny) for k in draw(st.sets(st.sampled_from(["k1", "k2", "k3"])))}
-    out = singav.kinematics.with_factors(arm.dh, q, **ks)
+    out = singav.kinematics.with_factors(arm.family.dh, q, **ks)
     return q if out is None else out
 
 
@@ -320,7 +320,7 @@ def test_fuzz_reaches_exact_singularities(arms):
     """The near-singular strategy does produce exact zeros of the factors (so the contract is
     exercised where the reciprocals matter)."""
     s = SeparationSolver(arms["puma560"], "edr")
-    q = singav.kinematics.with_factors(arms["puma560"].dh, np.full(6, 0.4), k1=0.0, k2=0.0,
+    q = singav.kinematics.with_factors(arms["puma560"].family.dh, np.full(6, 0.4), k1=0.0, k2=0.0,
                                        k3=0.0)
     assert q is not None and np.all(np.abs(arms["puma560"].factors(q)) < 1e-15)
     qd = s.joint_velocity(q, np.ones(6))

@@ -36,9 +36,9 @@ def test_default_rule_meets_its_rate_targets(arm):
     p = preset("default", arm)
     assert p.lam0 == pytest.approx(tuple(e / 2 for e in p.eps))
     B = SeparationSolver(arm, "edr", params=p).reciprocal_bounds()
-    L = np.hypot(arm.a3, arm.d4)
+    L = np.hypot(arm.family.dh.a3, arm.family.dh.d4)
     assert B[0] * 0.1 == pytest.approx(arm.qd_max[0], rel=1e-9)
-    assert B[1] * L / arm.a2 * 0.1 == pytest.approx(min(arm.qd_max[1:3]), rel=1e-9)
+    assert B[1] * L / arm.family.dh.a2 * 0.1 == pytest.approx(min(arm.qd_max[1:3]), rel=1e-9)
     assert B[2] * 0.5 == pytest.approx(min(arm.qd_max[3], arm.qd_max[5]), rel=1e-9)
 
 

@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import configuration_with_factors, singular_configuration
+from helpers import configuration_with_factors, singular_configuration
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -96,7 +96,7 @@ def test_continuous_across_region_edge(arm, kind, i):
         qs = [q_at.copy(), q_at.copy()]
         for q, f in zip(qs, (1 - 1e-9, 1 + 1e-9), strict=True):
             fixed = {f"k{i + 1}": eps * f}
-            d = arm.dh
+            d = arm.family.dh
             if i == 2:
                 q[4] = np.arcsin(fixed["k3"])
             elif i == 1:
@@ -139,7 +139,7 @@ def test_rates_within_derived_bound(case, kind, variant):
 
 
 def _frames(arm, q):
-    return kinematics.dh_frames(arm.dh, q)
+    return kinematics.dh_frames(arm.family.dh, q)
 
 
 def _only_inside(arm, rng, i, params=PAPER):
@@ -311,7 +311,8 @@ def test_default_damping_is_the_per_robot_preset(name):
 def test_coordinate_free_form_agrees_with_closed_form(name):
     dh_arm = singav.load(name)
     cf_arm = singav.from_urdf(dh_arm.urdf_path, "tool", name=f"{name}-cf")
-    assert cf_arm.dh is None and cf_arm.family.pattern.a2 == pytest.approx(dh_arm.a2, abs=1e-12)
+    assert not cf_arm.family.closed_form
+    assert cf_arm.family.pattern.a2 == pytest.approx(dh_arm.family.dh.a2, abs=1e-12)
     rng = np.random.default_rng(10)
     Q = np.vstack([dh_arm.random_configurations(300, rng),
                    [singular_configuration(dh_arm, w, rng) for w in ("k1", "k2", "k3")]])

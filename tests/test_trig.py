@@ -9,7 +9,8 @@ import pytest
 from numba import njit
 
 import singav
-from singav._trig import BLOCK, SINCOS_MAX, block_sincos, sincos
+from singav._trig import SINCOS_MAX, sincos
+from singav.kernels_common import BLOCK, block_sincos
 from singav._validate import ANGLE_MAX
 
 

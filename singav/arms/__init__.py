@@ -1,20 +1,28 @@
 """Arms and arm families: the one place where arms are defined, detected and loaded.
 
-* :mod:`~singav.arms.family` — the :class:`ArmFamily` interface;
-* :mod:`~singav.arms.puma` — the PUMA family (DH closed form and coordinate-free form);
-* :mod:`~singav.arms.arm` — :class:`Arm`, an arm with its limits, Pinocchio model and family;
-* :mod:`~singav.arms.catalogue` / :mod:`~singav.arms.robots` — the built-in robots;
-* :mod:`~singav.arms.from_urdf` — an arm from a URDF, its family detected;
-* :mod:`~singav.arms.from_dh` — an arm from a user's own modified-DH table;
-* :mod:`~singav.arms.urdf_gen` — the generated URDFs of the built-in DH robots.
+Generic (every family):
+
+* :mod:`~singav.arms.family` — the :class:`ArmFamily` interface and its defaults;
+* :mod:`~singav.arms.arm` — :class:`Arm`, an arm with its limits, Pinocchio model and family
+  (or none);
+* :mod:`~singav.arms.catalogue` — the built-in robots by name;
+* :mod:`~singav.arms.from_urdf` — an arm from a URDF, its family detected
+  (:data:`URDF_FAMILIES`, the family registry);
+* :mod:`~singav.arms.urdf_check`, :mod:`~singav.arms.chain`, :mod:`~singav.arms.geometry` —
+  the URDF checks, the compiled serial chain (fold and verify), axes and tolerances;
+* :mod:`~singav.arms.singular`, :mod:`~singav.arms.tracking` — bisection onto singular
+  surfaces and Newton IK tracking, the defaults of every family.
+
+One folder per family: :mod:`singav.arms.puma` (the paper's PUMA pattern) and
+:mod:`singav.arms.ur` (the UR pattern, singav's extension).
 """
 
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
-from singav.arms.from_dh import from_dh
 from singav.arms.from_urdf import URDF_FAMILIES, from_urdf
 from singav.arms.puma import PumaCoordinateFree, PumaDH
+from singav.arms.puma.from_dh import from_dh
 
 __all__ = [
     "URDF_FAMILIES",

@@ -1,36 +1,44 @@
-"""The :class:`Arm`: a 6-DOF arm, its limits, its Pinocchio model and its family."""
+"""The :class:`Arm`: a serial arm, its limits, its Pinocchio model and (optionally) its family."""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from singav import _validate, kinematics
-from singav.arms.family import ArmFamily
-from singav.exceptions import UnreachablePose
-from singav.kinematics import DH
+from singav import _validate, spatial
+from singav.arms import tracking
+from singav.arms.family import ArmFamily, newton_ik
+from singav.exceptions import PatternError, UnreachablePose
 
 Array = NDArray[np.float64]
 
+#: The DH lengths once read from the arm itself, now read from its family (``arm.family.dh``).
+_DH_LENGTHS = ("a1", "a2", "a3", "d3", "d4", "d6")
+
 
 class Arm:
-    """A 6-DOF arm of one arm family (:mod:`singav.arms.family`).
+    """A serial arm of ``n_joints`` revolute joints, served by an arm family or by none.
 
-    Joint configurations ``q`` are the six joint angles (rad); twists are ``[v; w]`` of the tool
-    point in the base frame (m/s, rad/s). The family gives the kinematics, the singular factors
-    and the separated inverse; the Pinocchio :attr:`model` is built from the same URDF and serves
-    as the reference and for the baselines.
+    Joint configurations ``q`` are the joint angles (rad, shape ``(n_joints,)``); twists are
+    ``[v; w]`` of the tool point in the base frame (m/s, rad/s). The family
+    (:mod:`singav.arms.family`) gives the kinematics, the singular factors and the separated
+    inverse; the Pinocchio :attr:`model` is built from the same URDF and serves as the
+    reference and for the baselines. An arm without a family (``family=None``) takes its
+    kinematics from Pinocchio and its IK from Newton's method: it runs every baseline, but has
+    no singular factors and no separated inverse (:class:`~singav.PatternError`).
 
     Attributes:
         name: robot name.
-        family: the :class:`~singav.arms.family.ArmFamily` serving the arm.
-        dh: the family's modified-DH lengths (m) if it has a DH table, else ``None``.
-        q_min, q_max: joint position limits (rad), shape (6,).
-        qd_max: joint velocity limits (rad/s), shape (6,); ``inf`` for a joint whose URDF
-            gives none (the ``"default"`` damping then asks for them).
+        family: the :class:`~singav.arms.family.ArmFamily` serving the arm, or ``None``.
+        n_joints: the number of joints (Pinocchio's ``nv``).
+        q_min, q_max: joint position limits (rad), shape (n_joints,).
+        qd_max: joint velocity limits (rad/s), shape (n_joints,); ``inf`` for a joint whose
+            URDF gives none (the ``"default"`` damping then asks for them).
         urdf_path: the URDF the model was built from.
         model: Pinocchio model; ``data`` its data; ``tool_frame_id`` the tool frame's id.
     """
@@ -42,15 +50,16 @@ class Arm:
         tool_frame: str,
         urdf_path: Path,
         *,
-        family: ArmFamily,
+        family: ArmFamily | None,
         q_min: ArrayLike | None = None,
         q_max: ArrayLike | None = None,
         qd_max: ArrayLike | None = None,
         joint_ids: tuple[int, ...] | None = None,
         tool_frame_id: int | None = None,
     ) -> None:
-        if not isinstance(family, ArmFamily):
-            raise ValueError(f"{name}: family must be an ArmFamily, got {type(family).__name__}")
+        if family is not None and not isinstance(family, ArmFamily):
+            raise ValueError(f"{name}: family must be an ArmFamily or None, got "
+                             f"{type(family).__name__}")
         self.name = name
         self.family = family
         self.model = model
@@ -64,81 +73,104 @@ class Arm:
         if model.frames[self.tool_frame_id].name != tool_frame:
             raise ValueError(f"{name}: tool_frame_id {tool_frame_id} is not the frame "
                              f"{tool_frame!r}")
-        if model.nv != 6:
-            raise ValueError(f"{name}: expected 6 velocity DOF, got nv = {model.nv}")
-        self.joint_ids = joint_ids if joint_ids is not None else tuple(range(1, 7))
+        n = self.n_joints = int(model.nv)
+        if joint_ids is not None and len(joint_ids) != n:
+            raise ValueError(f"{name}: {len(joint_ids)} joint ids for nv = {n} velocity DOF")
+        if family is not None and n != 6:
+            raise ValueError(f"{name}: the family {family.name} serves 6-joint arms, got "
+                             f"nv = {n} velocity DOF")
+        self.joint_ids = joint_ids if joint_ids is not None else tuple(range(1, n + 1))
         self._iq = [model.joints[j].idx_q for j in self.joint_ids]
         self._nq = [model.joints[j].nq for j in self.joint_ids]
-        # the six angles are the Pinocchio configuration itself (revolute joints, in order)
-        self._identity_q = model.nq == 6 and self._iq == list(range(6)) and self._nq == [1] * 6
-        lo = np.array([model.lowerPositionLimit[i] if n == 1 else -np.inf
-                       for i, n in zip(self._iq, self._nq, strict=True)])
-        hi = np.array([model.upperPositionLimit[i] if n == 1 else np.inf
-                       for i, n in zip(self._iq, self._nq, strict=True)])
-        self.q_min = lo if q_min is None else _validate.vector(q_min, 6, "q_min")
-        self.q_max = hi if q_max is None else _validate.vector(q_max, 6, "q_max")
+        # the angles are the Pinocchio configuration itself (revolute joints, in order)
+        self._identity_q = (model.nq == n and self._iq == list(range(n))
+                            and self._nq == [1] * n)
+        lo = np.array([model.lowerPositionLimit[i] if m == 1 else -np.inf
+                       for i, m in zip(self._iq, self._nq, strict=True)])
+        hi = np.array([model.upperPositionLimit[i] if m == 1 else np.inf
+                       for i, m in zip(self._iq, self._nq, strict=True)])
+        self.q_min = lo if q_min is None else _validate.vector(q_min, n, "q_min")
+        self.q_max = hi if q_max is None else _validate.vector(q_max, n, "q_max")
         if qd_max is None:
             self.qd_max = np.array([model.velocityLimit[model.joints[j].idx_v]
                                     for j in self.joint_ids], dtype=float)
         elif (isinstance(qd_max, np.ndarray) and qd_max.dtype == np.float64
-              and qd_max.shape == (6,) and np.all(
+              and qd_max.shape == (n,) and np.all(
                 np.isposinf(qd_max) | np.isfinite(qd_max))):
             self.qd_max = np.asarray(qd_max, dtype=float).copy()  # inf: no limit given
         else:
-            self.qd_max = _validate.vector(qd_max, 6, "qd_max")
+            self.qd_max = _validate.vector(qd_max, n, "qd_max")
         if np.any(self.q_min >= self.q_max):
             raise ValueError(f"{name}: q_min must be < q_max")
         if np.any(self.qd_max <= 0):
             raise ValueError(f"{name}: qd_max must be > 0")
-        family.attach(self)
-
-    @property
-    def dh(self) -> DH | None:
-        """The family's modified-DH lengths (m), or ``None`` for a family without a DH table."""
-        return getattr(self.family, "dh", None)
-
-    # DH lengths (m); ValueError for arms whose family has no DH table
-    def _dh(self) -> DH:
-        if self.dh is None:
-            raise ValueError(f"{self.name} has no DH table (family {self.family.name})")
-        return self.dh
-
-    a1 = property(lambda self: self._dh().a1, doc="a1 (m)")
-    a2 = property(lambda self: self._dh().a2, doc="a2 (m)")
-    a3 = property(lambda self: self._dh().a3, doc="a3 (m)")
-    d3 = property(lambda self: self._dh().d3, doc="d3 (m)")
-    d4 = property(lambda self: self._dh().d4, doc="d4 (m)")
-    d6 = property(lambda self: self._dh().d6, doc="d6 (m)")
+        if family is not None:
+            family.attach(self)
 
     def __repr__(self) -> str:
-        return (f"Arm({self.name!r}, family={self.family.name!r}, dh={self.dh}, "
-                f"urdf={self.urdf_path.name})")
+        fam = "None" if self.family is None else repr(self.family.name)
+        return f"Arm({self.name!r}, family={fam}, urdf={self.urdf_path.name})"
+
+    def _family(self) -> ArmFamily:
+        """The arm's family; :class:`~singav.PatternError` naming why if it has none."""
+        if self.family is None:
+            raise PatternError(f"{self.name}: no arm family serves this arm (family=None): it "
+                               "has no singular factors and no separated inverse")
+        return self.family
+
+    # ------------------------------------------------------------------ deprecated
+    @property
+    def dh(self) -> Any:
+        """Deprecated: the PUMA DH family's table is ``arm.family.dh``."""
+        warnings.warn("Arm.dh is deprecated: use arm.family.dh (PUMA DH family; "
+                      "arm.family.parameters(arm) for any family)", DeprecationWarning,
+                      stacklevel=2)
+        return getattr(self.family, "dh", None)
+
+    def __getattr__(self, name: str) -> Any:
+        if name in _DH_LENGTHS:
+            warnings.warn(f"Arm.{name} is deprecated: use arm.family.dh.{name} (PUMA DH "
+                          "family)", DeprecationWarning, stacklevel=2)
+            dh = getattr(self.__dict__.get("family"), "dh", None)
+            if dh is None:
+                raise ValueError(f"{self.__dict__.get('name')} has no DH table")
+            return getattr(dh, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def wrist_blocks(self, q: ArrayLike) -> tuple[Array, Array, Array]:
+        """Deprecated: ``arm.family.wrist_blocks(arm, q)`` (PUMA DH family, eqs. 10-11)."""
+        warnings.warn("Arm.wrist_blocks is deprecated: use arm.family.wrist_blocks(arm, q) "
+                      "(PUMA DH family)", DeprecationWarning, stacklevel=2)
+        blocks = getattr(self.family, "wrist_blocks", None)
+        if blocks is None:
+            raise ValueError(f"{self.name}: wrist blocks need a DH table")
+        return blocks(self, q)
 
     # ------------------------------------------------------------------ Pinocchio side
     def to_pinocchio(self, q: ArrayLike) -> Array:
-        """Pinocchio configuration of the six joint angles ``q`` (continuous joints → cos, sin).
+        """Pinocchio configuration of the joint angles ``q`` (continuous joints → cos, sin).
 
         Raises:
             ValueError: for angles that are not real, finite and within ``±1e6`` rad
-                (:func:`singav._validate.angles`), as in :mod:`singav.kinematics`.
+                (:func:`singav._validate.angles`).
         """
-        q = _validate.angles(q, "q")
+        q = _validate.angles(q, "q", self.n_joints)
         if self._identity_q:
             return q.copy()
-        qp = pin.neutral(self.model)
+        q_pin = pin.neutral(self.model)
         for k, (i, n) in enumerate(zip(self._iq, self._nq, strict=True)):
             if n == 1:
-                qp[i] = q[k]
+                q_pin[i] = q[k]
             else:
-                qp[i], qp[i + 1] = np.cos(q[k]), np.sin(q[k])
-        return qp
+                q_pin[i], q_pin[i + 1] = np.cos(q[k]), np.sin(q[k])
+        return q_pin
 
-    def from_pinocchio(self, qp: ArrayLike) -> Array:
-        """The six joint angles (rad) of a Pinocchio configuration."""
-        qp = _validate.vector(qp, self.model.nq, "qp")
-        out = np.empty(6)
+    def from_pinocchio(self, q_pin: ArrayLike) -> Array:
+        """The joint angles (rad) of a Pinocchio configuration ``q_pin``."""
+        q_pin = _validate.vector(q_pin, self.model.nq, "q_pin")
+        out = np.empty(self.n_joints)
         for k, (i, n) in enumerate(zip(self._iq, self._nq, strict=True)):
-            out[k] = qp[i] if n == 1 else np.arctan2(qp[i + 1], qp[i])
+            out[k] = q_pin[i] if n == 1 else np.arctan2(q_pin[i + 1], q_pin[i])
         return out
 
     def pin_fk(self, q: ArrayLike) -> pin.SE3:
@@ -147,7 +179,7 @@ class Arm:
         return pin.SE3(self.data.oMf[self.tool_frame_id])
 
     def pin_jacobian(self, q: ArrayLike) -> Array:
-        """Tool-frame Jacobian from Pinocchio, ``LOCAL_WORLD_ALIGNED``, rows [v; w] (6x6)."""
+        """Tool-frame Jacobian from Pinocchio, ``LOCAL_WORLD_ALIGNED``, rows [v; w] (6, n)."""
         return pin.computeFrameJacobian(
             self.model, self.data, self.to_pinocchio(q), self.tool_frame_id,
             pin.LOCAL_WORLD_ALIGNED,
@@ -155,46 +187,74 @@ class Arm:
 
     # ------------------------------------------------------------------ kinematics (family)
     def fk(self, q: ArrayLike) -> pin.SE3:
-        """Tool frame in the base frame (eqs. 2-3 for a DH arm)."""
+        """Tool frame in the base frame (eqs. 2-3 for a DH arm; Pinocchio without a family)."""
+        if self.family is None:
+            return self.pin_fk(q)
         return self.family.fk(self, q)
 
     def jacobian(self, q: ArrayLike) -> Array:
-        """Geometric Jacobian (6x6) at the tool point, rows [v; w] in the base frame."""
+        """Geometric Jacobian (6, n) at the tool point, rows [v; w] in the base frame."""
+        if self.family is None:
+            return self.pin_jacobian(q)
         return self.family.jacobian(self, q)
 
-    def wrist_blocks(self, q: ArrayLike) -> tuple[Array, Array, Array]:
-        """Blocks (J11, J21, J22) of the wrist-point Jacobian (eqs. 10-11; DH arms)."""
-        blocks = getattr(self.family, "wrist_blocks", None)
-        if blocks is None:
-            raise ValueError(f"{self.name}: wrist blocks need a DH table (family "
-                             f"{self.family.name})")
-        return blocks(self, q)
-
     def factors(self, q: ArrayLike) -> Array:
-        """Singular factors [k1, k2, k3] (eq. 14 for a DH arm), units ``family.factor_units``."""
-        return self.family.factors(self, q)
+        """Singular factors [k1, k2, k3] (eq. 14 for a DH arm), units ``family.factor_units``.
+
+        Raises:
+            PatternError: for an arm without a family.
+        """
+        return self._family().factors(self, q)
+
+    def configuration_with_factors(self, q: ArrayLike, k1: float | None = None,
+                                   k2: float | None = None, k3: float | None = None, *,
+                                   rng: np.random.Generator | int | None = None,
+                                   ) -> Array | None:
+        """``q`` with the named factors at the given values, as the family places them
+        (:meth:`~singav.arms.family.ArmFamily.configuration_with_factors`); ``None`` where a
+        value is out of reach.
+
+        Raises:
+            PatternError: for an arm without a family.
+        """
+        return self._family().configuration_with_factors(self, q, k1, k2, k3, rng=rng)
 
     @staticmethod
     def euler_zyx(R: ArrayLike) -> Array:
         """Z-Y-X Euler angles (eq. 4) of a rotation matrix, rad."""
-        return kinematics.euler_zyx(R)
+        return spatial.euler_zyx(R)
 
     @staticmethod
     def rotation_zyx(angles: ArrayLike) -> Array:
         """Rotation matrix of Z-Y-X Euler angles (inverse of eq. 4)."""
-        return kinematics.rotation_zyx(angles)
+        return spatial.rotation_zyx(angles)
 
     def ik(self, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
-        """IK solutions, shape (n, 6); n = 0 if unreachable.
+        """IK solutions, shape (m, n_joints); m = 0 if unreachable.
 
-        A DH arm gives all closed-form solutions (eq. 5); another family the one that Newton's
-        method reaches from ``q_ref`` (default 0) to 1e-12, or none.
+        A DH arm gives all closed-form solutions (eq. 5); another family, or an arm without
+        one, the one that Newton's method reaches from ``q_ref`` (default 0) to 1e-12, or none.
         """
+        if self.family is None:
+            return newton_ik(self, pose, q_ref)
         return self.family.ik(self, pose, q_ref)
+
+    def track_ik(self, rotations: Array, positions: Array, q0: Array) -> Array:
+        """Joint path (N, n_joints) following the poses (R (N, 3, 3), p (N, 3) m) from ``q0``
+        (rad) on one continuous IK branch, as the family tracks it
+        (:meth:`~singav.arms.family.ArmFamily.track_ik`; Newton without a family).
+
+        Raises:
+            singav.arms.tracking.TrackingFailure: at the first sample out of reach or off the
+                limits on the branch.
+        """
+        if self.family is None:
+            return tracking.track_newton(self, rotations, positions, q0)
+        return self.family.track_ik(self, rotations, positions, q0)
 
     def within_limits(self, q: ArrayLike) -> bool:
         """Whether ``q`` lies within [q_min, q_max]."""
-        q = _validate.vector(q, 6, "q")
+        q = _validate.vector(q, self.n_joints, "q")
         return bool(np.all(q >= self.q_min) and np.all(q <= self.q_max))
 
     def nearest_solution(self, solutions: ArrayLike, q_ref: ArrayLike) -> Array:
@@ -203,12 +263,13 @@ class Arm:
         Raises:
             UnreachablePose: if no candidate fits the joint limits.
         """
-        q_ref = _validate.vector(q_ref, 6, "q_ref")
-        sols = np.asarray(solutions, dtype=float).reshape(-1, 6)
+        n = self.n_joints
+        q_ref = _validate.vector(q_ref, n, "q_ref")
+        sols = np.asarray(solutions, dtype=float).reshape(-1, n)
         best, best_d = None, np.inf
         for s in sols:
-            shifted = q_ref + kinematics.wrap(s - q_ref)  # nearest 2π image of each joint
-            for j in range(6):  # fall back to the other image if outside the limits
+            shifted = q_ref + spatial.wrap(s - q_ref)  # nearest 2π image of each joint
+            for j in range(n):  # fall back to the other image if outside the limits
                 for k in (0.0, 2 * np.pi, -2 * np.pi):
                     v = shifted[j] + k
                     if self.q_min[j] <= v <= self.q_max[j]:
@@ -245,7 +306,7 @@ class Arm:
                 or (isinstance(rng, (int, np.integer)) and not isinstance(rng, (bool, np.bool_))
                     and rng >= 0)):
             raise ValueError(f"rng must be None, a seed >= 0 or a numpy Generator, got {rng!r}")
-        rng = np.random.default_rng(rng)
+        gen = np.random.default_rng(rng)
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)
-        return rng.uniform(lo, hi, size=(n, 6))
+        return gen.uniform(lo, hi, size=(n, self.n_joints))

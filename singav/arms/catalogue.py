@@ -10,7 +10,7 @@ import pinocchio as pin
 from singav.arms.arm import Arm
 from singav.arms.from_urdf import from_urdf
 from singav.arms.puma import PumaDH
-from singav.arms.robots import DH_ROBOTS, robot_spec, urdf_dir
+from singav.arms.puma.robots import DH_ROBOTS, robot_spec, urdf_dir
 
 
 def _load_dh(name: str) -> Arm:
@@ -65,7 +65,7 @@ def _load_ur(name: str) -> Arm:
 def _load_z1() -> Arm:
     """The Z1 arm: its seventh joint (the gripper, which does not carry the tool frame) is
     locked at 0 rad, then the UR family serves the six arm joints."""
-    from singav.arms.ur import URCoordinateFree
+    from singav.arms.ur import URCoordinateFree  # noqa: I001
 
     path = ur_urdf_path("z1")
     full = pin.buildModelFromUrdf(str(path))

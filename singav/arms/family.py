@@ -1,18 +1,27 @@
 """The arm-family interface: what an arm family gives the rest of singav.
 
-An arm family knows the geometry of one pattern of 6-DOF arm (the PUMA pattern: axes 2 ∥ 3 and
-a spherical wrist; later others) and provides, for one arm of that pattern:
+An arm family knows the geometry of one pattern of arm (the PUMA pattern: axes 2 ∥ 3 and a
+spherical wrist, :mod:`singav.arms.puma`; the UR pattern: axes 2 ∥ 3 ∥ 4, :mod:`singav.arms.ur`)
+and provides, for one arm of that pattern:
 
-* kinematics: :meth:`ArmFamily.fk`, :meth:`ArmFamily.jacobian`, :meth:`ArmFamily.ik`;
-* the three singular factors k1 (shoulder), k2 (elbow), k3 (wrist) (:meth:`ArmFamily.factors`);
+* kinematics: :meth:`ArmFamily.fk`, :meth:`ArmFamily.jacobian`, :meth:`ArmFamily.ik`, and IK
+  tracking of a sampled pose path (:meth:`ArmFamily.track_ik`);
+* the three singular factors k1 (shoulder), k2 (elbow), k3 (wrist) (:meth:`ArmFamily.factors`),
+  configurations with chosen factor values (:meth:`ArmFamily.configuration_with_factors`) and,
+  where derived, the twists a damped factor loses (:meth:`ArmFamily.error_directions`);
 * the separated inverse as compiled kernels (:meth:`ArmFamily.separated`), the joint-rate bound
   (:meth:`ArmFamily.rate_bound`) and the lengths that size the default damping
-  (:meth:`ArmFamily.sizing`).
+  (:meth:`ArmFamily.sizing`);
+* for listings and constructions on named arms: its named parameters
+  (:meth:`ArmFamily.parameters`) and whether it has the paper's closed forms
+  (:attr:`ArmFamily.closed_form`).
 
-:class:`~singav.Arm` holds its family and asks it; :class:`~singav.SeparationSolver` and the
-damping presets ask the family, never the arm's type. A new family is one module with a subclass
-of :class:`ArmFamily` (and, to be found in URDFs, a ``detect`` classmethod registered in
-:data:`singav.arms.from_urdf.URDF_FAMILIES`).
+:class:`~singav.Arm` holds its family (or none) and asks it; :class:`~singav.SeparationSolver`,
+the damping presets and the experiment harness ask the family, never the arm's type or the
+family's own fields. The defaults here (Newton IK, Newton tracking, bisection of the factors)
+serve any family; a family with closed forms overrides them. A new family is one folder
+``singav/arms/<family>/`` with a subclass of :class:`ArmFamily` (and, to be found in URDFs, a
+``detect`` classmethod registered in :data:`singav.arms.from_urdf.URDF_FAMILIES`).
 """
 
 from __future__ import annotations
@@ -26,7 +35,8 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav.kinematics import check_rotations, wrap
+from singav.arms import singular, tracking
+from singav.spatial import check_rotations, wrap
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -41,9 +51,13 @@ class SeparatedForm(NamedTuple):
         single: ``single(q, twist, c, out) -> status`` for float64 (6,) vectors; writes the
             joint rates (rad/s) into ``out`` and the diagnostics [k1, k2, k3, λ1, λ2, λ3] into
             ``c[-6:]``.
-        batch: ``batch(Q, TW, c, OUT, DIAG) -> status`` row by row on (N, 6) arrays; ``DIAG``
-            is (N, 6) for per-row diagnostics or (1, 6) as scratch.
-        constants: the constant array ``c`` (geometry, damping, kinds; family-specific layout).
+        batch: ``batch(Q, TWIST, c, OUT, DIAG) -> status`` row by row on (N, 6) arrays;
+            ``DIAG`` is (N, 6) for per-row diagnostics or (1, 6) as scratch.
+        constants: the constant array ``c`` (geometry, damping, codes; the family's layout).
+        params_at: the offset of p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] in ``constants``.
+        row: the row function the single call runs, ``row(q, twist, c, diag) -> (status,
+            rates)`` (numba, with its ``py_func``), for operation counts; ``None`` for forms
+            whose single call has no separate row function.
 
     Status: 0 ok, 1 non-finite input, 2 non-finite output (an exact reciprocal at a singular
     configuration), 3 arguments that are not (6,) vectors (single call only).
@@ -52,6 +66,8 @@ class SeparatedForm(NamedTuple):
     single: Callable[..., int]
     batch: Callable[..., int]
     constants: Array
+    params_at: int
+    row: Callable[..., tuple] | None = None
 
 
 class Sizing(NamedTuple):
@@ -68,7 +84,7 @@ class Sizing(NamedTuple):
 
 
 class ArmFamily(ABC):
-    """One pattern of 6-DOF arm: its kinematics, singular factors and separated inverse.
+    """One pattern of arm: its kinematics, singular factors and separated inverse.
 
     Methods take the :class:`~singav.Arm` they serve (for its Pinocchio model and limits) and
     joint angles ``q`` (rad, (6,)). Twists are ``[v; w]`` of the tool point in the base frame
@@ -81,6 +97,12 @@ class ArmFamily(ABC):
     variants: ClassVar[tuple[str, ...]] = ("paper", "direction")
     #: Units of (k1, k2, k3).
     factor_units: ClassVar[tuple[str, str, str]] = ("m", "m", "1")
+    #: Whether the family has the paper's closed forms: every IK solution (eq. 5, so IK
+    #: tracking follows any direction through a singular configuration) and configurations
+    #: with chosen factors placed exactly (eq. 14 inverted). False: Newton IK and bisection.
+    closed_form: ClassVar[bool] = False
+    #: How :meth:`parameters` are labelled in listings, e.g. ``"DH (m)"``.
+    parameters_label: ClassVar[str] = "parameters"
 
     @property
     def description(self) -> str:
@@ -92,6 +114,11 @@ class ArmFamily(ABC):
         built (e.g. compile and verify its kinematics); ``ValueError`` if it cannot serve it.
         The default does nothing."""
         return None
+
+    def parameters(self, arm: Arm) -> dict[str, float]:
+        """The family's named geometric parameters of the arm (m, rad), e.g. a PUMA arm's DH
+        lengths, for listings and for constructions on named arms; empty by default."""
+        return {}
 
     @abstractmethod
     def fk(self, arm: Arm, q: ArrayLike) -> pin.SE3:
@@ -106,9 +133,10 @@ class ArmFamily(ABC):
         """Singular factors [k1, k2, k3] in :attr:`factor_units`."""
 
     @abstractmethod
-    def separated(self, arm: Arm, kind: int, variant: str, p: Array) -> SeparatedForm:
-        """The separated inverse with reciprocal ``kind`` (EXACT/DR/EDR), ``variant`` and
-        damping ``p`` = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3]."""
+    def separated(self, arm: Arm, code: int, variant: str, p: Array) -> SeparatedForm:
+        """The separated inverse with reciprocal ``code`` (EXACT/DR/EDR of
+        :mod:`singav.reciprocals`), ``variant`` and damping p = [ε1, λ0_1, ε2, λ0_2, ε3,
+        λ0_3]."""
 
     @abstractmethod
     def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:
@@ -119,20 +147,74 @@ class ArmFamily(ABC):
     def sizing(self, arm: Arm) -> Sizing:
         """The lengths of the default damping rule."""
 
+    def shoulder_radius(self, arm: Arm) -> float:
+        """Radius (m) of the cylinder about axis 1 that holds the wrist centre at the shoulder
+        singularity k1 = 0 (0: axis 1 itself). ``ValueError`` where the family has not
+        derived it (the default)."""
+        raise ValueError(f"{arm.name}: the shoulder radius is not derived for the "
+                         f"{self.name} family")
+
+    def error_directions(self, arm: Arm, q: ArrayLike) -> Array:
+        """The three twists (rows, [v; w] at the tool point, base frame) that the damped
+        shoulder, elbow and wrist factors lose at q. ``ValueError`` where the family has not
+        derived them (the default)."""
+        raise ValueError(f"{arm.name}: error directions are not derived for the {self.name} "
+                         "family")
+
     def ik(self, arm: Arm, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
         """IK solutions, shape (n, 6): here the one that Newton's method on the Pinocchio model
-        reaches from ``q_ref`` (default 0) to 1e-12, or none (families with a closed form
-        override it)."""
-        if not isinstance(pose, pin.SE3):
-            raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
-        check_rotations(pose.rotation, "pose.rotation")
-        _validate.vector(pose.translation, 3, "pose.translation")
-        q = np.zeros(6) if q_ref is None else _validate.angles(q_ref, "q_ref").copy()
-        for _ in range(100):
-            err = pin.log6(arm.pin_fk(q).actInv(pose)).vector
-            if np.linalg.norm(err) < 1e-12:
-                return wrap(q)[None, :]
-            J = pin.computeFrameJacobian(arm.model, arm.data, arm.to_pinocchio(q),
-                                         arm.tool_frame_id, pin.LOCAL)
-            q = q + np.linalg.solve(J.T @ J + 1e-12 * np.eye(6), J.T @ err)
-        return np.zeros((0, 6))
+        reaches from ``q_ref`` (default 0) to 1e-12, or none (:func:`newton_ik`; families with
+        a closed form override it)."""
+        return newton_ik(arm, pose, q_ref)
+
+    def track_ik(self, arm: Arm, rotations: Array, positions: Array, q0: Array) -> Array:
+        """Joint path (N, 6) following the poses (R (N, 3, 3), p (N, 3) m) on one continuous
+        IK branch from ``q0`` (rad): here Newton's method from each predicted configuration
+        (:func:`singav.arms.tracking.track_newton`; families with a closed form override it).
+
+        Raises:
+            singav.arms.tracking.TrackingFailure: at the first sample out of reach or off the
+                limits on the branch (an :class:`~singav.UnreachablePose`).
+        """
+        return tracking.track_newton(arm, rotations, positions, q0)
+
+    def configuration_with_factors(self, arm: Arm, q: ArrayLike, k1: float | None = None,
+                                   k2: float | None = None, k3: float | None = None, *,
+                                   rng: np.random.Generator | int | None = None,
+                                   ) -> Array | None:
+        """``q`` (rad) with joints moved so that the named factors take the given values.
+
+        Here by bisection (:func:`singav.arms.singular.place_factors`): each named factor is
+        set by a joint that moves no factor set before it, to adjacent floats of that joint,
+        within the joint limits; factors left ``None`` may change. ``rng`` (default seed 0)
+        picks among several roots. Returns ``None`` where a value is not reached. Families with
+        the inverse of their factors in closed form override it (exact values, the others
+        kept).
+        """
+        return singular.place_factors(arm, q, (k1, k2, k3), rng)
+
+
+def newton_ik(arm: Arm, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
+    """IK by Newton's method on the arm's Pinocchio model, from ``q_ref`` (rad, default 0).
+
+    Returns the solution (1, n) reached to 1e-12 (``log6`` of the pose error, m and rad),
+    angles wrapped to (-π, π], or (0, n) if 100 iterations do not reach it.
+
+    Raises:
+        ValueError: for a pose that is not a ``pinocchio.SE3`` with a proper rotation, or a
+            bad ``q_ref``.
+    """
+    if not isinstance(pose, pin.SE3):
+        raise ValueError(f"pose must be a pinocchio.SE3, got {type(pose).__name__}")
+    check_rotations(pose.rotation, "pose.rotation")
+    _validate.vector(pose.translation, 3, "pose.translation")
+    n = arm.n_joints
+    q = np.zeros(n) if q_ref is None else _validate.angles(q_ref, "q_ref", n).copy()
+    for _ in range(100):
+        err = pin.log6(arm.pin_fk(q).actInv(pose)).vector
+        if np.linalg.norm(err) < 1e-12:
+            return wrap(q)[None, :]
+        J = pin.computeFrameJacobian(arm.model, arm.data, arm.to_pinocchio(q),
+                                     arm.tool_frame_id, pin.LOCAL)
+        q = q + np.linalg.solve(J.T @ J + 1e-12 * np.eye(n), J.T @ err)
+    return np.zeros((0, n))

@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import pinocchio as pin
 
-from singav.arms._chain import ChainCheck, ChainData, chain_from_model, verify_chain
+from singav.arms.chain import ChainCheck, ChainData, chain_from_model, verify_chain
 
 #: URDF joint types accepted as one of the six joints, and the ones that do not move.
 REVOLUTE = ("revolute", "continuous")
@@ -233,13 +233,13 @@ class LoadedChain(NamedTuple):
 def load_chain(path: str | os.PathLike, tool_frame: str) -> LoadedChain:
     """Check a URDF (:func:`serial_chain`), fold it into a chain and verify it against Pinocchio.
 
-    The chain's FK and Jacobian must equal Pinocchio's to :data:`~singav.arms._chain.VERIFY_TOL`
-    at q = 0 and random q (:func:`~singav.arms._chain.verify_chain`). The wrist centre is the
+    The chain's FK and Jacobian must equal Pinocchio's to :data:`~singav.arms.chain.VERIFY_TOL`
+    at q = 0 and random q (:func:`~singav.arms.chain.verify_chain`). The wrist centre is the
     common point of axes 4-6 (refused if they do not meet).
 
     Raises:
-        ValueError: from :func:`serial_chain`, :func:`~singav.arms._chain.chain_from_model` or
-            :func:`~singav.arms._chain.verify_chain`, naming the joint or frame and the condition.
+        ValueError: from :func:`serial_chain`, :func:`~singav.arms.chain.chain_from_model` or
+            :func:`~singav.arms.chain.verify_chain`, naming the joint or frame and the condition.
     """
     serial = serial_chain(path, tool_frame)
     chain = chain_from_model(serial.model, serial.joint_ids, serial.tool_frame_id)

@@ -2,16 +2,15 @@
 
 In one process, single calls from Python (the cost a caller pays: dispatch + arithmetic) of
 
-* :func:`singav.arms._chain.separated_chain_puma` on puma560 loaded from ``urdf/puma560.urdf``
+* :func:`singav.arms.puma.separated_chain_puma` on puma560 loaded from ``urdf/puma560.urdf``
   and on example-robot-data's Kinova Jaco2 (``j2s6s200_end_effector``),
-* :func:`singav._kernels.separated_dh` on paper6r (the DH closed form, the reference),
-
-* :func:`singav._kernels.separated_dh_mapped` on the Jaco2, the DH closed form of its
-  identified table (:mod:`singav.arms.dh_identify`; what ``singav.load("jaco2")`` runs),
+* :func:`singav.arms.puma.separated_dh` on paper6r (the DH closed form, the reference),
+* :func:`singav.arms.puma.separated_dh_mapped` on the Jaco2, the DH closed form of its
+  identified table (:mod:`singav.arms.puma.dh_identify`; what ``singav.load("jaco2")`` runs),
 
 all with the EDR reciprocal and the paper preset; and the batch throughput (configurations/s,
-one core) of :func:`~singav.arms._chain.separated_chain_puma_batch` and
-:func:`singav._kernels.separated_dh_batch`. The kernels are timed in interleaved rounds, each
+one core) of :func:`singav.arms.puma.separated_chain_puma_batch` and
+:func:`singav.arms.puma.separated_dh_batch`. The kernels are timed in interleaved rounds, each
 round a block of calls per kernel; the minimum over rounds is reported (the least disturbed
 by other processes on the machine) beside the median. Targets: single call ≤ 1.5x paper6r
 and ≤ 2 µs; batch ≥ 5e6 configurations/s.
@@ -26,27 +25,27 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from singav._kernels import separated_dh, separated_dh_batch
-from singav.arms._chain import (
+from singav.arms.chain import chain_from_model, verify_chain
+from singav.arms.puma import (
+    PAPER,
     chain_constants,
-    chain_from_model,
+    check_pattern,
     separated_chain_puma,
     separated_chain_puma_batch,
-    verify_chain,
 )
+from singav.arms.puma.robots import urdf_dir
+from singav.reciprocals import EDR
 
 
 def _arms() -> dict[str, tuple]:
     """name -> (kernel, batch kernel, constants) for the three arms timed."""
     import singav
     from singav.arms.catalogue import JACO2_TOOL, jaco2_urdf_path
-    from singav.arms.puma_pattern import check_pattern
-    from singav.arms.robots import urdf_dir
     from singav.separation import SeparationSolver
 
     out = {}
     paper6r = SeparationSolver(singav.load("paper6r"), "edr", "paper")
-    out["paper6r (DH)"] = (separated_dh, separated_dh_batch, paper6r._c)
+    out["paper6r (DH)"] = paper6r.form[:3]
     for name, path, tool in (("puma560 (URDF chain)", urdf_dir() / "puma560.urdf", "tool"),
                              ("jaco2 (URDF chain)", jaco2_urdf_path(), JACO2_TOOL)):
         model = pin.buildModelFromUrdf(str(path))
@@ -55,10 +54,10 @@ def _arms() -> dict[str, tuple]:
         verify_chain(chain, model)
         pattern = check_pattern(model, ids)
         solver = SeparationSolver(singav.load("puma560"), "edr", "paper")  # the preset's p
-        c = chain_constants(chain, pattern.a2, solver._p, 2, 0)
+        c = chain_constants(chain, pattern.a2, solver.params.as_array(), EDR, PAPER)
         out[name] = (separated_chain_puma, separated_chain_puma_batch, c)
     jaco2 = SeparationSolver(singav.load("jaco2"), "edr", "paper")
-    out["jaco2 (identified DH)"] = (jaco2._kernel, jaco2._batch_kernel, jaco2._c)
+    out["jaco2 (identified DH)"] = jaco2.form[:3]
     return out
 
 

@@ -1,6 +1,6 @@
 """Constants of ``singav bench``: arms, the timed solver, batch sizes, memory per row."""
 
-from singav.arms.robots import DH_ROBOTS
+from singav.arms.puma.robots import DH_ROBOTS
 
 #: The arms timed side by side by default: the shipped DH robots, the Jaco2 (a PUMA-pattern
 #: URDF arm) and the UR5 (the UR family, singav's extension).

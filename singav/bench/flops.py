@@ -4,11 +4,14 @@ float, beside a textbook count for DLS-SVD."""
 from __future__ import annotations
 
 import math
+import sys
+from types import ModuleType
 from typing import Any
 
 import numpy as np
+from numba.core.registry import CPUDispatcher
 
-from singav import kinematics
+from singav._trig import sincos as _compiled_sincos
 
 #: Golub & Van Loan, Matrix Computations (4th ed., Fig. 8.6.1; 3rd ed. Table 5.4.1): the
 #: Golub-Kahan-Reinsch SVD of an m x n matrix costs ≈ 4m²n + 8mn² + 9n³ flops for U, Σ and V.
@@ -87,18 +90,27 @@ class _CountingMath:
 
 def _counting_sincos(x: float) -> tuple[CountingFloat, CountingFloat]:
     """:func:`singav._trig.sincos` (compiled) tallied as one function call ``sincos``."""
-    from singav._trig import sincos
-
     _TALLY.add("sincos")
-    sn, co = sincos(float(x))
+    sn, co = _compiled_sincos(float(x))
     return CountingFloat(sn), CountingFloat(co)
 
 
-#: Row functions counted, by the name of the compiled kernel that serves the arm:
-#: (module, row function); each is ``row(q, tw, c, diag) -> (status, rates)``.
-_ROWS = {"separated_dh": ("singav._kernels", "_dh_rates"),
-         "separated_dh_mapped": ("singav._kernels", "_mapped_rates"),
-         "separated_ur_planar": ("singav.arms._ur_kernels", "_planar_rates")}
+def _kernel_modules(row: Any) -> list[ModuleType]:
+    """The modules whose compiled functions a row function calls: its own module and,
+    transitively, the module of every compiled function in their globals (but that of
+    :func:`singav._trig.sincos`, counted as one call)."""
+    seen: dict[str, ModuleType] = {}
+    todo = [sys.modules[row.py_func.__module__]]
+    own = _compiled_sincos.py_func.__module__  # sincos is counted as one call, not patched
+    while todo:
+        mod = todo.pop()
+        if mod.__name__ in seen or mod.__name__ == own:
+            continue
+        seen[mod.__name__] = mod
+        todo += [sys.modules[obj.py_func.__module__] for obj in vars(mod).values()
+                 if isinstance(obj, CPUDispatcher)]
+    return list(seen.values())
+
 #: Regions wide enough to hold any configuration (ε_i = 1e3, the largest accepted): the
 #: "inside" count of an arm without a DH table damps all three factors this way (the count of
 #: operations depends only on which branches run, not on the widths).
@@ -106,45 +118,44 @@ WIDE_EPS = (1e3, 1e3, 1e3)
 
 
 def countable(arm: Any) -> bool:
-    """Whether :func:`count_step` can count the kernel that serves ``arm`` (DH closed form,
-    identified DH table, UR planar form; not the compiled chains)."""
+    """Whether :func:`count_step` can count the kernel that serves ``arm``: its family's form
+    names the row function it runs (DH closed form, identified DH table, UR planar form; not
+    the compiled chains)."""
     from singav.separation import SeparationSolver
 
-    return SeparationSolver(arm, "edr", params="paper")._kernel.py_func.__name__ in _ROWS
+    return SeparationSolver(arm, "edr", params="paper").form.row is not None
 
 
 def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
                variant: str | None = "paper", params: Any = "paper") -> dict[str, Any]:
     """Operations of one separated step at ``q``, counted in pure Python.
 
-    The row function of the arm's kernel (:data:`_ROWS`) runs with a counting float: the module
-    globals of :mod:`singav._kernels`, :mod:`singav._formulas` and
-    :mod:`singav.arms._ur_kernels` are patched for the duration of the count, ``math`` by a
-    counting stand-in, :func:`singav._trig.sincos` by one counted call, every other compiled
-    function by its ``py_func``, so the inner calls run (and count) in Python too. The rates
-    are checked to equal the compiled kernel's bit for bit. ``variant=None``: the family's own.
+    The row function of the arm's kernel (``SeparationSolver.form.row``, named by the family)
+    runs with a counting float: the module globals of the modules it calls
+    (:func:`_kernel_modules`) are patched for the duration of the count, ``math`` by a counting
+    stand-in, :func:`singav._trig.sincos` by one counted call, every other compiled function
+    by its ``py_func``, so the inner calls run (and count) in Python too. The rates are checked
+    to equal the compiled kernel's bit for bit. ``variant=None``: the family's own.
     """
-    import importlib
-
-    from numba.core.registry import CPUDispatcher
-
-    from singav import _formulas, _kernels
-    from singav.arms import _ur_kernels
     from singav.separation import SeparationSolver
 
     s = SeparationSolver(arm, kind, variant=variant, params=params)
-    mod_name, row_name = _ROWS[s._kernel.py_func.__name__]
+    if s.form.row is None:
+        raise ValueError(f"{arm.name}: the kernel serving it names no row function to count")
+    row_name = s.form.row.py_func.__name__
+    modules = _kernel_modules(s.form.row)
     saved: list[tuple[Any, str, Any]] = []
-    for mod in (_kernels, _formulas, _ur_kernels):
+    for mod in modules:
         for name, obj in list(vars(mod).items()):
             if isinstance(obj, CPUDispatcher):
                 saved.append((mod, name, obj))
                 setattr(mod, name, obj.py_func)
-        saved.append((mod, "math", mod.math))
-        mod.math = _CountingMath()
+        if "math" in vars(mod):
+            saved.append((mod, "math", mod.math))
+            mod.math = _CountingMath()
         if "sincos" in vars(mod):
             mod.sincos = _counting_sincos  # one call, like a C library's sincos
-    row = getattr(importlib.import_module(mod_name), row_name)
+    row = getattr(sys.modules[s.form.row.py_func.__module__], row_name)
     _TALLY.ops = {}
     try:
         c = [CountingFloat(x) for x in s._c]
@@ -171,7 +182,7 @@ def inside_configuration(arm: Any, frac: float = 0.5) -> np.ndarray:
 
     eps = resolve("paper", arm).eps
     q0 = np.array([0.3, 0.0, 0.0, 0.4, 0.0, -0.2])
-    return kinematics.with_factors(arm.dh, q0, *(frac * e for e in eps))
+    return arm.configuration_with_factors(q0, *(frac * e for e in eps))
 
 
 def bench_flops(arm: Any) -> dict[str, Any]:
@@ -184,7 +195,7 @@ def bench_flops(arm: Any) -> dict[str, Any]:
 
     tw = np.array([0.1, -0.05, 0.08, 0.2, -0.1, 0.3])
     q_out = np.array([0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
-    if arm.dh is not None:
+    if arm.family.closed_form:
         q_in = inside_configuration(arm)
         inside, outside = count_step(arm, q_in, tw), count_step(arm, q_out, tw)
     else:

@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 import singav
-from singav.arms.robots import DH_ROBOTS
+from singav.arms.puma.robots import DH_ROBOTS
 from singav.baselines.casadi_qp import PLUGINS, CasadiQP
 from singav.baselines.dls import dls_rates
 

@@ -27,7 +27,6 @@ from collections import Counter
 import numpy as np
 
 import singav
-from singav import kinematics
 from singav.baselines.casadi_qp import CasadiQP
 
 #: The singular sets searched: which factors are placed near zero.
@@ -38,10 +37,11 @@ DISTANCES = (0.0, 1e-12, 1e-9, 1e-6, 1e-3)
 
 def near_singular(arm: singav.Arm, which: str, delta: float, rng: np.random.Generator,
                   ) -> np.ndarray | None:
-    """A random configuration (rad) of a DH arm with the factors in ``which`` equal to ±δ
-    (random signs; :func:`singav.kinematics.with_factors`). None if out of reach."""
+    """A random configuration (rad) of an arm with the factors in ``which`` equal to ±δ
+    (random signs; :meth:`singav.Arm.configuration_with_factors`, exact on a DH arm). None if
+    out of reach."""
     ks = {k: float(rng.choice((-1.0, 1.0))) * delta for k in ("k1", "k2", "k3") if k in which}
-    return kinematics.with_factors(arm.dh, arm.random_configurations(1, rng)[0], **ks)
+    return arm.configuration_with_factors(arm.random_configurations(1, rng)[0], **ks)
 
 
 def search(arm: singav.Arm, n: int, seed: int = 0, twist_max: float = 5.0,

@@ -8,8 +8,9 @@ of factors), with each placed factor at a distance δ from zero (random sign) cy
 exact zero, denormals (5e-324, 1e-310), 1e-300 … 1e-2 and the edges of the singular regions
 (ε_i and ε_i (1 ± 1e-9)). Placement:
 
-* arms with a DH table: :func:`singav.kinematics.with_factors` (the factors' closed form
-  inverted, eq. 14), other joints uniform within the limits;
+* arms whose family has the paper's closed forms (``arm.family.closed_form``: the DH arms):
+  :meth:`singav.Arm.configuration_with_factors` (the factors' closed form inverted, eq. 14),
+  other joints uniform within the limits;
 * other arms (any family): a generic method — the joints each factor depends on are found by
   finite differences, a placement order is chosen in which each factor is set by a joint that
   moves no factor placed before it, and the factor is brought to ±δ by a sign-change scan and
@@ -35,11 +36,10 @@ from typing import NamedTuple
 import numpy as np
 
 import singav
-from singav import kinematics
 from singav._validate import TWIST_MAX
 from singav.baselines.registry import SEPARATION
 from singav.exceptions import SingavError
-from singav.experiments.singular import bisect_factor, factor_dependence, placement_plan
+from singav.arms.singular import bisect_factor, factor_dependence, placement_plan
 
 #: The singular sets: which of the factors (k1, k2, k3) are placed near zero.
 SETS = ((0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2))
@@ -106,7 +106,8 @@ def _twists(n: int, rng: np.random.Generator) -> np.ndarray:
 
 def dh_samples(arm: singav.Arm, n: int, eps: tuple[float, float, float],
                rng: np.random.Generator) -> Samples:
-    """``n`` samples of a DH arm by :func:`singav.kinematics.with_factors` (exact placement)."""
+    """``n`` samples of a DH arm by :meth:`singav.Arm.configuration_with_factors` (exact
+    placement, eq. 14 inverted)."""
     Q = np.empty((n, 6))
     done = 0
     while done < n:
@@ -115,7 +116,7 @@ def dh_samples(arm: singav.Arm, n: int, eps: tuple[float, float, float],
         for i in which:
             d = _distances(eps, i)
             ks[f"k{i + 1}"] = float(rng.choice((-1.0, 1.0))) * d[(done // len(SETS)) % len(d)]
-        q = kinematics.with_factors(arm.dh, arm.random_configurations(1, rng)[0], **ks)
+        q = arm.configuration_with_factors(arm.random_configurations(1, rng)[0], **ks)
         if q is None:
             continue
         Q[done] = q
@@ -162,7 +163,7 @@ def generic_samples(arm: singav.Arm, n: int, eps: tuple[float, float, float],
 def samples_for(arm: singav.Arm, n: int, eps: tuple[float, float, float],
                 rng: np.random.Generator) -> Samples:
     """Near-singular samples: exact placement for DH arms, bisection for the others."""
-    if arm.dh is not None:
+    if arm.family.closed_form:
         return dh_samples(arm, n, eps, rng)
     return generic_samples(arm, n, eps, rng)
 
@@ -239,9 +240,9 @@ def stress(n: int, seed: int = 0, robots: list[str] | None = None,
         S = samples_for(arm, n, eps, rng)
         K = np.abs(np.array([arm.factors(q) for q in S.q]))
         inside = [int(np.count_nonzero(K[:, i] <= eps[i])) for i in range(3)]
-        out(f"{arm_name}: {n} samples ({'DH with_factors' if arm.dh is not None else 'bisection'}"
-            f", {time.perf_counter() - t0:.1f} s); inside the regions (k1, k2, k3): "
-            f"{inside[0]}, {inside[1]}, {inside[2]}; min |k|: "
+        how = "DH with_factors" if arm.family.closed_form else "bisection"
+        out(f"{arm_name}: {n} samples ({how}, {time.perf_counter() - t0:.1f} s); inside the "
+            f"regions (k1, k2, k3): {inside[0]}, {inside[1]}, {inside[2]}; min |k|: "
             + ", ".join(f"{m:.3g}" for m in K.min(axis=0))
             + f"; exact zeros: {int(np.count_nonzero(K == 0.0))}")
         rows.extend(stress_solver(arm_name, name, s, S) for name, s in solvers.items())

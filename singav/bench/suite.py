@@ -83,7 +83,7 @@ def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
     overhead = timer_overhead_ns()
     result["timer_overhead_ns"] = overhead
     arms = bench_arms(robots, urdf, tool)
-    result["arms"] = {name: {"family": arm.family.name, "urdf": arm.dh is None,
+    result["arms"] = {name: {"family": arm.family.name, "urdf": not arm.family.closed_form,
                              "kernel": _kernel_name(arm), "edr": paper_trio(arm)[2]}
                       for name, arm in arms.items()}
     single, batch = {}, {}
@@ -97,7 +97,7 @@ def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
     result["flops"] = {name: bench_flops(arm) for name, arm in arms.items() if countable(arm)}
     result["jit"] = bench_jit() if jit else None
     result["targets"] = evaluate_targets(
-        single, batch, [n for n, a in arms.items() if a.dh is None],
+        single, batch, [n for n, a in arms.items() if not a.family.closed_form],
         {n: x["edr"] for n, x in result["arms"].items()})
     result["wall_s"] = time.perf_counter() - t_start
     return result
@@ -107,4 +107,4 @@ def _kernel_name(arm: Any) -> str:
     """The compiled kernel serving the arm's separated inverse."""
     from singav.separation import SeparationSolver
 
-    return SeparationSolver(arm, "edr")._kernel.py_func.__name__
+    return SeparationSolver(arm, "edr").form.single.py_func.__name__

@@ -22,9 +22,10 @@ def run(args: argparse.Namespace) -> int:
     for name in singav.robots():
         arm = singav.load(name)
         print(f"{name}: {arm.urdf_path} ({arm.family.description})")
-        if arm.dh is not None:
-            d = arm.dh
-            print(f"  DH (m): a1={d.a1} a2={d.a2} a3={d.a3} d3={d.d3} d4={d.d4} d6={d.d6}")
+        table = arm.family.parameters(arm)
+        if table:
+            print(f"  {arm.family.parameters_label}: "
+                  + " ".join(f"{k}={v}" for k, v in table.items()))
         print("  q_min (deg): " + " ".join(f"{v:7.1f}" for v in np.degrees(arm.q_min)))
         print("  q_max (deg): " + " ".join(f"{v:7.1f}" for v in np.degrees(arm.q_max)))
         print("  qd_max (rad/s): " + " ".join(f"{v:5.2f}" for v in arm.qd_max))

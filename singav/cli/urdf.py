@@ -14,8 +14,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write (or compare) ``paper6r.urdf`` and ``puma560.urdf``; 1 if ``--check`` differs."""
-    from singav.arms.robots import DH_ROBOTS, urdf_dir
-    from singav.arms.urdf_gen import generate
+    from singav.arms.puma.robots import DH_ROBOTS, urdf_dir
+    from singav.arms.puma.urdf_gen import generate
 
     out = args.out or urdf_dir()
     bad = 0

@@ -29,7 +29,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from singav._kernels import separated_dh
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load
 from singav.baselines.registry import solvers as build_solvers
@@ -51,27 +50,30 @@ class SquaredScheduleEDR:
     """Prototype (singav's own, not the paper's): EDR with λ = λ0 (1 - (k/ε)²)² in |k| ≤ ε.
 
     Same interface as the other solvers: ``joint_velocity(q, twist)`` with q (6,) rad and
-    twist [v; w] (m/s, rad/s) returns joint rates (6,) rad/s. DH arms only.
+    twist [v; w] (m/s, rad/s) returns joint rates (6,) rad/s. It runs the compiled kernel of the
+    arm's family (``SeparationSolver.form``) with its λ0_i entries (``form.params_at``) set per
+    call.
     """
 
     def __init__(self, arm: Arm, params: str = "default") -> None:
         self._base = SeparationSolver(arm, "edr", params=params)
-        if self._base._c is None:
-            raise ValueError(f"{arm.name}: the prototype needs a DH arm")
         self.arm = arm
         self.name = "edr-sq"
         self._eps = np.array(self._base.params.eps)
         self._lam0 = np.array(self._base.params.lam0)
-        self._c = self._base._c.copy()
+        self._kernel = self._base.form.single
+        self._c = self._base.form.constants.copy()
+        at = self._base.form.params_at
+        self._lam0_at = [at + 1, at + 3, at + 5]  # p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3]
 
     def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
         """Joint rates (rad/s) for the tool twist at q (see the class docstring)."""
         q = np.ascontiguousarray(q, dtype=float)
         twist = np.ascontiguousarray(twist, dtype=float)
         r = self.arm.factors(q) / self._eps
-        self._c[[7, 9, 11]] = self._lam0 * np.clip(1.0 - r * r, 0.0, None)
+        self._c[self._lam0_at] = self._lam0 * np.clip(1.0 - r * r, 0.0, None)
         out = np.empty(6)
-        st = separated_dh(q, twist, self._c, out)
+        st = self._kernel(q, twist, self._c, out)
         if st:
             self._base._raise(st, q)
         return out

@@ -29,7 +29,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from singav import _validate, kinematics
+from singav import _validate, spatial
 from singav.arms.arm import Arm
 from singav.exceptions import UnreachablePose
 from singav.experiments.trajectory import StraightLine, pose_coordinates, trapezoid
@@ -69,8 +69,8 @@ class SingularLine(NamedTuple):
 def _pose_jacobian(arm: Arm, q: Array) -> Array:
     """d x / d q of the eq. (4) coordinates x = (alpha, beta, gamma, P) (6 x 6)."""
     J = arm.jacobian(q)
-    e = kinematics.euler_zyx(arm.fk(q).rotation)
-    E = kinematics.euler_rate_matrix(e)
+    e = spatial.euler_zyx(arm.fk(q).rotation)
+    E = spatial.euler_rate_matrix(e)
     if abs(np.linalg.det(E)) < 1e-9:
         raise ValueError("the tool orientation at q_singular is at the Euler-angle "
                          "singularity cos(beta) = 0; give the line's direction explicitly")
@@ -95,7 +95,7 @@ def _walk(arm: Arm, line: StraightLine, s_from: float, s_to: float, q: Array,
     """Configuration at ``s_to`` continuing ``q`` (at ``s_from``) in ``n`` IK steps."""
     for s in np.linspace(s_from, s_to, n + 1)[1:]:
         x = line.x_at_s(s)
-        q = arm.ik_nearest(pin.SE3(kinematics.rotation_zyx(x[:3]), x[3:]), q)
+        q = arm.ik_nearest(pin.SE3(spatial.rotation_zyx(x[:3]), x[3:]), q)
     return q
 
 
@@ -104,7 +104,7 @@ def _min_abs_factor(arm: Arm, line: StraightLine, s_star: float, q_star: Array, 
     """min |k_j| along ``line`` for s within ``half`` of s* (grid, then golden section)."""
     def k_at(s: float, q_ref: Array) -> tuple[float, Array]:
         x = line.x_at_s(s)
-        q = arm.ik_nearest(pin.SE3(kinematics.rotation_zyx(x[:3]), x[3:]), q_ref)
+        q = arm.ik_nearest(pin.SE3(spatial.rotation_zyx(x[:3]), x[3:]), q_ref)
         return abs(float(arm.factors(q)[j])), q
 
     grid = np.clip(np.linspace(-half, half, 2 * n + 1) + s_star, 0.0, 1.0)
@@ -141,7 +141,7 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
     Args:
         arm: any supported arm (DH or URDF).
         q_singular: joint angles (rad) where one factor vanishes (|k| ≤ 1e-9 in its unit),
-            e.g. from :func:`singav.kinematics.with_factors` (DH arms) or θ5 = 0.
+            e.g. from :meth:`singav.Arm.configuration_with_factors` or θ5 = 0.
         direction: the pose-coordinate displacement x_e - x_0 over the whole line (rad, m;
             eq. (4) order alpha, beta, gamma, Px, Py, Pz). Default: the tool motion of a
             joint motion of ``span`` rad along the gradient of the vanishing factor (to first
@@ -186,7 +186,7 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
     if boundary:  # arrive along the lost direction u (radial at a stretched elbow)
         u = np.linalg.svd(arm.jacobian(q))[0][:, 5]
         _pose_jacobian(arm, q)  # refuses the Euler-angle singularity
-        E = kinematics.euler_rate_matrix(kinematics.euler_zyx(arm.fk(q).rotation))
+        E = spatial.euler_rate_matrix(spatial.euler_zyx(arm.fk(q).rotation))
         D = span * arm.family.sizing(arm).L * np.r_[np.linalg.solve(E, u[3:]), u[:3]]
         x_s = pose_coordinates(arm.fk(q))
         for sign in (1.0, -1.0):  # the side the workspace is on
@@ -221,7 +221,7 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
         def shifted(delta: float) -> tuple[StraightLine, Array]:
             X = pin.exp6(pin.Motion(delta * u)) * T_star
             x = pose_coordinates(X)
-            x[:3] = x_star[:3] + kinematics.wrap(x[:3] - x_star[:3])
+            x[:3] = x_star[:3] + spatial.wrap(x[:3] - x_star[:3])
             return _line(x, D, s_star, tf, ts), arm.ik_nearest(X, q)
 
         def miss_of(delta: float) -> float:

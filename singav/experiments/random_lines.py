@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from singav import kinematics
+from singav import spatial
 from singav.arms.arm import Arm
 from singav.exceptions import UnreachablePose
 from singav.experiments.paths import _factor_gradient, _pose_jacobian, line_through
@@ -19,7 +19,7 @@ from singav.experiments.scenarios import (
     tilted_line,
     wrist_miss_axis,
 )
-from singav.experiments.singular import bisect_factor, factor_dependence
+from singav.arms.singular import bisect_factor, factor_dependence
 from singav.experiments.trajectory import DT, StraightLine, pose_coordinates, track_ik
 
 Array = NDArray[np.float64]
@@ -40,12 +40,12 @@ def _singular_q(arm: Arm, kind: str, rng: np.random.Generator, k2: float = 0.0) 
     factor = {"shoulder": "k1", "elbow": "k2", "wrist": "k3"}[kind]
     value = k2 if kind == "elbow" else 0.0
     for _ in range(1000):
-        q = kinematics.with_factors(arm.dh, arm.random_configurations(1, rng)[0],
-                                    **{factor: value})
+        q = arm.configuration_with_factors(arm.random_configurations(1, rng)[0],
+                                           **{factor: value})
         if q is None:
             continue
         if kind == "shoulder":
-            q[1] = float(kinematics.wrap(q[1]))
+            q[1] = float(spatial.wrap(q[1]))
         if arm.within_limits(q) and (kind == "wrist" or abs(math.sin(q[4])) > 0.2):
             return q
     raise RuntimeError(f"{arm.name}: no {kind} singular configuration within the limits")
@@ -83,8 +83,8 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
 
     Line i meets the singularity ``kinds[i % len(kinds)]`` exactly: "wrist" and "shoulder"
     lines pass a random configuration with th5 = 0 (k3 changes sign) or with the wrist centre on
-    axis 1 (k1 changes sign; with d3 ≠ 0 the line is tangent to the cylinder r = |d3| and k1
-    touches 0) at a random s* ∈ [0.3, 0.7]; "elbow" lines end at a stretched configuration
+    axis 1 (k1 changes sign; with a shoulder offset d3 ≠ 0 the line is tangent to the cylinder
+    r = |d3| of :meth:`~singav.arms.family.ArmFamily.shoulder_radius` and k1 touches 0) at a random s* ∈ [0.3, 0.7]; "elbow" lines end at a stretched configuration
     (k2 = 0 at tf). Directions are random (position 5-25 cm, Euler angles 0.3-1.2 rad); a line
     is kept if it is reachable within the limits on one continuous branch through the singular
     configuration (checked every ``check_dt`` s). Deterministic for a given seed.
@@ -101,14 +101,16 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
     resolves. A zero entry keeps that kind exact. The random draws are the same with and
     without ``miss``, until a line is rejected that the other would keep.
 
-    Arms without a DH table (URDF arms, the UR family): lines built with
+    Arms whose family lacks the paper's closed forms (``arm.family.closed_form`` False: URDF
+    arms, the UR family): lines built with
     :func:`~singav.experiments.paths.line_through` instead (:func:`_random_lines_any`; their
     directions lie in the range of the Jacobian at the singular configuration, so the exact
     inverse stays finite along exact lines, unlike on the DH arms' lines).
     """
     m = _check_miss(miss)
-    if arm.dh is None:
+    if not arm.family.closed_form:
         return _random_lines_any(arm, n, seed, tf, ts, dt, kinds, max_tries, m)
+    r_shoulder = arm.family.shoulder_radius(arm)
     rng = np.random.default_rng(seed)
     out: list[Scenario] = []
     for i in range(n):
@@ -118,13 +120,13 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
             qs = _singular_q(arm, kind, rng, k2=mk if kind == "elbow" else 0.0)
             xs = pose_coordinates(arm.fk(qs))
             dp = rng.normal(size=3)
-            if kind == "shoulder" and arm.dh.d3 != 0.0:
+            if kind == "shoulder" and r_shoulder != 0.0:
                 # k1 = 0 bounds the cylinder r = |d3| around axis 1: only a tangent line stays
                 # outside it (k1 touches 0 instead of changing sign)
                 rh = np.r_[xs[3:5], 0.0] / np.hypot(xs[3], xs[4])
                 dp -= (dp @ rh) * rh
                 if mk > 0.0:  # tangent to r = hypot(d3, miss) instead: min |k1| = miss
-                    xs[3:5] += (math.hypot(arm.dh.d3, mk) - abs(arm.dh.d3)) * rh[:2]
+                    xs[3:5] += (math.hypot(r_shoulder, mk) - r_shoulder) * rh[:2]
             elif kind == "shoulder" and mk > 0.0:  # off axis 1 by mk in the arm's plane
                 nh = np.array([math.cos(qs[0]), math.sin(qs[0]), 0.0])
                 dp -= (dp @ nh) * nh
@@ -202,7 +204,7 @@ def _random_lines_any(arm: Arm, n: int, seed: int, tf: float, ts: float, dt: flo
     """:func:`random_lines` for an arm without a DH table (singav's own construction).
 
     The singular configuration comes from a bisection on a joint its factor depends on
-    (:func:`singav.experiments.singular.bisect_factor`), the line from
+    (:func:`singav.arms.singular.bisect_factor`), the line from
     :func:`singav.experiments.paths.line_through`: wrist and shoulder lines through it at a
     random s* ∈ [0.3, 0.7], along the tool motion of a random joint motion of 0.3-0.8 rad that
     crosses the surface (at cos ≈ 0.82 to the factor's gradient in joint space: with

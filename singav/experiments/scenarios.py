@@ -30,7 +30,7 @@ import pinocchio as pin
 import tomllib
 from numpy.typing import ArrayLike, NDArray
 
-from singav import kinematics
+from singav import spatial
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
 from singav.arms.from_urdf import from_urdf
@@ -271,8 +271,8 @@ def branch_start(arm: Arm, line: StraightLine, dt: float, t_star: float,
             Q = track_ik(arm, traj, c)
         except UnreachablePose:
             continue
-        dq = kinematics.wrap(Q[i, :3] - np.asarray(q_star)[:3])
-        dq[0] = min(abs(dq[0]), abs(kinematics.wrap(dq[0] + math.pi)))
+        dq = spatial.wrap(Q[i, :3] - np.asarray(q_star)[:3])
+        dq[0] = min(abs(dq[0]), abs(spatial.wrap(dq[0] + math.pi)))
         if np.max(np.abs(dq)) < 0.05:
             return c
     return None
@@ -298,7 +298,7 @@ def arm_q123(arm: Arm, positions: Array, q_ref: Array) -> Array:
         sols = arm.ik(pin.SE3(np.eye(3), p))
         if len(sols) == 0:
             raise UnreachablePose(f"{arm.name}: wrist centre {p} out of reach")
-        prev = min(sols, key=lambda s: float(np.linalg.norm(kinematics.wrap(s[:3] - prev))))[:3]
+        prev = min(sols, key=lambda s: float(np.linalg.norm(spatial.wrap(s[:3] - prev))))[:3]
         out[i] = prev
     return out
 
@@ -314,12 +314,12 @@ def wrist_miss_axis(arm: Arm, line: StraightLine, s_star: float, q123: Array,
     moves z6 by δ along ±z4 × m, perpendicular to both, so |z4 × z6| ≈ δ at its minimum s*.
     """
     x = line.x_at_s(np.array([s_star - h, s_star + h]))
-    qm, qp = arm_q123(arm, x[:, 3:], q123)
-    dq = (qp - qm) / (2.0 * h)
-    Z = kinematics.joint_axes(np.r_[q123, 0.0, 0.0, 0.0])
+    q_minus, q_plus = arm_q123(arm, x[:, 3:], q123)
+    dq = (q_plus - q_minus) / (2.0 * h)
+    Z = arm.jacobian(np.r_[q123, 0.0, 0.0, 0.0])[3:]  # the joint axes (angular rows)
     w3 = dq[0] * Z[:, 0] + (dq[1] + dq[2]) * Z[:, 1]
     e = line.x_at_s(s_star)[:3]
-    wl = kinematics.euler_rate_matrix(e) @ (line.xe[:3] - line.x0[:3])
+    wl = spatial.euler_rate_matrix(e) @ (line.xe[:3] - line.x0[:3])
     m = np.cross(wl - w3, Z[:, 3])
     n = float(np.linalg.norm(m))
     if n == 0.0:
@@ -331,8 +331,8 @@ def tilted_line(line: StraightLine, s_star: float, axis: Array, delta: float) ->
     """``line`` with its Euler-angle part moved so that at s* it passes exp(δ axis) R(e(s*))
     (same Euler direction, same positions)."""
     d = line.xe[:3] - line.x0[:3]
-    R = kinematics.rotation_zyx(line.x_at_s(s_star)[:3])
-    e = kinematics.euler_zyx(pin.exp3(delta * np.asarray(axis, float)) @ R)
-    e = line.x_at_s(s_star)[:3] + kinematics.wrap(e - line.x_at_s(s_star)[:3])
+    R = spatial.rotation_zyx(line.x_at_s(s_star)[:3])
+    e = spatial.euler_zyx(pin.exp3(delta * np.asarray(axis, float)) @ R)
+    e = line.x_at_s(s_star)[:3] + spatial.wrap(e - line.x_at_s(s_star)[:3])
     return StraightLine(np.r_[e - s_star * d, line.x0[3:]],
                         np.r_[e + (1.0 - s_star) * d, line.xe[3:]], line.tf, line.ts)

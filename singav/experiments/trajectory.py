@@ -4,11 +4,10 @@ A pose is x = (alpha, beta, gamma, Px, Py, Pz) (eq. 4): Z-Y-X Euler angles (rad)
 point's position (m) in the base frame. A straight line interpolates all six coordinates
 linearly in the trapezoidal time scaling s(t) (0 → 1 over tf, acceleration and deceleration
 time ts). The desired twist is ``[P'; w]`` with ``w = E(alpha, beta, gamma) (alpha', beta',
-gamma')`` (base frame; :func:`singav.kinematics.euler_rate_matrix`).
+gamma')`` (base frame; :func:`singav.spatial.euler_rate_matrix`).
 
-:func:`track_ik` follows one closed-form IK branch along a sampled path (docs/scenarios.md):
-the arm branch (joints 1-3) by continuity with the previous sample, the wrist
-solution by continuity of the signed th5, free angles from the previous sample.
+:func:`track_ik` follows one IK branch along a sampled path, as the arm's family tracks it
+(docs/scenarios.md).
 """
 
 from __future__ import annotations
@@ -21,11 +20,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from singav import _validate, kinematics
-from singav._formulas import singular_factors
+from singav import _validate
 from singav.arms.arm import Arm
+from singav.arms.tracking import TrackingFailure
 from singav.exceptions import UnreachablePose
-from singav.kinematics import rot_x, rot_y, rot_z, wrap
+from singav.spatial import euler_zyx
 
 Array = NDArray[np.float64]
 
@@ -85,7 +84,7 @@ def trapezoid(t: ArrayLike, tf: float, ts: float) -> TimeScaling:
 def euler_rate_matrices(angles: ArrayLike) -> Array:
     """E(alpha, beta, gamma) for an (N, 3) array of Z-Y-X angles, shape (N, 3, 3).
 
-    The vectorised form of :func:`singav.kinematics.euler_rate_matrix` (held equal to it by
+    The vectorised form of :func:`singav.spatial.euler_rate_matrix` (held equal to it by
     the tests): w = E (alpha', beta', gamma').
     """
     e = _validate.batch(angles, 3, "angles")
@@ -100,7 +99,7 @@ def euler_rate_matrices(angles: ArrayLike) -> Array:
 def rotations_zyx(angles: ArrayLike) -> Array:
     """R = Rz(alpha) Ry(beta) Rx(gamma) for an (N, 3) array of angles, shape (N, 3, 3).
 
-    The vectorised form of :func:`singav.kinematics.rotation_zyx`.
+    The vectorised form of :func:`singav.spatial.rotation_zyx`.
     """
     e = _validate.batch(angles, 3, "angles")
     ca, sa = np.cos(e[:, 0]), np.sin(e[:, 0])
@@ -208,135 +207,35 @@ def straight_line(x0: ArrayLike, xe: ArrayLike, tf: float, ts: float,
 
 def pose_coordinates(pose: pin.SE3) -> Array:
     """The eq. (4) coordinates (alpha, beta, gamma, Px, Py, Pz) of a pose."""
-    return np.concatenate([kinematics.euler_zyx(pose.rotation), pose.translation])
+    return np.concatenate([euler_zyx(pose.rotation), pose.translation])
 
 
 # --------------------------------------------------------------------------- IK tracking
-_SIGN_TOL = 1e-7  # |k| (m) above which a factor's sign is remembered for branch tie-breaks
-_WRIST_FREE = 1e-8  # |s5| under which th4 is taken from the prediction (only th4 + th6 defined)
-def _wrist_given_th4(R3t_R: Array, th4: float) -> tuple[float, float]:
-    """(th5, th6) that best realise 3R6 = ``R3t_R`` with th4 fixed (exact where s5 → 0).
-
-    With A4 = Rx(-90°) Rz(th4): A4ᵀ 3R6 = Ry(-th5) Rz(th6).
-    """
-    M = (rot_x(-math.pi / 2) @ rot_z(th4)).T @ R3t_R
-    th5 = math.atan2(-M[0, 2], M[2, 2])
-    N = rot_y(th5) @ M
-    return th5, math.atan2(N[1, 0], N[0, 0])
-
-
-def _wrapf(x: float) -> float:
-    return math.pi - (math.pi - x) % (2.0 * math.pi)
-
-
-def _select(dh: kinematics.DH, sols: Array, prev: Array, pred: Array, R: Array,
-            signs: list[float]) -> Array:
-    """One sample of :func:`track_ik`: the candidate continuing the previous ones."""
-    # arm branch: nearest in joints 1-3; a near tie (the two elbow solutions merge at k2 = 0)
-    # is broken by the remembered signs of k1, k2, so a tangent touch keeps its branch.
-    p0, p1, p2 = float(prev[0]), float(prev[1]), float(prev[2])
-    arms: list[tuple[float, int]] = []
-    for i, s in enumerate(sols):
-        arms.append((math.sqrt(_wrapf(s[0] - p0) ** 2 + _wrapf(s[1] - p1) ** 2
-                               + _wrapf(s[2] - p2) ** 2), i))
-    dmin = min(a[0] for a in arms)
-    near = [a for a in arms if a[0] <= 1.5 * dmin + 1e-12]
-    if len({(round(sols[i][0], 9), round(sols[i][1], 9), round(sols[i][2], 9))
-            for _, i in near}) > 1:
-        def mismatch(i: int) -> int:
-            k = singular_factors(dh.a1, dh.a2, dh.a3, dh.d4, sols[i][1], sols[i][2], 0.0)
-            return sum(1 for j in (0, 1) if signs[j] != 0.0 and k[j] * signs[j] < 0.0)
-        best = min(near, key=lambda a: (mismatch(a[1]), a[0]))[1]
-    else:
-        best = min(near)[1]
-    qa = sols[best][:3]
-    wrists = [s[3:] for s in sols if abs(_wrapf(s[0] - qa[0])) + abs(_wrapf(s[1] - qa[1]))
-              + abs(_wrapf(s[2] - qa[2])) <= 1e-9]
-    # wrist: continuity of the signed th5 (predicted linearly), then of th4
-    p3, p4 = float(pred[3]), float(pred[4])
-    qw = min(wrists, key=lambda w: (round(abs(_wrapf(w[1] - p4)), 12), abs(_wrapf(w[0] - p3))))
-    if abs(math.sin(qw[1])) < _WRIST_FREE:  # th4 ill-defined: continue it, re-solve th5, th6
-        th5, th6 = _wrist_given_th4(kinematics.r03(qa).T @ R, p3)
-        qw = np.array([p3, th5, th6])
-    return np.concatenate([qa, qw])
-
-
-def _newton_ik(arm: Arm, pose: pin.SE3, q: Array, tol: float = 1e-13,
-               iters: int = 50) -> Array:
-    """Newton iterations on the tool pose from ``q`` (arms without closed-form IK)."""
-    e = np.full(6, np.inf)
-    for _ in range(iters):
-        T = arm.fk(q)
-        e = np.concatenate([pose.translation - T.translation,
-                            pin.log3(pose.rotation @ T.rotation.T)])
-        if np.linalg.norm(e) < tol:
-            return q
-        J = arm.jacobian(q)
-        q = q + J.T @ np.linalg.solve(J @ J.T + 1e-12 * np.eye(6), e)
-    raise UnreachablePose(f"{arm.name}: Newton IK did not converge "
-                          f"(residual {np.linalg.norm(e):.2e})")
-
-
-def _limit_shift(arm: Arm, q: Array, prev: Array) -> Array:
-    """``q`` with each joint at its 2π image nearest ``prev``; off the limits, the images that
-    fit (:meth:`Arm.nearest_solution`, which raises UnreachablePose if none does)."""
-    shifted = prev + wrap(q - prev)
-    if np.all(shifted >= arm.q_min) and np.all(shifted <= arm.q_max):
-        return shifted
-    return arm.nearest_solution(q[None, :], prev)
-
-
 def track_ik(arm: Arm, traj: Trajectory, q0: ArrayLike) -> Array:
     """Joint path (N, 6) following the sampled path ``traj`` on one continuous IK branch.
 
-    Sample 0 takes the IK solution continuing ``q0`` (normally ``q0`` itself); each later sample
-    the one continuing its predecessors: arm branch (joints 1-3) nearest the previous sample
-    (ties at k2 = 0 keep the signs of k1, k2, so a path tangent to the boundary stays on its
-    elbow branch), wrist solution by continuity of the signed th5 (so a th5 = 0 crossing keeps
-    th4 continuous instead of jumping families), free angles (th1 on axis 1, th4 at s5 = 0)
-    continued from the previous samples; each joint is moved to the 2π image nearest the
-    previous sample that fits the limits (:meth:`Arm.nearest_solution`). Arms without a DH
-    table use Newton iterations from the predicted configuration.
+    Sample 0 takes the IK solution continuing ``q0`` (normally ``q0`` itself); each later
+    sample the one continuing its predecessors, as the arm's family tracks them
+    (:meth:`singav.arms.family.ArmFamily.track_ik`): the PUMA DH family follows its closed-form
+    branches (arm branch nearest the previous sample, ties at k2 = 0 kept on the signs of k1,
+    k2, the wrist by continuity of the signed th5, free angles continued;
+    :mod:`singav.arms.puma.tracking`), other families use Newton iterations from the predicted
+    configuration (:mod:`singav.arms.tracking`). Each joint is moved to the 2π image nearest the
+    previous sample that fits the limits (:meth:`Arm.nearest_solution`).
 
     Raises:
-        UnreachablePose: if a sample is out of reach or off the limits on this branch.
+        UnreachablePose: if a sample is out of reach or off the limits on this branch, naming
+            the sample, its time and pose.
     """
-    q0 = _validate.vector(q0, 6, "q0")
-    n = len(traj)
-    Q = np.empty((n, 6))
-    prev, prev2 = q0, q0
-    dh = arm.dh
-    signs = [0.0, 0.0]
-    if dh is not None:
-        C, free = kinematics.ik_candidates(dh, traj.rotation, traj.position)
-        k = singular_factors(dh.a1, dh.a2, dh.a3, dh.d4, q0[1], q0[2], q0[4])
-        signs = [math.copysign(1.0, k[j]) if abs(k[j]) > _SIGN_TOL else 0.0 for j in (0, 1)]
-    for i in range(n):
-        pred = prev + (prev - prev2)
-        try:
-            if dh is None:
-                q = _limit_shift(arm, _newton_ik(arm, traj.pose(i), pred), prev)
-            else:
-                if free[i]:
-                    sols = arm.ik(traj.pose(i), prev)
-                else:
-                    sols = C[i][~np.isnan(C[i, :, 0])]
-                if len(sols) == 0:
-                    raise UnreachablePose("pose out of reach")
-                q = _limit_shift(arm, _select(dh, sols, prev, pred, traj.rotation[i], signs),
-                                 prev)
-                k = singular_factors(dh.a1, dh.a2, dh.a3, dh.d4, q[1], q[2], q[4])
-                for j in (0, 1):
-                    if abs(k[j]) > _SIGN_TOL:
-                        signs[j] = math.copysign(1.0, k[j])
-        except UnreachablePose as exc:
-            raise UnreachablePose(
-                f"{arm.name}: the path leaves the workspace of the tracked branch at sample {i} "
-                f"(t = {traj.t[i]:.6g} s, x = {np.array2string(traj.x[i], precision=6)}): {exc}"
-            ) from None
-        Q[i] = q
-        prev2, prev = prev, q
-    return Q
+    q0 = _validate.vector(q0, arm.n_joints, "q0")
+    try:
+        return arm.track_ik(traj.rotation, traj.position, q0)
+    except TrackingFailure as exc:
+        i = exc.sample
+        raise UnreachablePose(
+            f"{arm.name}: the path leaves the workspace of the tracked branch at sample {i} "
+            f"(t = {traj.t[i]:.6g} s, x = {np.array2string(traj.x[i], precision=6)}): "
+            f"{exc.reason}") from None
 
 
 # --------------------------------------------------------------------------- events

@@ -1,0 +1,420 @@
+"""Compiled kinematics of a serial chain of six revolute joints, folded from a Pinocchio model.
+
+An arm read from a URDF is stored as a chain of fixed placements (singav's own formulation,
+not the paper's): with T_0 = I (the model's root frame),
+
+    T_k = T_{k-1} C_k Rz(q_k)   (k = 1..6),   T_tool = T_6 C_t,
+
+where each C_k = (R_k, t_k) is the placement of joint k's frame in joint (k-1)'s frame at
+q_k = 0, rotated so that joint k turns about its local +z: the URDF axis a_k (any direction,
+either sign) is folded into the placements as C_k = A_{k-1}^T X_k A_k, with X_k Pinocchio's
+joint placement and A_k a rotation with A_k e_z = a_k. q is always the six joint angles (rad);
+Pinocchio's continuous joints (nq = 2, (cos q, sin q)) become plain angles.
+
+Everything is packed in one flat float64 array (the constant-array layout of every compiled
+kernel: a compiled call from Python pays a type lookup per argument), described by
+:data:`CHAIN` (:class:`ChainLayout`):
+
+* joint k (k = 0..5) at ``k * CHAIN.stride``: R_k row-major (9 entries) then t_k (m, at
+  offset ``CHAIN.trans`` within the placement);
+* ``CHAIN.tool``: C_t, the tool frame in joint 6's frame (R row-major, t in m);
+* ``CHAIN.wrist``: the wrist point in joint 6's frame (m) (a point of axis 6, so fixed in
+  link 5).
+
+Each family that runs its separated inverse on the chain appends its own constants to this
+array (:mod:`singav.arms.puma`, :mod:`singav.arms.ur`). :func:`chain_from_model` folds a
+model; :func:`verify_chain` checks the chain against Pinocchio at load.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from singav import _validate
+from singav.arms.geometry import DIST_TOL
+
+Array = NDArray[np.float64]
+
+
+
+class ChainLayout(NamedTuple):
+    """Named offsets of the chain array (module docstring); read by the compiled kernels as
+    compile-time constants.
+
+    Attributes:
+        stride: entries per placement (a rotation, 9 entries row-major, then a translation, 3).
+        trans: offset of the translation within a placement.
+        tool: offset of the tool placement C_t (in joint 6's frame).
+        wrist: offset of the wrist point (joint 6's frame, on axis 6, m).
+        size: length of the chain array (:attr:`ChainData.data`).
+    """
+
+    stride: int
+    trans: int
+    tool: int
+    wrist: int
+    size: int
+
+
+#: The chain array's layout: six joint placements, the tool placement, the wrist point.
+CHAIN = ChainLayout(stride=12, trans=9, tool=72, wrist=84, size=87)
+
+#: |a| of a joint axis may differ from 1, and a joint's own origin may move, by this much
+#: before a joint is refused as not a revolute joint about an axis through its origin.
+AXIS_TOL = 1e-12
+#: Chain and Pinocchio must agree to this (rotation entries absolute; positions and Jacobian
+#: entries relative to 1 m plus the chain's summed link lengths).
+VERIFY_TOL = 1e-10
+
+
+class ChainData(NamedTuple):
+    """A six-joint serial chain packed for the compiled kernels (module docstring).
+
+    Attributes:
+        data: the chain array, float64 of length ``CHAIN.size`` (:data:`CHAIN`).
+        joint_ids: Pinocchio joint ids of joints 1..6.
+        tool_frame_id: Pinocchio frame id of the tool frame.
+        idx_q: index of each joint's first coordinate in Pinocchio's configuration.
+        nq: Pinocchio's coordinates per joint (1 revolute, 2 continuous: cos, sin).
+        axes: each joint's axis in its own Pinocchio joint frame (unit, shape (6, 3)).
+        length: sum of the placement translations |t_k| and |t_t| (m), the chain's scale.
+    """
+
+    data: Array
+    joint_ids: tuple[int, ...]
+    tool_frame_id: int
+    idx_q: tuple[int, ...]
+    nq: tuple[int, ...]
+    axes: Array
+    length: float
+
+
+def _frame_with_z(a: Array) -> Array:
+    """A rotation A with A e_z = a (exact, entries 0 and ±1, for a coordinate axis)."""
+    h = np.array([1.0, 0.0, 0.0]) if abs(a[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = h - (h @ a) * a
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(a, x), a])
+
+
+def _pack(R: Array, t: Array) -> Array:
+    return np.concatenate([np.asarray(R, dtype=float).reshape(9), np.asarray(t, dtype=float)])
+
+
+def to_pinocchio(chain: ChainData, model: pin.Model, q: ArrayLike) -> Array:
+    """Pinocchio configuration of the six angles ``q`` (rad): continuous joints → (cos, sin)."""
+    q = _validate.vector(q, 6, "q")
+    qp = pin.neutral(model)
+    for k, (i, n) in enumerate(zip(chain.idx_q, chain.nq, strict=True)):
+        if n == 1:
+            qp[i] = q[k]
+        else:
+            qp[i], qp[i + 1] = math.cos(q[k]), math.sin(q[k])
+    return qp
+
+
+def chain_from_model(model: pin.Model, joint_ids: tuple[int, ...] | list[int],
+                     tool_frame_id: int, wrist_local_in_joint6: ArrayLike | None = None,
+                     ) -> ChainData:
+    """Fold a Pinocchio model's serial chain of six revolute joints into a :class:`ChainData`.
+
+    Args:
+        model: the Pinocchio model.
+        joint_ids: the six joint ids, base to tool; each joint's parent must be the previous
+            one (the first one's parent the root).
+        tool_frame_id: the tool frame; its parent joint must be the sixth.
+        wrist_local_in_joint6: the wrist centre in joint 6's Pinocchio frame (m); ``None``:
+            the common point of axes 4, 5, 6 at q = 0 (least squares), refused if the axes
+            pass farther than :data:`singav.arms.geometry.DIST_TOL` from it.
+
+    Returns:
+        The chain (module docstring for the layout).
+
+    Raises:
+        ValueError: naming the joint or frame and the condition (not six ids, not a chain,
+            not a revolute joint about an axis through its origin, tool not carried by
+            joint 6, wrist centre not on axis 6).
+    """
+    ids = tuple(int(j) for j in joint_ids)
+    if len(ids) != 6:
+        raise ValueError(f"joint_ids must hold 6 joint ids, got {len(ids)}")
+    for k, j in enumerate(ids):
+        if not 0 < j < model.njoints:
+            raise ValueError(f"joint_ids[{k}] = {j} is not a joint of the model "
+                             f"(ids 1..{model.njoints - 1})")
+        parent = ids[k - 1] if k else 0
+        if model.parents[j] != parent:
+            raise ValueError(
+                f"joint {k + 1} ({model.names[j]!r}) hangs from "
+                f"{model.names[model.parents[j]]!r}, not from "
+                f"{model.names[parent]!r}: not a serial chain")
+        if model.joints[j].nv != 1:
+            raise ValueError(f"joint {k + 1} ({model.names[j]!r}) has {model.joints[j].nv} "
+                             "degrees of freedom, not 1")
+    if not 0 <= tool_frame_id < model.nframes:
+        raise ValueError(f"tool_frame_id = {tool_frame_id} is not a frame of the model")
+    frame = model.frames[tool_frame_id]
+    if frame.parentJoint != ids[5]:
+        raise ValueError(
+            f"tool frame {frame.name!r} is carried by {model.names[frame.parentJoint]!r}, "
+            f"not by joint 6 ({model.names[ids[5]]!r})")
+    data = model.createData()
+    qp = pin.neutral(model)
+    pin.computeJointJacobians(model, data, qp)
+    axes = np.empty((6, 3))
+    for k, j in enumerate(ids):
+        S = pin.getJointJacobian(model, data, j, pin.LOCAL)[:, model.joints[j].idx_v]
+        if np.linalg.norm(S[:3]) > AXIS_TOL or abs(np.linalg.norm(S[3:]) - 1.0) > AXIS_TOL:
+            raise ValueError(
+                f"joint {k + 1} ({model.names[j]!r}) is not a revolute joint about an axis "
+                f"through its origin (local motion [v; w] = {S})")
+        axes[k] = S[3:] / np.linalg.norm(S[3:])
+    c = np.zeros(CHAIN.size)
+    A_prev = np.eye(3)
+    length = 0.0
+    for k, j in enumerate(ids):
+        X = model.jointPlacements[j]
+        A = _frame_with_z(axes[k])
+        c[k * CHAIN.stride:(k + 1) * CHAIN.stride] = _pack(A_prev.T @ X.rotation @ A,
+                                                           A_prev.T @ X.translation)
+        length += float(np.linalg.norm(X.translation))
+        A_prev = A
+    F = frame.placement
+    c[CHAIN.tool:CHAIN.tool + CHAIN.stride] = _pack(A_prev.T @ F.rotation,
+                                                    A_prev.T @ F.translation)
+    length += float(np.linalg.norm(F.translation))
+    if wrist_local_in_joint6 is None:
+        w6 = _wrist_point(c)
+    else:
+        w6 = A_prev.T @ _validate.vector(wrist_local_in_joint6, 3, "wrist_local_in_joint6")
+    off_axis = math.hypot(w6[0], w6[1])
+    if off_axis > DIST_TOL:
+        raise ValueError(f"the wrist centre lies {off_axis:.3g} m from joint 6's axis "
+                         f"({model.names[ids[5]]!r}; tolerance {DIST_TOL:g} m)")
+    c[CHAIN.wrist:CHAIN.wrist + 3] = (0.0, 0.0, w6[2])  # on axis 6 (within DIST_TOL, checked)
+    idx_q = tuple(model.joints[j].idx_q for j in ids)
+    nq = tuple(model.joints[j].nq for j in ids)
+    return ChainData(c, ids, int(tool_frame_id), idx_q, nq, axes, length)
+
+
+def _wrist_point(c: Array) -> Array:
+    """Least-squares common point of axes 4-6 at q = 0, in chain frame 6 (m); checked."""
+    Z, P, _, _ = chain_geometry_py(np.zeros(6), c)
+    A = np.zeros((3, 3))
+    b = np.zeros(3)
+    for k in (3, 4, 5):
+        M = np.eye(3) - np.outer(Z[k], Z[k])
+        A += M
+        b += M @ P[k]
+    pw = np.linalg.lstsq(A, b, rcond=None)[0]
+    for k in (3, 4, 5):
+        d = pw - P[k]
+        dist = float(np.linalg.norm(d - (d @ Z[k]) * Z[k]))
+        if dist > DIST_TOL:
+            raise ValueError(f"axes 4-6 do not meet in one point: axis {k + 1} passes {dist:.4g} "
+                             f"m from their common point (tolerance {DIST_TOL:g} m)")
+    R6, p6 = chain_fk_joint6(np.zeros(6), c)
+    return R6.T @ (pw - p6)
+
+
+# ----------------------------------------------------------------------------- compiled
+@njit(cache=True, inline="always")
+def turn(c, o, q, r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """R <- R R_k Rz(q): the rotation of joint k's chain frame (R_k at c[o:o+9], q in rad).
+
+    The third column of R R_k is the joint axis z_k (Rz(q) leaves it unchanged).
+    """
+    m00, m01, m02 = c[o], c[o + 1], c[o + 2]
+    m10, m11, m12 = c[o + 3], c[o + 4], c[o + 5]
+    m20, m21, m22 = c[o + 6], c[o + 7], c[o + 8]
+    b00 = r00 * m00 + r01 * m10 + r02 * m20
+    b01 = r00 * m01 + r01 * m11 + r02 * m21
+    b02 = r00 * m02 + r01 * m12 + r02 * m22
+    b10 = r10 * m00 + r11 * m10 + r12 * m20
+    b11 = r10 * m01 + r11 * m11 + r12 * m21
+    b12 = r10 * m02 + r11 * m12 + r12 * m22
+    b20 = r20 * m00 + r21 * m10 + r22 * m20
+    b21 = r20 * m01 + r21 * m11 + r22 * m21
+    b22 = r20 * m02 + r21 * m12 + r22 * m22
+    s, co = math.sin(q), math.cos(q)
+    return (co * b00 + s * b01, co * b01 - s * b00, b02,
+            co * b10 + s * b11, co * b11 - s * b10, b12,
+            co * b20 + s * b21, co * b21 - s * b20, b22)
+
+
+@njit(cache=True, inline="always")
+def move(c, o, r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz):
+    """p + R t for the vector t at c[o:o+3] (m)."""
+    tx, ty, tz = c[o], c[o + 1], c[o + 2]
+    return (px + r00 * tx + r01 * ty + r02 * tz,
+            py + r10 * tx + r11 * ty + r12 * tz,
+            pz + r20 * tx + r21 * ty + r22 * tz)
+
+
+@njit(cache=True, inline="always")
+def chain_geometry(q, c, Z, P, pw, pe):
+    """Joint axes Z (6, 3), joint origins P (6, 3), wrist centre pw (3,), tool point pe (3,).
+
+    All in the base frame (m) at the six angles q (rad), from the chain array c (module
+    docstring): T_k = T_{k-1} C_k Rz(q_k). The tool rotation is not formed (points only).
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    px, py, pz = 0.0, 0.0, 0.0
+    for k in range(6):
+        px, py, pz = move(c, k * CHAIN.stride + CHAIN.trans, r00, r01, r02, r10, r11, r12,
+                          r20, r21, r22, px, py, pz)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = turn(
+            c, k * CHAIN.stride, q[k], r00, r01, r02, r10, r11, r12, r20, r21, r22)
+        Z[k, 0], Z[k, 1], Z[k, 2] = r02, r12, r22
+        P[k, 0], P[k, 1], P[k, 2] = px, py, pz
+    pw[0], pw[1], pw[2] = move(c, CHAIN.wrist, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+                                px, py, pz)
+    pe[0], pe[1], pe[2] = move(c, CHAIN.tool + CHAIN.trans, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+                                px, py, pz)
+
+
+@njit(cache=True)
+def _fk(q, c, tool):
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    px, py, pz = 0.0, 0.0, 0.0
+    for k in range(6):
+        px, py, pz = move(c, k * CHAIN.stride + CHAIN.trans, r00, r01, r02, r10, r11, r12,
+                          r20, r21, r22, px, py, pz)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = turn(
+            c, k * CHAIN.stride, q[k], r00, r01, r02, r10, r11, r12, r20, r21, r22)
+    R = np.empty((3, 3))
+    R[0, 0], R[0, 1], R[0, 2] = r00, r01, r02
+    R[1, 0], R[1, 1], R[1, 2] = r10, r11, r12
+    R[2, 0], R[2, 1], R[2, 2] = r20, r21, r22
+    p = np.array([px, py, pz])
+    if tool:  # T_tool = T_6 C_t (written out: numba's @ needs SciPy's BLAS)
+        M = c[CHAIN.tool:CHAIN.tool + 9].reshape((3, 3))
+        t = c[CHAIN.tool + CHAIN.trans:CHAIN.tool + CHAIN.stride]
+        Rt = np.empty((3, 3))
+        for i in range(3):
+            p[i] += R[i, 0] * t[0] + R[i, 1] * t[1] + R[i, 2] * t[2]
+            for j in range(3):
+                Rt[i, j] = R[i, 0] * M[0, j] + R[i, 1] * M[1, j] + R[i, 2] * M[2, j]
+        R = Rt
+    return R, p
+
+
+def _checked(q: ArrayLike, c: Array) -> Array:
+    """q as a contiguous float64 (6,) vector; c must hold a chain array."""
+    q = np.ascontiguousarray(_validate.vector(q, 6, "q"))
+    if not (isinstance(c, np.ndarray) and c.dtype == np.float64 and c.ndim == 1
+            and c.shape[0] >= CHAIN.size):
+        raise ValueError(f"c must be a float64 chain array of at least CHAIN.size = "
+                         f"{CHAIN.size} entries (ChainData.data or a family's constants)")
+    return q
+
+
+def chain_fk(q: ArrayLike, c: Array) -> tuple[Array, Array]:
+    """Tool frame (R (3, 3), p (3,) m) in the base frame at the six angles q (rad), compiled."""
+    return _fk(_checked(q, c), c, True)
+
+
+def chain_fk_joint6(q: ArrayLike, c: Array) -> tuple[Array, Array]:
+    """Joint 6's chain frame (R (3, 3), p (3,) m) in the base frame at q (rad), compiled."""
+    return _fk(_checked(q, c), c, False)
+
+
+def chain_jacobian(q: ArrayLike, c: Array) -> Array:
+    """Geometric Jacobian (6, 6) of the tool point, rows [v; w] (m/s, rad/s per rad/s).
+
+    In the base frame at q (rad); column k = [z_k × (p_e - p_k); z_k] (Pinocchio's
+    ``LOCAL_WORLD_ALIGNED`` at the tool frame). Compiled (:func:`_jacobian`).
+    """
+    return _jacobian(_checked(q, c), c)
+
+
+@njit(cache=True)
+def _jacobian(q, c):
+    Z = np.empty((6, 3))
+    P = np.empty((6, 3))
+    pw = np.empty(3)
+    pe = np.empty(3)
+    chain_geometry(q, c, Z, P, pw, pe)
+    J = np.empty((6, 6))
+    for k in range(6):
+        dx, dy, dz = pe[0] - P[k, 0], pe[1] - P[k, 1], pe[2] - P[k, 2]
+        J[0, k] = Z[k, 1] * dz - Z[k, 2] * dy
+        J[1, k] = Z[k, 2] * dx - Z[k, 0] * dz
+        J[2, k] = Z[k, 0] * dy - Z[k, 1] * dx
+        J[3, k], J[4, k], J[5, k] = Z[k, 0], Z[k, 1], Z[k, 2]
+    return J
+
+
+@njit(cache=True)
+def _geometry(q, c):
+    Z = np.empty((6, 3))
+    P = np.empty((6, 3))
+    pw = np.empty(3)
+    pe = np.empty(3)
+    chain_geometry(q, c, Z, P, pw, pe)
+    return Z, P, pw, pe
+
+
+def chain_geometry_py(q: ArrayLike, c: Array) -> tuple[Array, Array, Array, Array]:
+    """:func:`chain_geometry` from Python: (Z (6, 3), P (6, 3), p_w (3,), p_e (3,)) in m."""
+    return _geometry(_checked(q, c), c)
+
+
+# ----------------------------------------------------------------------------- check at load
+class ChainCheck(NamedTuple):
+    """Worst disagreement of :func:`verify_chain` over the configurations tried.
+
+    fk_rotation: max |R_chain - R_pin| (entries, 1). fk_position: max |p_chain - p_pin| (m).
+    jacobian: max |J_chain - J_pin| (entries, m/rad and 1). n_configurations: how many.
+    """
+
+    fk_rotation: float
+    fk_position: float
+    jacobian: float
+    n_configurations: int
+
+
+def verify_chain(chain: ChainData, model: pin.Model, n_random: int = 5, seed: int = 0,
+                 tol: float = VERIFY_TOL) -> ChainCheck:
+    """Compare chain FK and Jacobian with Pinocchio at q = 0 and ``n_random`` random q.
+
+    Random angles are uniform in [-π, π]. Rotation entries must agree to ``tol``, positions
+    and Jacobian entries to ``tol`` (1 m + :attr:`ChainData.length`).
+
+    Raises:
+        ValueError: naming the quantity, the configuration and the disagreement.
+    """
+    if n_random < 0:
+        raise ValueError(f"n_random must be ≥ 0, got {n_random}")
+    tol = _validate.positive(tol, "tol")
+    data = model.createData()
+    rng = np.random.default_rng(seed)
+    configs = [np.zeros(6)] + [rng.uniform(-np.pi, np.pi, 6) for _ in range(n_random)]
+    scale = 1.0 + chain.length
+    worst = [0.0, 0.0, 0.0]
+    for q in configs:
+        qp = to_pinocchio(chain, model, q)
+        pin.framesForwardKinematics(model, data, qp)
+        ref = data.oMf[chain.tool_frame_id]
+        R, p = chain_fk(q, chain.data)
+        J = chain_jacobian(q, chain.data)
+        J_ref = pin.computeFrameJacobian(model, data, qp, chain.tool_frame_id,
+                                         pin.LOCAL_WORLD_ALIGNED)
+        J_ref = J_ref[:, [model.joints[j].idx_v for j in chain.joint_ids]]
+        errs = (float(np.max(np.abs(R - ref.rotation))),
+                float(np.max(np.abs(p - ref.translation))),
+                float(np.max(np.abs(J - J_ref))))
+        bounds = (tol, tol * scale, tol * scale)
+        for i, (label, e, b) in enumerate(zip(("tool rotation", "tool position", "Jacobian"),
+                                              errs, bounds, strict=True)):
+            worst[i] = max(worst[i], e)
+            if not e <= b:
+                raise ValueError(f"chain {label} disagrees with Pinocchio by {e:.3g} at "
+                                 f"q = {q} (tolerance {b:.3g})")
+    return ChainCheck(worst[0], worst[1], worst[2], len(configs))
