@@ -1,14 +1,13 @@
 """Shared pieces of the baselines: the Pinocchio-backed solver base class and the SVD helpers.
 
-Every baseline maps a configuration ``q`` (rad, (6,)) and a desired tool twist ``[v; w]``
-(m/s, rad/s; tool point, base frame, Pinocchio ``LOCAL_WORLD_ALIGNED``) to joint rates
-(rad/s, (6,)). The Jacobian ``J`` is the 6x6 Pinocchio tool-frame Jacobian
-(:meth:`singav.Arm.pin_jacobian`), rows ``[v; w]``: its first three rows are in m/rad, the last
-three are dimensionless (rad/rad). Its singular values ``σ_1 ≥ … ≥ σ_6`` therefore carry no
-single unit; the baselines treat them as plain numbers of this SI Jacobian (as every cited
-method does for its own robot), so thresholds such as ``ε`` or ``λ_max`` are in the same mixed
-units — for a position-dominated singular direction σ is in m/rad, for an orientation one it
-is dimensionless.
+Every baseline maps a configuration ``q`` (rad, (6,)) and a desired tool twist ``[v; w]`` (m/s,
+rad/s; tool point, base frame, Pinocchio ``LOCAL_WORLD_ALIGNED``) to joint rates (rad/s, (6,)). The
+Jacobian ``J`` is the 6x6 Pinocchio tool-frame Jacobian (:meth:`singav.Arm.pin_jacobian`), rows
+``[v; w]``: its first three rows are in m/rad, the last three are dimensionless (rad/rad). Its
+singular values ``σ_1 ≥ … ≥ σ_6`` therefore carry no single unit; the baselines treat them as plain
+numbers of this SI Jacobian (as every cited method does for its own robot), so thresholds such as
+``ε`` (``eps``) or ``λ_max`` are in the same mixed units — for a position-dominated singular
+direction σ is in m/rad, for an orientation one it is dimensionless.
 """
 
 from __future__ import annotations
@@ -42,23 +41,23 @@ def svd(J: ArrayLike) -> tuple[Array, Array, Array]:
     return U, s, Vt
 
 
-def damping_schedule(sigma: ArrayLike, epsilon: float, lambda_max: float) -> Array:
+def damping_schedule(sigma: ArrayLike, eps: float, lambda_max: float) -> Array:
     """Squared damping ``λ² = (1 - (σ/ε)²) λ_max²`` for ``σ < ε``, else ``0``.
 
     The variable-damping schedule of Nakamura & Hanafusa (1986) and Chiaverini, Siciliano &
-    Egeland (1994), applied elementwise. ``epsilon = inf`` gives the constant ``λ_max²``.
+    Egeland (1994), applied elementwise. ``eps = inf`` gives the constant ``λ_max²``.
 
     Args:
         sigma: singular value(s), units of J.
-        epsilon: width of the singular region, units of J (> 0, may be ``inf``).
+        eps: width ε of the singular region, units of J (> 0, may be ``inf``).
         lambda_max: damping at σ = 0, units of J (≥ 0).
 
     Returns:
         ``λ²`` with the shape of ``sigma`` (units of J squared).
     """
     s = np.asarray(sigma, dtype=np.float64)
-    ratio = s / epsilon  # 0 for epsilon = inf
-    return np.where(s < epsilon, (1.0 - ratio * ratio) * lambda_max**2, 0.0)
+    ratio = s / eps  # 0 for eps = inf
+    return np.where(s < eps, (1.0 - ratio * ratio) * lambda_max**2, 0.0)
 
 
 def damped_gains(s: ArrayLike, lam2: ArrayLike) -> Array:
@@ -131,6 +130,8 @@ class PinocchioSolver:
         arm: the :class:`singav.Arm` whose Pinocchio model gives the Jacobian.
         name: registry-style name of the solver.
         PARAMS: names of the attributes that define the solver (:meth:`describe`, ``repr``).
+        STORED_NAMES: attribute → the key :meth:`describe` gives it, for an attribute renamed
+            after runs were stored (``summary.json`` keeps its keys).
         bench_calls: timed calls per solver in ``singav bench`` (fewer for slow solvers).
         nominal_call_us: order of magnitude of one call (µs), used to start the slowest runs
             of an experiment first.
@@ -138,6 +139,7 @@ class PinocchioSolver:
 
     name: str = "pinocchio"
     PARAMS: ClassVar[tuple[str, ...]] = ()
+    STORED_NAMES: ClassVar[dict[str, str]] = {}
     bench_calls: ClassVar[int] = 3000
     nominal_call_us: ClassVar[float] = 30.0
 
@@ -147,8 +149,9 @@ class PinocchioSolver:
             self.name = str(name)
 
     def describe(self) -> dict[str, Any]:
-        """The solver's parameters by name (units in each class's docstring)."""
-        return {k: getattr(self, k) for k in self.PARAMS}
+        """The solver's parameters by name (units in each class's docstring), under the keys
+        ``summary.json`` stores them with (:attr:`STORED_NAMES`)."""
+        return {self.STORED_NAMES.get(k, k): getattr(self, k) for k in self.PARAMS}
 
     def jacobian(self, q: ArrayLike) -> Array:
         """Pinocchio tool Jacobian (6x6, rows [v; w], LOCAL_WORLD_ALIGNED) at ``q`` (rad)."""
@@ -182,5 +185,5 @@ class PinocchioSolver:
         raise NotImplementedError
 
     def __repr__(self) -> str:
-        args = "".join(f", {k}={v!r}" for k, v in self.describe().items())
+        args = "".join(f", {k}={getattr(self, k)!r}" for k in self.PARAMS)
         return f"{type(self).__name__}({self.arm.name!r}{args})"

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -18,17 +18,23 @@ from singav.baselines._base import (
     svd,
 )
 
+from singav._deprecation import renamed_attribute, renamed_keyword
+
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
 
 #: Default maximum damping λ_max (units of J, see :mod:`baselines._base`).
 LAMBDA_MAX = 0.05
 #: Default width ε of the singular region in σ_6 (units of J).
-EPSILON = 0.05
+EPS = 0.05
+
+
+def __getattr__(name: str) -> Any:
+    return renamed_attribute(__name__, name, {"EPSILON": ("EPS", EPS)})
 
 
 def dls_rates(J: ArrayLike, twist: ArrayLike, lambda_max: float = LAMBDA_MAX,
-              epsilon: float = EPSILON) -> Array:
+              eps: float = EPS) -> Array:
     """DLS joint rates ``Σ σ_i/(σ_i² + λ²) v_i u_iᵀ ẋ`` with one λ from σ_6 (rad/s).
 
     ``λ² = (1 - (σ_6/ε)²) λ_max²`` if ``σ_6 < ε`` else 0 (:func:`baselines._base.damping_schedule`).
@@ -37,11 +43,11 @@ def dls_rates(J: ArrayLike, twist: ArrayLike, lambda_max: float = LAMBDA_MAX,
         J: 6x6 Jacobian, rows [v; w] (m/rad, rad/rad).
         twist: ``[v; w]`` (m/s, rad/s).
         lambda_max: maximum damping (units of J, ≥ 0).
-        epsilon: singular-region width in σ_6 (units of J, > 0; ``inf`` = constant λ_max).
+        eps: singular-region width ε in σ_6 (units of J, > 0; ``inf`` = constant λ_max).
     """
     U, s, Vt = svd(J)
     twist = check_twist(twist)
-    lam2 = damping_schedule(s[-1], epsilon, lambda_max)
+    lam2 = damping_schedule(s[-1], eps, lambda_max)
     return apply_gains(U, damped_gains(s, lam2), Vt, twist)
 
 
@@ -64,34 +70,42 @@ class DLS(PinocchioSolver):
     configurations have σ_6 ≈ 0.01-0.3): damping acts only in the last few percent of σ_1,
     and the largest gain ``1/(2 λ_max) = 10`` bounds |q̇| by 10 |ẋ| in every direction.
 
-    Constant-λ DLS is the special case ``epsilon = inf`` (:meth:`constant_lambda`).
+    Constant-λ DLS is the special case ``eps = inf`` (:meth:`constant_lambda`).
 
     Args:
         arm: the arm.
         lambda_max: maximum damping λ_max (units of J, ≥ 0); default 0.05.
-        epsilon: singular-region width ε on σ_6 (units of J, > 0 or ``inf``); default 0.05.
+        eps: singular-region width ε on σ_6 (units of J, > 0 or ``inf``); default 0.05.
+        epsilon: the deprecated spelling of ``eps``.
     """
 
     name = "dls"
-    PARAMS = ("lambda_max", "epsilon")
+    PARAMS = ("lambda_max", "eps")
+    STORED_NAMES = {"eps": "epsilon"}
     nominal_call_us = 33.0
 
-    def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX,
-                 epsilon: float = EPSILON) -> None:
+    def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, eps: float = EPS,
+                 epsilon: float | None = None) -> None:
         super().__init__(arm)
+        eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "DLS")
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
-        self.epsilon = check_positive(epsilon, "epsilon", allow_inf=True)
-        if self.epsilon == np.inf:
+        self.eps = check_positive(eps, "eps", allow_inf=True)
+        if self.eps == np.inf:
             self.name = "dls-const"
+
+    @property
+    def epsilon(self) -> float:
+        """Deprecated: :attr:`eps`."""
+        return renamed_attribute(type(self).__name__, "epsilon", {"epsilon": ("eps", self.eps)})
 
     @classmethod
     def constant_lambda(cls, arm: Arm, lambda_: float = LAMBDA_MAX) -> DLS:
-        """Constant-damping DLS ``q̇ = (JᵀJ + λ² I)⁻¹ Jᵀ ẋ`` (``epsilon = inf``), λ in units of J."""
-        return cls(arm, lambda_max=lambda_, epsilon=np.inf)
+        """Constant-damping DLS ``q̇ = (JᵀJ + λ² I)⁻¹ Jᵀ ẋ`` (``eps = inf``), λ in units of J."""
+        return cls(arm, lambda_max=lambda_, eps=np.inf)
 
     def damping(self, sigma_min: float) -> float:
         """Squared damping λ² (units of J²) for the smallest singular value ``sigma_min``."""
-        return float(damping_schedule(sigma_min, self.epsilon, self.lambda_max))
+        return float(damping_schedule(sigma_min, self.eps, self.lambda_max))
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
-        return dls_rates(J, twist, self.lambda_max, self.epsilon)
+        return dls_rates(J, twist, self.lambda_max, self.eps)

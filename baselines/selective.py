@@ -17,7 +17,9 @@ from singav.baselines._base import (
     damping_schedule,
     svd,
 )
-from singav.baselines.dls import EPSILON, LAMBDA_MAX
+from singav.baselines.dls import EPS, LAMBDA_MAX
+
+from singav._deprecation import renamed_attribute, renamed_keyword
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -25,7 +27,7 @@ if TYPE_CHECKING:
 VARIANTS = ("per_value", "smallest")
 
 
-def selective_damping(s: ArrayLike, lambda_max: float = LAMBDA_MAX, epsilon: float = EPSILON,
+def selective_damping(s: ArrayLike, lambda_max: float = LAMBDA_MAX, eps: float = EPS,
                       variant: str = "per_value") -> Array:
     """Squared damping λ_i² (units of J²) of each singular value ``s`` (sorted descending).
 
@@ -35,26 +37,26 @@ def selective_damping(s: ArrayLike, lambda_max: float = LAMBDA_MAX, epsilon: flo
     """
     s = np.asarray(s, dtype=np.float64)
     if variant == "per_value":
-        return damping_schedule(s, epsilon, lambda_max)
+        return damping_schedule(s, eps, lambda_max)
     if variant == "smallest":
-        return np.where(s < epsilon, damping_schedule(s[-1], epsilon, lambda_max), 0.0)
+        return np.where(s < eps, damping_schedule(s[-1], eps, lambda_max), 0.0)
     raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
 
 
 def selective_rates(J: ArrayLike, twist: ArrayLike, lambda_max: float = LAMBDA_MAX,
-                    epsilon: float = EPSILON, variant: str = "per_value") -> Array:
+                    eps: float = EPS, variant: str = "per_value") -> Array:
     """``Σ_{σ_i ≥ ε} v_i u_iᵀ ẋ/σ_i + Σ_{σ_i < ε} σ_i/(σ_i² + λ_i²) v_i u_iᵀ ẋ`` (rad/s).
 
     Args:
         J: 6x6 Jacobian, rows [v; w] (m/rad, rad/rad).
         twist: ``[v; w]`` (m/s, rad/s).
         lambda_max: maximum damping (units of J, ≥ 0).
-        epsilon: threshold below which a singular value is damped (units of J, > 0).
+        eps: threshold ε below which a singular value is damped (units of J, > 0).
         variant: ``"per_value"`` or ``"smallest"`` (see :func:`selective_damping`).
     """
     U, s, Vt = svd(J)
     twist = check_twist(twist)
-    lam2 = selective_damping(s, lambda_max, epsilon, variant)
+    lam2 = selective_damping(s, lambda_max, eps, variant)
     return apply_gains(U, damped_gains(s, lam2), Vt, twist)
 
 
@@ -80,22 +82,30 @@ class SelectiveDamping(PinocchioSolver):
     Args:
         arm: the arm.
         lambda_max: maximum damping (units of J, ≥ 0); default 0.05.
-        epsilon: damping threshold on each σ_i (units of J, > 0, finite); default 0.05.
+        eps: damping threshold ε on each σ_i (units of J, > 0, finite); default 0.05.
         variant: ``"per_value"`` (default) or ``"smallest"``.
+        epsilon: the deprecated spelling of ``eps``.
     """
 
     name = "selective"
-    PARAMS = ("lambda_max", "epsilon", "variant")
+    PARAMS = ("lambda_max", "eps", "variant")
+    STORED_NAMES = {"eps": "epsilon"}
     nominal_call_us = 34.0
 
-    def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, epsilon: float = EPSILON,
-                 variant: str = "per_value") -> None:
+    def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, eps: float = EPS,
+                 variant: str = "per_value", epsilon: float | None = None) -> None:
         super().__init__(arm)
+        eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "SelectiveDamping")
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
-        self.epsilon = check_positive(epsilon, "epsilon")
+        self.eps = check_positive(eps, "eps")
         if variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
         self.variant = variant
 
+    @property
+    def epsilon(self) -> float:
+        """Deprecated: :attr:`eps`."""
+        return renamed_attribute(type(self).__name__, "epsilon", {"epsilon": ("eps", self.eps)})
+
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
-        return selective_rates(J, twist, self.lambda_max, self.epsilon, self.variant)
+        return selective_rates(J, twist, self.lambda_max, self.eps, self.variant)

@@ -10,8 +10,9 @@ base frame.
 from singav import kinematics
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
-from singav.arms.puma.from_dh import from_dh
 from singav.arms.from_urdf import from_urdf
+from singav.arms.puma.from_dh import from_dh
+from singav.arms.puma.kinematics import DH
 from singav.exceptions import (
     PatternError,
     SingavError,
@@ -19,11 +20,10 @@ from singav.exceptions import (
     SolverFailure,
     UnreachablePose,
 )
-from singav.arms.puma.kinematics import DH
 from singav.params import DampingParams
 from singav.separation import SeparationResult, SeparationSolver
-from singav.spatial import euler_zyx, rotation_zyx
 from singav.solver import VelocitySolver
+from singav.spatial import euler_zyx, rotation_zyx
 
 __version__ = "0.1.0"
 

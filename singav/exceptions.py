@@ -12,7 +12,13 @@ class UnreachablePose(SingavError, ValueError):
 
 
 class PatternError(SingavError, ValueError):
-    """A URDF arm does not have the PUMA pattern (z1 ⊥ z2, z2 ∥ z3, spherical wrist)."""
+    """An arm fits no arm family's pattern (or has no family), naming the condition that fails.
+
+    Raised by the detection of each family (:data:`singav.arms.from_urdf.URDF_FAMILIES`: the
+    PUMA pattern z1 ⊥ z2, z2 ∥ z3 and a spherical wrist; the UR pattern, axes 2, 3, 4
+    parallel and axes 5, 6 meeting) and by what needs a family on an arm without one (its
+    singular factors, :class:`~singav.SeparationSolver`).
+    """
 
 
 class SingularConfiguration(SingavError, ArithmeticError):

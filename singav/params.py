@@ -16,8 +16,8 @@ import numpy as np
 
 from singav.reciprocals import EDR_PEAK, EPS_RANGE, LAM0_RANGE, check_damping
 
-__all__ = ["EPS_RANGE", "LAM0_RANGE", "DampingParams", "check_damping", "default_for", "preset",
-           "presets", "resolve"]
+__all__ = ["EPS_RANGE", "LAM0_RANGE", "PAPER_EPS", "DampingParams", "check_damping",
+           "default_for", "preset", "presets", "resolve"]
 
 
 @dataclass(frozen=True)
@@ -166,3 +166,8 @@ def resolve(params: str | DampingParams, arm=None) -> DampingParams:
     if isinstance(params, str):
         return preset(params, arm)
     raise ValueError(f"params must be a preset name or DampingParams, got {type(params).__name__}")
+
+
+#: Singular-region half-widths (ε1, ε2 in m, ε3) of the ``"paper"`` preset: the regions the
+#: figures and the animations shade (the one constant of the paper preset's regions).
+PAPER_EPS: tuple[float, float, float] = preset("paper").eps

@@ -12,7 +12,8 @@ singav uses (docs/derivations.md, section 2), chosen to satisfy every property t
 The scalar formulas (:func:`damping`, :func:`reciprocal`, numba ``njit``) are the ones every
 separation kernel inlines, with the reciprocal codes :data:`EXACT`, :data:`DR`, :data:`EDR`;
 the public functions (:func:`dr`, :func:`edr`, :func:`schedule`, :func:`error_coefficient`)
-are numpy ufuncs compiled from them that broadcast over arrays. k and λ share a unit (m for k1, k2; 1 for k3); ρ has the inverse unit.
+are numpy ufuncs compiled from them that broadcast over arrays. k and λ share a unit (m for
+k1, k2; 1 for k3); ρ has the inverse unit.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from numba import njit, vectorize
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
+from singav._deprecation import renamed_keyword
 
 # ----------------------------------------------------------------------------- eqs. (22)-(23)
 # Reconstructed (docs/derivations.md, section 2): the available text of the paper lost the
@@ -139,18 +141,21 @@ def schedule(k: ArrayLike, eps: ArrayLike, lam0: ArrayLike) -> NDArray[np.float6
                      np.asarray(lam0, dtype=float))
 
 
-def error_coefficient(k: ArrayLike, lam: ArrayLike, kind: str = "edr") -> NDArray[np.float64]:
-    """Error coefficient η = 1 - k ρ(k) (eq. 25) for ``kind`` in {"dr", "edr"}.
+def error_coefficient(k: ArrayLike, lam: ArrayLike, reciprocal: str = "edr", *,
+                      kind: str | None = None) -> NDArray[np.float64]:
+    """Error coefficient η = 1 - k ρ(k) (eq. 25) for ``reciprocal`` in {"dr", "edr"}.
 
     Closed forms: η_DR = λ²/(k² + λ²), η_EDR = exp(-k²/λ²) (η = 1 at k = 0, 0 at λ = 0).
+    ``kind=`` is the deprecated spelling of ``reciprocal=``.
     """
+    reciprocal = renamed_keyword(reciprocal, kind, "kind", "reciprocal", "error_coefficient")
     k = np.asarray(k, dtype=float)
     lam = np.asarray(lam, dtype=float)
-    if kind == "dr":
+    if reciprocal == "dr":
         return 1.0 - k * dr(k, lam)
-    if kind == "edr":
+    if reciprocal == "edr":
         return 1.0 - k * edr(k, lam)
-    raise ValueError(f"kind must be 'dr' or 'edr', got {kind!r}")
+    raise ValueError(f"reciprocal must be 'dr' or 'edr', got {reciprocal!r}")
 
 
 #: max over x > 0 of (1 - exp(-x²))/x, the peak of |ρ_EDR|·λ (at x ≈ 1.1209), rounded up.
@@ -159,7 +164,8 @@ EDR_PEAK = 0.638172686339  # rounded up from 0.63817268633895...
 DR_PEAK = 0.5
 
 
-def peak_reciprocal(kind: str, eps: float, lam0: float) -> float:
+def peak_reciprocal(reciprocal: str | None = None, eps: float | None = None,
+                    lam0: float | None = None, *, kind: str | None = None) -> float:
     """A bound B with |ρ(k)| ≤ B for every k when λ follows the schedule (eq. 23).
 
     Derivation: at fixed λ, |ρ| ≤ c/λ with c = 1/2 (DR, AM-GM) or c = EDR_PEAK (EDR), and
@@ -172,15 +178,20 @@ def peak_reciprocal(kind: str, eps: float, lam0: float) -> float:
     r = λ0/ε (the root k* = ε (sqrt(c² + 4r²) - c)/(2r) rationalised); finite (≤ ≈ 1e12) for
     every ε, λ0 > 0 in the ranges of :class:`~singav.params.DampingParams`.
 
+    ``reciprocal`` is "dr" or "edr" (``kind=`` is its deprecated spelling).
+
     Raises:
-        ValueError: for ``kind`` not "dr"/"edr", or ε, λ0 outside
+        ValueError: for ``reciprocal`` not "dr"/"edr", or ε, λ0 outside
             :data:`singav.params.EPS_RANGE` / :data:`singav.params.LAM0_RANGE` (λ0 = 0 allowed).
     """
-    if kind not in ("dr", "edr"):
-        raise ValueError(f"kind must be 'dr' or 'edr', got {kind!r}")
+    reciprocal = renamed_keyword(reciprocal, kind, "kind", "reciprocal", "peak_reciprocal")
+    if reciprocal not in ("dr", "edr"):
+        raise ValueError(f"reciprocal must be 'dr' or 'edr', got {reciprocal!r}")
+    if eps is None or lam0 is None:
+        raise ValueError("peak_reciprocal needs eps and lam0")
     eps, lam0 = check_damping(eps, lam0, "peak_reciprocal")
     if lam0 == 0.0:
         return math.inf
-    c = DR_PEAK if kind == "dr" else EDR_PEAK
+    c = DR_PEAK if reciprocal == "dr" else EDR_PEAK
     r = lam0 / eps
     return (c + math.hypot(c, 2.0 * r)) / (2.0 * r) / eps

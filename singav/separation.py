@@ -259,8 +259,7 @@ class SeparationSolver:
         """B_i with |ρ_i(k)| ≤ B_i for every k (1/m, 1/m, 1); inf for ``"exact"``."""
         if self._code == EXACT:
             return np.full(3, math.inf)
-        kind = self.reciprocal
-        return np.array([peak_reciprocal(kind, e, lam0)
+        return np.array([peak_reciprocal(self.reciprocal, e, lam0)
                          for e, lam0 in zip(self.params.eps, self.params.lam0, strict=True)])
 
     def rate_bound(self, twist: ArrayLike) -> Array:

@@ -10,8 +10,8 @@ from numba import njit
 
 import singav
 from singav._trig import SINCOS_MAX, sincos
-from singav.kernels_common import BLOCK, block_sincos
 from singav._validate import ANGLE_MAX
+from singav.kernels_common import BLOCK, block_sincos
 
 
 @njit(cache=True)

@@ -60,11 +60,11 @@ def check_desired(desired: ArrayLike | None, n: int) -> Array | None:
     return d
 
 
-def check_epsilon(epsilon: ArrayLike) -> Array:
+def check_eps(eps: ArrayLike) -> Array:
     """The three region thresholds (m, m, 1), finite and > 0."""
-    e = np.asarray(epsilon, dtype=float)
+    e = np.asarray(eps, dtype=float)
     if e.shape != (3,) or not np.all(np.isfinite(e)) or np.any(e <= 0.0):
-        raise ValueError(f"epsilon must be three finite values > 0, got {epsilon!r}")
+        raise ValueError(f"eps must be three finite values > 0, got {eps!r}")
     return e
 
 
@@ -181,9 +181,9 @@ def run_frames(arm, geom_model: pin.GeometryModel, q_samples: Array, q_frames: A
     return RunFrames(geom, markers, factors if has_factors else None, tool, trace)
 
 
-def active_regions(factors: Array, epsilon: Array) -> list[tuple[str, ...]]:
+def active_regions(factors: Array, eps: Array) -> list[tuple[str, ...]]:
     """Per frame, the names of the regions with |k_i| <= eps_i (empty tuple: none)."""
-    inside = np.abs(factors) <= epsilon
+    inside = np.abs(factors) <= eps
     return [tuple(REGIONS[i] for i in range(3) if row[i]) for row in inside]
 
 

@@ -58,20 +58,20 @@ class FramePlan(NamedTuple):
     visits: list[RegionVisit]
 
 
-def region_visits(t: Array, factors: Mapping[str, Array | None], epsilon: Array
+def region_visits(t: Array, factors: Mapping[str, Array | None], eps: Array
                   ) -> list[RegionVisit]:
     """Every maximal stretch of samples with |k_i| <= eps_i, per run and region.
 
     Args:
         t: (N,) sample times (s).
         factors: {solver name: (N, 3) factors [k1 (m), k2 (m), k3] at the samples, or None}.
-        epsilon: (3,) thresholds (m, m, 1).
+        eps: (3,) thresholds (m, m, 1).
     """
     out: list[RegionVisit] = []
     for name, k in factors.items():
         if k is None:
             continue
-        inside = np.abs(k) <= epsilon
+        inside = np.abs(k) <= eps
         for i, region in enumerate(REGIONS):
             d = np.diff(np.concatenate([[0], inside[:, i].astype(np.int8), [0]]))
             for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1, strict=True):
@@ -89,14 +89,14 @@ def visit_samples(t: Array, visit: RegionVisit, fps: float,
     return np.unique(np.rint(np.linspace(visit.first, visit.last, want)).astype(int))
 
 
-def plan_frames(t: Array, factors: Mapping[str, Array | None], epsilon: Array, fps: float,
+def plan_frames(t: Array, factors: Mapping[str, Array | None], eps: Array, fps: float,
                 min_frames: int = MIN_REGION_FRAMES) -> FramePlan:
     """The animation frames (see module) for runs sampled at ``t`` with these factors.
 
     Args:
         t: (N,) sample times (s), strictly increasing.
         factors: {solver name: (N, 3) factors at the samples, or None (no regions shown)}.
-        epsilon: (3,) thresholds (m, m, 1).
+        eps: (3,) thresholds (m, m, 1).
         fps: coarse frame rate (1/s of animation time), > 0.
         min_frames: fewest frames inside a visit (every sample of a shorter one), >= 2.
 
@@ -111,7 +111,7 @@ def plan_frames(t: Array, factors: Mapping[str, Array | None], epsilon: Array, f
         if k is not None and np.shape(k) != (len(t), 3):
             raise ValueError(f"factors[{name!r}] must have shape ({len(t)}, 3), "
                              f"got {np.shape(k)}")
-    visits = region_visits(t, factors, epsilon)
+    visits = region_visits(t, factors, eps)
     idx = [visit_samples(t, v, fps, min_frames) for v in visits]
     idx += [np.array([i for i in (v.first - 1, v.last + 1) if 0 <= i < len(t)], dtype=int)
             for v in visits]

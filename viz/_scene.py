@@ -105,7 +105,7 @@ class _MeshVisualizer(MeshcatVisualizer):
 # --------------------------------------------------------------------------- the scene
 def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
                 runs: list[SceneRun], desired_frames: Array | None, desired: Array | None,
-                epsilon: Array, warn_ratio: float, times: Array,
+                eps: Array, warn_ratio: float, times: Array,
                 camera: bool = True) -> Animation:
     """Fill ``vis`` with the static scene and return the animation of the runs.
 
@@ -118,7 +118,7 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
     """
     n_frames = len(times)
     view = view_direction(*VIEW_ANGLES)
-    actives_of = {r.node: active_regions(r.frames.factors, epsilon)
+    actives_of = {r.node: active_regions(r.frames.factors, eps)
                   for r in runs if r.frames.factors is not None}
     texts = sorted({region_label(a) for acts in actives_of.values() for a in acts}) or [""]
     lay = layout_scene(runs, geom_model, desired, view, texts)
@@ -180,7 +180,7 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
         actives = actives_of.get(r.node)
         level = None
         if fac is not None:
-            ratio = np.abs(fac) / epsilon
+            ratio = np.abs(fac) / eps
             level = np.where(ratio <= 1.0, 0, 1 + np.rint(
                 np.clip(np.log(np.maximum(ratio, 1.0)) / np.log(warn_ratio), 0.0, 1.0)
                 * (N_LEVELS - 1))).astype(int)

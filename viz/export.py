@@ -5,7 +5,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import meshcat
 import numpy as np
@@ -17,10 +17,9 @@ from singav.viz._meshes import load_visual_model
 from singav.viz._page import OfflineWindow
 from singav.viz._scene import SceneRun, build_scene
 
-from singav.params import preset
+from singav._deprecation import renamed_attribute, renamed_keyword
+from singav.params import PAPER_EPS
 
-#: Paper thresholds (k1 [m], k2 [m], k3 = sin(theta5) [1]), from the "paper" damping preset.
-PAPER_EPSILON = preset("paper").eps
 #: Upper bound on the page size (bytes); the frame rate is lowered to stay below it.
 MAX_HTML_BYTES = 19_000_000
 #: Lowest coarse frame rate (1/s) the page size control goes down to.
@@ -37,7 +36,7 @@ def visual_model(arm) -> pin.GeometryModel:
 class Inputs(NamedTuple):
     """Checked inputs of an animation and what does not depend on the frame rate.
 
-    t: (N,) s. runs: {name: (N, 6) rad}. desired: (N, 3) m or None. epsilon: (3,) m, m, 1.
+    t: (N,) s. runs: {name: (N, 6) rad}. desired: (N, 3) m or None. eps: (3,) m, m, 1.
     spacing: m or None. warn_ratio: > 1. geom_model: the arm's visual geometry.
     factors: {name: (N, 3) [k1 (m), k2 (m), k3] at every sample, or None}.
     """
@@ -45,7 +44,7 @@ class Inputs(NamedTuple):
     t: np.ndarray
     runs: dict[str, np.ndarray]
     desired: np.ndarray | None
-    epsilon: np.ndarray
+    eps: np.ndarray
     spacing: float | None
     warn_ratio: float
     geom_model: pin.GeometryModel
@@ -59,18 +58,18 @@ class Prepared(NamedTuple):
     runs: list[SceneRun]
     desired_frames: np.ndarray | None
     desired: np.ndarray | None
-    epsilon: np.ndarray
+    eps: np.ndarray
     plan: FramePlan
 
 
 def check_inputs(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: ArrayLike | None,
-                 epsilon: ArrayLike, spacing: float | None, warn_ratio: float) -> Inputs:
+                 eps: ArrayLike, spacing: float | None, warn_ratio: float) -> Inputs:
     """Check the inputs (ValueError naming the bad one), load the geometry, compute the
     factors at every sample."""
     t = _data.check_times(t)
     qs = _data.check_runs(runs, len(t))
     desired = _data.check_desired(desired, len(t))
-    epsilon = _data.check_epsilon(epsilon)
+    eps = _data.check_eps(eps)
     warn_ratio = _data.check_positive(warn_ratio, "warn_ratio")
     if warn_ratio <= 1.0:
         raise ValueError(f"warn_ratio must be > 1, got {warn_ratio!r}")
@@ -79,7 +78,7 @@ def check_inputs(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: Arra
         if not np.isfinite(spacing) or spacing < 0.0:
             raise ValueError(f"spacing must be finite and >= 0 (m), got {spacing!r}")
     factors = {n: _data.sample_factors(arm, q) for n, q in qs.items()}
-    return Inputs(t, qs, desired, epsilon, spacing, warn_ratio, visual_model(arm), factors)
+    return Inputs(t, qs, desired, eps, spacing, warn_ratio, visual_model(arm), factors)
 
 
 def prepare(arm, inputs: Inputs, fps: float) -> Prepared:
@@ -87,7 +86,7 @@ def prepare(arm, inputs: Inputs, fps: float) -> Prepared:
     everything the scene shows at them."""
     fps = _data.check_positive(fps, "fps")
     t, qs, desired, gm = inputs.t, inputs.runs, inputs.desired, inputs.geom_model
-    plan = plan_frames(t, inputs.factors, inputs.epsilon, fps)
+    plan = plan_frames(t, inputs.factors, inputs.eps, fps)
     ts = plan.times
     names = list(qs)
     nodes = _data.node_names(names)
@@ -103,14 +102,14 @@ def prepare(arm, inputs: Inputs, fps: float) -> Prepared:
     scene_runs = [SceneRun(n, nd, float(o), f)
                   for n, nd, o, f in zip(names, nodes, offsets, frames, strict=True)]
     desired_frames = _data.resample(t, desired, ts) if desired is not None else None
-    return Prepared(gm, scene_runs, desired_frames, desired, inputs.epsilon, plan)
+    return Prepared(gm, scene_runs, desired_frames, desired, inputs.eps, plan)
 
 
 def populate(vis: meshcat.Visualizer, arm, inputs: Inputs, fps: float, play: bool,
              repetitions: int) -> FramePlan:
     """Build the scene and its animation in ``vis``; returns the frames shown."""
     p = prepare(arm, inputs, fps)
-    anim = build_scene(vis, arm, p.geom_model, p.runs, p.desired_frames, p.desired, p.epsilon,
+    anim = build_scene(vis, arm, p.geom_model, p.runs, p.desired_frames, p.desired, p.eps,
                        inputs.warn_ratio, p.plan.times)
     vis.set_animation(anim, play=play, repetitions=repetitions)
     return p.plan
@@ -122,13 +121,14 @@ def animate(
     runs: Mapping[str, ArrayLike],
     *,
     desired: ArrayLike | None = None,
-    epsilon: ArrayLike = PAPER_EPSILON,
+    eps: ArrayLike = PAPER_EPS,
     out: str | Path | None = None,
     fps: float = 30.0,
     spacing: float | None = None,
     warn_ratio: float = 10.0,
     play: bool = True,
     repetitions: int = 1,
+    epsilon: ArrayLike | None = None,
 ) -> str | Path:
     """Write a self-contained Meshcat page animating the runs of several solvers.
 
@@ -148,7 +148,8 @@ def animate(
         t: (N,) sample times (s), strictly increasing.
         runs: {solver name: Q (N, 6) joint angles (rad)}, the closed-loop runs along one path.
         desired: (N, 3) desired tool positions (m) in the base frame, or ``None``.
-        epsilon: region thresholds (eps1 [m], eps2 [m], eps3 [1]) for [k1, k2, k3].
+        eps: region thresholds (eps1 [m], eps2 [m], eps3 [1]) for [k1, k2, k3]; default the
+            paper preset's (:data:`singav.params.PAPER_EPS`).
         out: file to write (parent directories are created); ``None`` returns the HTML text.
         fps: coarse frame rate (frames/s of animation time) outside the singular regions;
             inside each region visited, frames at 4x this rate, at least 12 per visit (see
@@ -159,15 +160,17 @@ def animate(
         warn_ratio: |k_i| / eps_i (> 1) from which a marker is fully green.
         play: start the animation when the page opens.
         repetitions: how many times it plays.
+        epsilon: the deprecated spelling of ``eps``.
 
     Returns:
         The path written (``out`` given) or the page's HTML text (``out=None``).
 
     Raises:
-        ValueError: bad shapes, t not strictly increasing, NaN/inf, bad epsilon/fps/spacing.
+        ValueError: bad shapes, t not strictly increasing, NaN/inf, bad eps/fps/spacing.
     """
+    eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "animate")
     fps = _data.check_positive(fps, "fps")
-    inputs = check_inputs(arm, t, runs, desired, epsilon, spacing, warn_ratio)
+    inputs = check_inputs(arm, t, runs, desired, eps, spacing, warn_ratio)
     while True:
         vis = meshcat.Visualizer(window=OfflineWindow())
         populate(vis, arm, inputs, fps, play, repetitions)
@@ -185,3 +188,8 @@ def animate(
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(html, encoding="utf-8")
     return path
+
+
+def __getattr__(name: str) -> Any:
+    return renamed_attribute(__name__, name,
+                             {"PAPER_EPSILON": ("singav.params.PAPER_EPS", PAPER_EPS)})

@@ -20,7 +20,10 @@ import numpy as np
 import zmq
 from numpy.typing import ArrayLike
 from singav.viz import _data
-from singav.viz.export import PAPER_EPSILON, check_inputs, populate
+from singav.viz.export import check_inputs, populate
+
+from singav._deprecation import renamed_keyword
+from singav.params import PAPER_EPS
 
 _SERVER_SCRIPT = Path(__file__).with_name("_server.py")
 
@@ -175,7 +178,7 @@ def serve(
     runs: Mapping[str, ArrayLike],
     *,
     desired: ArrayLike | None = None,
-    epsilon: ArrayLike = PAPER_EPSILON,
+    eps: ArrayLike = PAPER_EPS,
     fps: float = 30.0,
     spacing: float | None = None,
     warn_ratio: float = 10.0,
@@ -184,6 +187,7 @@ def serve(
     host: str = "127.0.0.1",
     port: int | None = None,
     timeout: float = 30.0,
+    epsilon: ArrayLike | None = None,
 ) -> LiveViewer:
     """Show the animation of :func:`viz.animate` in a live Meshcat server.
 
@@ -192,14 +196,16 @@ def serve(
     returned viewer's ``url``; the animation starts when the page connects (``play``). Close
     the viewer (``close()`` or ``with``) to stop the server; it is also stopped at exit.
 
-    Args: as :func:`viz.animate` (t in s, runs' Q in rad, desired in m, epsilon in m, m, 1),
-        plus ``host`` / ``port`` (``None``: any free port) and ``timeout`` (s) for start-up.
+    Args: as :func:`viz.animate` (t in s, runs' Q in rad, desired in m, eps in m, m, 1),
+        plus ``host`` / ``port`` (``None``: any free port) and ``timeout`` (s) for start-up;
+        ``epsilon`` is the deprecated spelling of ``eps``.
 
     Raises:
         ValueError: bad inputs (checked before the server starts). RuntimeError: no server.
     """
+    eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "serve")
     fps = _data.check_positive(fps, "fps")
-    inputs = check_inputs(arm, t, runs, desired, epsilon, spacing, warn_ratio)  # fail first
+    inputs = check_inputs(arm, t, runs, desired, eps, spacing, warn_ratio)  # fail first
     viewer = start_server(host, port, timeout)
     try:
         viewer.frame_times = populate(viewer.visualizer, arm, inputs, fps, play,

@@ -110,13 +110,13 @@ def _pack(R: Array, t: Array) -> Array:
 def to_pinocchio(chain: ChainData, model: pin.Model, q: ArrayLike) -> Array:
     """Pinocchio configuration of the six angles ``q`` (rad): continuous joints → (cos, sin)."""
     q = _validate.vector(q, 6, "q")
-    qp = pin.neutral(model)
+    q_pin = pin.neutral(model)
     for k, (i, n) in enumerate(zip(chain.idx_q, chain.nq, strict=True)):
         if n == 1:
-            qp[i] = q[k]
+            q_pin[i] = q[k]
         else:
-            qp[i], qp[i + 1] = math.cos(q[k]), math.sin(q[k])
-    return qp
+            q_pin[i], q_pin[i + 1] = math.cos(q[k]), math.sin(q[k])
+    return q_pin
 
 
 def chain_from_model(model: pin.Model, joint_ids: tuple[int, ...] | list[int],
@@ -165,8 +165,8 @@ def chain_from_model(model: pin.Model, joint_ids: tuple[int, ...] | list[int],
             f"tool frame {frame.name!r} is carried by {model.names[frame.parentJoint]!r}, "
             f"not by joint 6 ({model.names[ids[5]]!r})")
     data = model.createData()
-    qp = pin.neutral(model)
-    pin.computeJointJacobians(model, data, qp)
+    q_pin = pin.neutral(model)
+    pin.computeJointJacobians(model, data, q_pin)
     axes = np.empty((6, 3))
     for k, j in enumerate(ids):
         S = pin.getJointJacobian(model, data, j, pin.LOCAL)[:, model.joints[j].idx_v]
@@ -275,8 +275,8 @@ def chain_geometry(q, c, Z, P, pw, pe):
         P[k, 0], P[k, 1], P[k, 2] = px, py, pz
     pw[0], pw[1], pw[2] = move(c, CHAIN.wrist, r00, r01, r02, r10, r11, r12, r20, r21, r22,
                                 px, py, pz)
-    pe[0], pe[1], pe[2] = move(c, CHAIN.tool + CHAIN.trans, r00, r01, r02, r10, r11, r12, r20, r21, r22,
-                                px, py, pz)
+    pe[0], pe[1], pe[2] = move(c, CHAIN.tool + CHAIN.trans, r00, r01, r02, r10, r11, r12,
+                               r20, r21, r22, px, py, pz)
 
 
 @njit(cache=True)
@@ -399,12 +399,12 @@ def verify_chain(chain: ChainData, model: pin.Model, n_random: int = 5, seed: in
     scale = 1.0 + chain.length
     worst = [0.0, 0.0, 0.0]
     for q in configs:
-        qp = to_pinocchio(chain, model, q)
-        pin.framesForwardKinematics(model, data, qp)
+        q_pin = to_pinocchio(chain, model, q)
+        pin.framesForwardKinematics(model, data, q_pin)
         ref = data.oMf[chain.tool_frame_id]
         R, p = chain_fk(q, chain.data)
         J = chain_jacobian(q, chain.data)
-        J_ref = pin.computeFrameJacobian(model, data, qp, chain.tool_frame_id,
+        J_ref = pin.computeFrameJacobian(model, data, q_pin, chain.tool_frame_id,
                                          pin.LOCAL_WORLD_ALIGNED)
         J_ref = J_ref[:, [model.joints[j].idx_v for j in chain.joint_ids]]
         errs = (float(np.max(np.abs(R - ref.rotation))),

@@ -21,20 +21,20 @@ def pinocchio_configuration(model: pin.Model, joint_ids: tuple[int, ...], q: Arr
                             ) -> Array:
     """Pinocchio configuration of the six joint angles ``q`` (rad) of the joints ``joint_ids``
     (revolute: the angle; continuous: cos, sin); other joints at the neutral."""
-    qp = pin.neutral(model)
+    q_pin = pin.neutral(model)
     for k, j in enumerate(joint_ids):
         i = model.joints[j].idx_q
         if model.joints[j].nq == 1:
-            qp[i] = q[k]
+            q_pin[i] = q[k]
         else:
-            qp[i], qp[i + 1] = math.cos(q[k]), math.sin(q[k])
-    return qp
+            q_pin[i], q_pin[i + 1] = math.cos(q[k]), math.sin(q[k])
+    return q_pin
 
 
-def axes_and_points(model: pin.Model, data: pin.Data, qp: Array,
+def axes_and_points(model: pin.Model, data: pin.Data, q_pin: Array,
                     joint_ids: tuple[int, ...]) -> tuple[Array, Array]:
-    """Joint axes Z (6, 3) and their origins P (6, 3) in the base frame at ``qp``."""
-    pin.computeJointJacobians(model, data, qp)
+    """Joint axes Z (6, 3) and their origins P (6, 3) in the base frame at ``q_pin``."""
+    pin.computeJointJacobians(model, data, q_pin)
     Z = np.empty((6, 3))
     P = np.empty((6, 3))
     for k, j in enumerate(joint_ids):

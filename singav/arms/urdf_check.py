@@ -70,14 +70,14 @@ def _read_xml(path: Path) -> tuple[dict[str, _Joint], list[str]]:
     links = [e.get("name", "") for e in root.findall("link")]
     joints: dict[str, _Joint] = {}
     for e in root.findall("joint"):
-        name, kind = e.get("name", ""), e.get("type", "")
+        name, jtype = e.get("name", ""), e.get("type", "")
         parent, child = e.find("parent"), e.find("child")
         if parent is None or child is None:
             raise ValueError(f"{path}: joint {name!r} lacks a <parent> or <child> link")
-        if kind not in _KNOWN:
-            raise ValueError(f"{path}: joint {name!r} has the unknown type {kind!r}")
+        if jtype not in _KNOWN:
+            raise ValueError(f"{path}: joint {name!r} has the unknown type {jtype!r}")
         mimic = e.find("mimic")
-        joints[name] = _Joint(name, kind, parent.get("link", ""), child.get("link", ""),
+        joints[name] = _Joint(name, jtype, parent.get("link", ""), child.get("link", ""),
                               None if mimic is None else mimic.get("joint", "?"))
     return joints, links
 

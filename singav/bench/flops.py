@@ -126,7 +126,7 @@ def countable(arm: Any) -> bool:
     return SeparationSolver(arm, "edr", params="paper").form.row is not None
 
 
-def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
+def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, reciprocal: str = "edr",
                variant: str | None = "paper", params: Any = "paper") -> dict[str, Any]:
     """Operations of one separated step at ``q``, counted in pure Python.
 
@@ -139,7 +139,7 @@ def count_step(arm: Any, q: np.ndarray, twist: np.ndarray, kind: str = "edr",
     """
     from singav.separation import SeparationSolver
 
-    s = SeparationSolver(arm, kind, variant=variant, params=params)
+    s = SeparationSolver(arm, reciprocal, variant=variant, params=params)
     if s.form.row is None:
         raise ValueError(f"{arm.name}: the kernel serving it names no row function to count")
     row_name = s.form.row.py_func.__name__

@@ -37,9 +37,9 @@ import numpy as np
 
 import singav
 from singav._validate import TWIST_MAX
+from singav.arms.singular import bisect_factor, factor_dependence, placement_plan
 from singav.baselines.registry import SEPARATION
 from singav.exceptions import SingavError
-from singav.arms.singular import bisect_factor, factor_dependence, placement_plan
 
 #: The singular sets: which of the factors (k1, k2, k3) are placed near zero.
 SETS = ((0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2))

@@ -59,12 +59,12 @@ def inputs(arm: Any, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     return arm.random_configurations(n, rng), 0.1 * rng.normal(size=(n, 6))
 
 
-def time_calls(solver: Any, Q: np.ndarray, TW: np.ndarray, calls: int, warmup: int,
+def time_calls(solver: Any, Q: np.ndarray, TWIST: np.ndarray, calls: int, warmup: int,
                overhead_ns: float) -> dict[str, Any]:
     """Median and p95 (µs) of ``solver.joint_velocity`` over ``calls`` calls cycling the rows."""
     from singav.exceptions import SingavError
 
-    rows = [(Q[i], TW[i]) for i in range(len(Q))]
+    rows = [(Q[i], TWIST[i]) for i in range(len(Q))]
     m = len(rows)
     f = solver.joint_velocity
     for i in range(warmup):
@@ -76,10 +76,10 @@ def time_calls(solver: Any, Q: np.ndarray, TW: np.ndarray, calls: int, warmup: i
     ts = np.empty(calls)
     ok = np.ones(calls, dtype=bool)
     for i in range(calls):
-        q, tw = rows[i % m]
+        q, twist = rows[i % m]
         t0 = pc()
         try:
-            f(q, tw)
+            f(q, twist)
         except SingavError:  # singular (exact reciprocal) or a failed QP: not timed
             ok[i] = False
         ts[i] = pc() - t0
@@ -89,7 +89,7 @@ def time_calls(solver: Any, Q: np.ndarray, TW: np.ndarray, calls: int, warmup: i
             "calls": int(calls), "failures": int(calls - ok.sum())}
 
 
-def bench_single(arm: Any, Q: np.ndarray, TW: np.ndarray, calls: dict[str, Any],
+def bench_single(arm: Any, Q: np.ndarray, TWIST: np.ndarray, calls: dict[str, Any],
                  overhead_ns: float) -> dict[str, dict[str, Any]]:
     """Every solver of :func:`singav.solvers` on the same rows; ratios to ``"dls"``.
 
@@ -101,7 +101,7 @@ def bench_single(arm: Any, Q: np.ndarray, TW: np.ndarray, calls: dict[str, Any],
     out = {}
     for name, s in solvers(arm, params="paper").items():
         n = calls["calls"] or max(30, round(s.bench_calls * calls["scale"]))
-        out[name] = time_calls(s, Q, TW, n, max(50, n // 20), overhead_ns)
+        out[name] = time_calls(s, Q, TWIST, n, max(50, n // 20), overhead_ns)
     ref = out["dls"]["median_us"]
     for r in out.values():
         r["ratio_to_dls"] = r["median_us"] / ref

@@ -8,13 +8,13 @@ import math
 from collections.abc import Iterable
 
 
-def _number(text: str, kind: type) -> float | int:
+def _number(text: str, cast: type) -> float | int:
     try:
-        v = kind(text)
+        v = cast(text)
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"{text!r} is not {'an integer' if kind is int else 'a number'}") from None
-    if kind is float and not math.isfinite(v):
+            f"{text!r} is not {'an integer' if cast is int else 'a number'}") from None
+    if cast is float and not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"{text!r} is not finite")
     return v
 
@@ -43,11 +43,11 @@ def nonneg_float(text: str) -> float:
     return v
 
 
-def known(kind: str, given: str | Iterable[str] | None, names: Iterable[str]) -> None:
+def known(what: str, given: str | Iterable[str] | None, names: Iterable[str]) -> None:
     """Refuse names not in ``names`` in one line listing the known ones.
 
     Raises:
-        ValueError: ``unknown <kind>(s) [...]; known: a, b, c``.
+        ValueError: ``unknown <what> [...]; known: a, b, c``.
     """
     if given is None:
         return
@@ -55,4 +55,4 @@ def known(kind: str, given: str | Iterable[str] | None, names: Iterable[str]) ->
     names = list(names)
     bad = [n for n in wanted if n not in names]
     if bad:
-        raise ValueError(f"unknown {kind} {', '.join(map(repr, bad))}; known: {', '.join(names)}")
+        raise ValueError(f"unknown {what} {', '.join(map(repr, bad))}; known: {', '.join(names)}")

@@ -14,7 +14,7 @@ from singav.cli._checks import known, nonneg_float, positive_int
 #: Terminal width of the printed summary (the full table is in comparison.md).
 WIDTH = 100
 
-#: Columns of the terminal summary: (short header, header of runner.COLUMNS).
+#: Columns of the terminal summary: (short header, header of outputs.COLUMNS).
 COMPACT = [
     ("path peak rad/s", "path: peak rate (rad/s)"),
     ("loop peak rad/s", "loop: peak rate (rad/s)"),
@@ -76,11 +76,11 @@ def resolve_scenario(text: str) -> Any:
 
 def compact_table(summary: dict[str, Any]) -> str:
     """The terminal summary of a run: a few columns of comparison.md, <= :data:`WIDTH` wide."""
-    from singav.experiments import runner
+    from singav.experiments import outputs
 
-    header = [c for c, _ in runner.COLUMNS]
+    header = [c for c, _ in outputs.COLUMNS]
     idx = [header.index(full) for _, full in COMPACT]
-    rows = [[r[0]] + [r[i] for i in idx] for r in runner.table_rows(summary, missing="")]
+    rows = [[r[0]] + [r[i] for i in idx] for r in outputs.table_rows(summary, missing="")]
     head = ["solver"] + [c for c, _ in COMPACT]
     widths = [max(len(x) for x in col) for col in zip(head, *rows, strict=False)]
     lines = ["  ".join(x.rjust(w) if j else x.ljust(w) for j, (x, w) in
@@ -96,11 +96,11 @@ def _wrap(text: str) -> str:
 def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
     """Run scenario ``sc`` for ``args.solvers`` and write its outputs (summary, tables, figures,
     runs.npz, animation) into ``folder``; the summary."""
-    from singav.experiments import runner
+    from singav.experiments import outputs, runner
 
     res = runner.run(sc, args.solvers, progress=not args.quiet, workers=args.workers,
                      loop={"noise": tuple(args.noise), "seed": args.seed}, params=args.params)
-    s = runner.write_outputs(res, folder)
+    s = outputs.write_outputs(res, folder)
     if not args.no_animation:
         t1 = time.perf_counter()
         try:
@@ -108,11 +108,11 @@ def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
         except ImportError as exc:  # viz is optional at run time
             print(f"animation skipped: {exc}", file=sys.stderr)
         else:
-            arm, t, runs, desired = runner.animation_inputs(res)
-            viz.animate(arm, t, runs, desired=desired, epsilon=s["damping"]["eps"],
+            arm, t, runs, desired = outputs.animation_inputs(res)
+            viz.animate(arm, t, runs, desired=desired, eps=s["damping"]["eps"],
                         out=folder / "animation.html")
         s["stages_s"]["animation_s"] = time.perf_counter() - t1
-        runner.write_summary(s, folder)
+        outputs.write_summary(s, folder)
     return s
 
 

@@ -53,9 +53,9 @@ def scenario_runs(args: argparse.Namespace, sc: Any = None) -> tuple[Any, Any, A
     """(arm, t, runs, desired) of the closed-loop runs of ``args.solvers`` on the scenario
     (``sc``, or ``args.scenario`` checked by :func:`check_viz_options`)."""
     from singav.baselines.registry import paper_trio
-    from singav.experiments import runner
+    from singav.experiments import outputs, runner
 
     sc = check_viz_options(args) if sc is None else sc
     names = list(args.solvers or paper_trio(sc.arm()))
     res = runner.run(sc, names, modes=("closed_loop",))
-    return runner.animation_inputs(res, names)
+    return outputs.animation_inputs(res, names)

@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
         arm, t, runs, desired = scenario_runs(args)
         from singav.viz import animate
 
-        animate(arm, t, runs, desired=desired, epsilon=args.epsilon, out=o.path,
+        animate(arm, t, runs, desired=desired, eps=args.epsilon, out=o.path,
                 fps=args.fps, spacing=args.spacing, warn_ratio=args.warn_ratio,
                 play=not args.no_play)
     size = args.out.stat().st_size / 1e6

@@ -36,8 +36,8 @@ def combined_summary(out: Path, preset: str) -> dict:
     """OUT/summary.json of the reproduction from the scenarios' own outputs:
     ``{"damping_preset", "note", "scenarios": {name: that scenario's summary, with "outputs"
     (its folder, relative to OUT) and "wrist_peaks"
-    (:func:`singav.experiments.runner.wrist_peaks`)}}``."""
-    from singav.experiments import runner
+    (:func:`singav.experiments.stored_runs.wrist_peaks`)}}``."""
+    from singav.experiments import stored_runs
 
     d: dict = {"damping_preset": preset,
                "note": (f"both scenarios use the {preset!r} damping preset (the paper's own "
@@ -49,7 +49,7 @@ def combined_summary(out: Path, preset: str) -> dict:
         folder = scenario_dir(out, name)
         s = json.loads((folder / f"summary_{name}.json").read_text())
         s["outputs"] = str(folder.relative_to(out))
-        s["wrist_peaks"] = runner.wrist_peaks(runner.load_runs(folder / "runs.npz"))
+        s["wrist_peaks"] = stored_runs.wrist_peaks(stored_runs.load_runs(folder / "runs.npz"))
         d["scenarios"][name] = s
     return d
 
@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``paper`` into OUT and ``paper-nearmiss`` into OUT/paper-nearmiss, then write
     OUT/summary.json holding both; the whole folder appears at once when complete."""
     from singav.cli._output import Output, summary_line
-    from singav.experiments import runner
+    from singav.experiments import outputs
 
     check_run_names(args)
     scs = [resolve_scenario(n) for n in SCENARIOS]
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
             (folder / f"summary_{name}.json").write_text((folder / "summary.json").read_text())
             reports.append((s, scenario_dir(args.out, name), time.perf_counter() - t0))
         d = combined_summary(o.path, args.params)
-        runner.write_summary(d, o.path)
+        outputs.write_summary(d, o.path)
     for s, out, total in reports:
         print_report(s, out, total)
     nm = d["scenarios"]["paper-nearmiss"]["wrist_peaks"]

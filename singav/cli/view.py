@@ -22,7 +22,7 @@ def run(args: argparse.Namespace) -> int:
     arm, t, runs, desired = scenario_runs(args)
     from singav.viz import serve
 
-    viewer = serve(arm, t, runs, desired=desired, epsilon=args.epsilon, fps=args.fps,
+    viewer = serve(arm, t, runs, desired=desired, eps=args.epsilon, fps=args.fps,
                    spacing=args.spacing, warn_ratio=args.warn_ratio, play=not args.no_play,
                    host=args.host, port=args.port)
     with viewer:

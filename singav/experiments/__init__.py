@@ -4,7 +4,7 @@ The user-facing names are importable from here::
 
     from singav.experiments import StraightLine, closed_loop, line_through, track_ik
 
-``load_runs(path)`` (:func:`singav.experiments.runner.load_runs`) loads a ``runs.npz`` written
+``load_runs(path)`` (:func:`singav.experiments.stored_runs.load_runs`) loads a ``runs.npz`` written
 by ``singav reproduce`` / ``singav compare`` back.
 """
 
@@ -24,8 +24,8 @@ from singav.experiments.trajectory import (
 
 
 def load_runs(path) -> Any:
-    """Load a ``runs.npz`` (see :func:`singav.experiments.runner.load_runs`)."""
-    from singav.experiments.runner import load_runs as _load
+    """Load a ``runs.npz`` (see :func:`singav.experiments.stored_runs.load_runs`)."""
+    from singav.experiments.stored_runs import load_runs as _load
 
     return _load(path)
 

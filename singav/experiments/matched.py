@@ -33,9 +33,9 @@ def _build(arm, family: str, value: float):
     from singav.baselines import DLS, JParse, SelectiveDamping
 
     if family == "dls":
-        return DLS(arm, lambda_max=value, epsilon=value)
+        return DLS(arm, lambda_max=value, eps=value)
     if family == "selective":
-        return SelectiveDamping(arm, lambda_max=value, epsilon=value)
+        return SelectiveDamping(arm, lambda_max=value, eps=value)
     return JParse(arm, gamma=value)
 
 

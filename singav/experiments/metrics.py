@@ -92,7 +92,7 @@ def least_singular_directions(J: ArrayLike) -> tuple[Array, Array]:
     return U[:, :, -1], S[:, -1]
 
 
-def twist_error_split(J: ArrayLike, QD: ArrayLike, TW: ArrayLike,
+def twist_error_split(J: ArrayLike, QD: ArrayLike, TWIST: ArrayLike,
                       u6: ArrayLike | None = None) -> dict[str, Array]:
     """Achieved-twist error e = J q̇ - ẋ, split on the least-singular direction of J.
 
@@ -101,8 +101,8 @@ def twist_error_split(J: ArrayLike, QD: ArrayLike, TW: ArrayLike,
     Also the linear (m/s) and angular (rad/s) error norms. ``u6`` may be passed precomputed
     (:func:`least_singular_directions`).
     """
-    J, QD, TW = np.asarray(J, float), np.asarray(QD, float), np.asarray(TW, float)
-    e = np.einsum("nij,nj->ni", J, QD) - TW
+    J, QD, TWIST = np.asarray(J, float), np.asarray(QD, float), np.asarray(TWIST, float)
+    e = np.einsum("nij,nj->ni", J, QD) - TWIST
     u6 = least_singular_directions(J)[0] if u6 is None else np.asarray(u6, float)
     along = np.abs(np.einsum("ni,ni->n", u6, e))
     other = np.sqrt(np.maximum(np.einsum("ni,ni->n", e, e) - along**2, 0.0))

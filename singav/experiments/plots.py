@@ -178,9 +178,9 @@ def fig2_error_coefficient(params: DampingParams, path: Path) -> Path:
         eps, lam0 = params.eps[i], params.lam0[i]
         k = np.linspace(-1.2 * eps, 1.2 * eps, 4001)
         lam = R.schedule(k, eps, lam0)
-        for kind, lab in (("dr", "DR: λ²/(k²+λ²)"), ("edr", "EDR: exp(−k²/λ²)")):
-            st = style(f"sep-{kind}")
-            handles += ax.plot(k * scale, R.error_coefficient(k, lam, kind), color=st.color,
+        for rec, lab in (("dr", "DR: λ²/(k²+λ²)"), ("edr", "EDR: exp(−k²/λ²)")):
+            st = style(f"sep-{rec}")
+            handles += ax.plot(k * scale, R.error_coefficient(k, lam, rec), color=st.color,
                                ls=st.ls, label=lab)
         handles.append(ax.axvspan(-eps * scale, eps * scale, color="#eeeeee", zorder=0,
                                   label="|k| ≤ ε"))

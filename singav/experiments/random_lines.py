@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import spatial
 from singav.arms.arm import Arm
+from singav.arms.singular import bisect_factor, factor_dependence
 from singav.exceptions import UnreachablePose
 from singav.experiments.paths import _factor_gradient, _pose_jacobian, line_through
 from singav.experiments.scenarios import (
@@ -19,7 +20,6 @@ from singav.experiments.scenarios import (
     tilted_line,
     wrist_miss_axis,
 )
-from singav.arms.singular import bisect_factor, factor_dependence
 from singav.experiments.trajectory import DT, StraightLine, pose_coordinates, track_ik
 
 Array = NDArray[np.float64]
@@ -81,13 +81,14 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
                  miss: ArrayLike | None = None) -> list[Scenario]:
     """``n`` seeded random straight lines through singular configurations of ``arm``.
 
-    Line i meets the singularity ``kinds[i % len(kinds)]`` exactly: "wrist" and "shoulder"
-    lines pass a random configuration with th5 = 0 (k3 changes sign) or with the wrist centre on
-    axis 1 (k1 changes sign; with a shoulder offset d3 ≠ 0 the line is tangent to the cylinder
-    r = |d3| of :meth:`~singav.arms.family.ArmFamily.shoulder_radius` and k1 touches 0) at a random s* ∈ [0.3, 0.7]; "elbow" lines end at a stretched configuration
-    (k2 = 0 at tf). Directions are random (position 5-25 cm, Euler angles 0.3-1.2 rad); a line
-    is kept if it is reachable within the limits on one continuous branch through the singular
-    configuration (checked every ``check_dt`` s). Deterministic for a given seed.
+    Line i meets the singularity ``kinds[i % len(kinds)]`` exactly: "wrist" and "shoulder" lines
+    pass a random configuration with th5 = 0 (k3 changes sign) or with the wrist centre on axis 1
+    (k1 changes sign; with a shoulder offset d3 ≠ 0 the line is tangent to the cylinder r = |d3| of
+    :meth:`~singav.arms.family.ArmFamily.shoulder_radius` and k1 touches 0) at a random s* ∈ [0.3,
+    0.7]; "elbow" lines end at a stretched configuration (k2 = 0 at tf). Directions are random
+    (position 5-25 cm, Euler angles 0.3-1.2 rad); a line is kept if it is reachable within the
+    limits on one continuous branch through the singular configuration (checked every ``check_dt``
+    s). Deterministic for a given seed.
 
     ``miss`` (singav's own extension; default ``None``: the exact lines above): three miss
     distances (k1 in m, k2 in m, k3 = sin th5) > 0 turn the lines into near misses. A

@@ -5,7 +5,8 @@ Py, Pz) (rad, m) from ``x0`` to ``xe`` with the trapezoidal time scaling (tf, ts
 ``dt``, and the initial joint configuration ``q0`` of the IK branch it is tracked on. The poses
 are data (``singav/data/scenarios.json``), each with its provenance: the paper's x0, xe are
 lost, so every pose here is *reconstructed* by the construction described in the entry's
-``construction`` field (``docs/scenarios.md``) and reproduced by :func:`reconstruct`.
+``construction`` field (``docs/scenarios.md``) and reproduced by
+:func:`singav.experiments.reconstruct.reconstruct`.
 
 Reproduce the stored poses (prints JSON; ``--write`` updates the data file)::
 
@@ -50,9 +51,21 @@ _DATA = "scenarios.json"
 class Scenario(NamedTuple):
     """A straight-line test path (see the module docstring). Units: rad, m, s.
 
-    name, robot (a :func:`singav.load` name), x0, xe (6,), tf, ts, dt (s), q0 (6,) the start of
-    the tracked IK branch, description, provenance ("reconstructed: ..." or "generated: ..."),
-    expected (the properties the path was built to have), construction (how it was built).
+    Attributes:
+        name: the scenario's name.
+        robot: a :func:`singav.load` name (a :class:`FileScenario` may name the arm of its
+            URDF instead).
+        x0, xe: the start and end poses (6,) in eq. (4) coordinates (rad, m).
+        tf, ts, dt: duration, acceleration time and sampling step (s).
+        q0: (6,) the start of the tracked IK branch (rad).
+        description: one line on what the path does.
+        provenance: where the poses come from: ``"reconstructed: ..."`` for every stored
+            scenario (the paper's poses are lost; ``tests/experiments/test_scenarios.py``
+            checks it), ``"generated: ..."`` for random lines
+            (:mod:`singav.experiments.random_lines`), ``"user file: PATH"`` for a scenario
+            file (:func:`load_file`).
+        expected: the properties the path was built to have.
+        construction: how it was built (a file scenario: its source, URDF and tool frame).
     """
 
     name: str

@@ -13,12 +13,12 @@ from helpers import (
 )
 from singav.baselines import DLS
 from singav.baselines._base import damping_schedule
-from singav.baselines.dls import EPSILON, LAMBDA_MAX, dls_rates
+from singav.baselines.dls import EPS, LAMBDA_MAX, dls_rates
 
 
 def test_equals_solve_away_from_singularities(arm):
     solver = DLS(arm)
-    assert_equals_solve(solver, regular_configurations(arm, 50, seed=1, smin=max(0.08, EPSILON)))
+    assert_equals_solve(solver, regular_configurations(arm, 50, seed=1, smin=max(0.08, EPS)))
 
 
 @pytest.mark.parametrize("which", SINGULAR_CASES)
@@ -51,7 +51,7 @@ def test_formula_on_synthetic_jacobian(paper6r, sigma6):
     sigma = np.array([1.8, 1.2, 0.7, 0.3, 0.1, sigma6])
     J, U, V = synthetic(sigma, rng)
     twist = rng.normal(size=6)
-    lam2 = (1 - (sigma6 / EPSILON) ** 2) * LAMBDA_MAX**2  # σ_6 < ε: damping on
+    lam2 = (1 - (sigma6 / EPS) ** 2) * LAMBDA_MAX**2  # σ_6 < ε: damping on
     qd = dls_rates(J, twist)
     # component along every v_i: σ_i/(σ_i² + λ²) u_iᵀ ẋ, one λ for all i
     np.testing.assert_allclose(V.T @ qd, sigma / (sigma**2 + lam2) * (U.T @ twist),
@@ -62,7 +62,7 @@ def test_formula_on_synthetic_jacobian(paper6r, sigma6):
                                rtol=1e-7, atol=1e-9)
 
 
-def test_undamped_when_sigma6_above_epsilon():
+def test_undamped_when_sigma6_above_eps():
     rng = np.random.default_rng(5)
     sigma = np.array([1.8, 1.2, 0.7, 0.3, 0.1, 0.06])
     J, U, V = synthetic(sigma, rng)
@@ -70,13 +70,13 @@ def test_undamped_when_sigma6_above_epsilon():
     np.testing.assert_allclose(dls_rates(J, twist), np.linalg.solve(J, twist), rtol=1e-10)
 
 
-def test_constant_lambda_is_epsilon_inf(paper6r):
+def test_constant_lambda_is_eps_inf(paper6r):
     rng = np.random.default_rng(6)
     sigma = np.array([1.8, 1.2, 0.7, 0.3, 0.1, 0.06])
     J, U, V = synthetic(sigma, rng)
     twist = rng.normal(size=6)
     s = DLS.constant_lambda(paper6r, 0.2)
-    assert s.epsilon == np.inf and s.lambda_max == 0.2
+    assert s.eps == np.inf and s.lambda_max == 0.2
     np.testing.assert_allclose(V.T @ s.solve_jacobian(J, twist),
                                sigma / (sigma**2 + 0.04) * (U.T @ twist), rtol=1e-10)
     assert s.damping(1.5) == pytest.approx(0.04)
@@ -84,12 +84,12 @@ def test_constant_lambda_is_epsilon_inf(paper6r):
 
 def test_defaults(paper6r):
     s = DLS(paper6r)
-    assert (s.lambda_max, s.epsilon, s.name) == (LAMBDA_MAX, EPSILON, "dls")
+    assert (s.lambda_max, s.eps, s.name) == (LAMBDA_MAX, EPS, "dls")
 
 
 @pytest.mark.parametrize("kw", [{"lambda_max": -0.1}, {"lambda_max": np.nan},
-                                {"lambda_max": np.inf}, {"epsilon": 0.0}, {"epsilon": -1.0},
-                                {"epsilon": np.nan}, {"epsilon": "wide"}])
+                                {"lambda_max": np.inf}, {"eps": 0.0}, {"eps": -1.0},
+                                {"eps": np.nan}, {"eps": "wide"}])
 def test_bad_parameters(paper6r, kw):
     with pytest.raises(ValueError):
         DLS(paper6r, **kw)

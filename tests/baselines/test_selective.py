@@ -78,8 +78,8 @@ def test_differs_from_dls_only_in_damped_directions():
     assert np.all(np.abs(dls[:3]) < np.abs(alpha[:3] / SIGMA[:3]))  # DLS damps every σ_i
 
 
-@pytest.mark.parametrize("kw", [{"lambda_max": -1.0}, {"epsilon": 0.0}, {"epsilon": np.inf},
-                                {"epsilon": -0.1}, {"variant": "kdl"}])
+@pytest.mark.parametrize("kw", [{"lambda_max": -1.0}, {"eps": 0.0}, {"eps": np.inf},
+                                {"eps": -0.1}, {"variant": "kdl"}])
 def test_bad_parameters(paper6r, kw):
     with pytest.raises(ValueError):
         SelectiveDamping(paper6r, **kw)

@@ -9,8 +9,7 @@ import pytest
 from helpers import check_png
 from singav.baselines.registry import solvers
 
-from singav.experiments import load_runs, scenarios
-from singav.experiments import runner as experiment
+from singav.experiments import load_runs, outputs, runner, scenarios, stored_runs
 from singav.experiments.simulate import along_path
 from singav.experiments.trajectory import track_ik
 from singav.params import preset
@@ -21,7 +20,7 @@ EPS = np.array(preset("paper").eps)
 
 @pytest.fixture(scope="module")
 def res():
-    return experiment.run("paper", TRIO + ["sep-edr-dir", "dls"], progress=False)
+    return runner.run("paper", TRIO + ["sep-edr-dir", "dls"], progress=False)
 
 
 def _inside(res):
@@ -130,7 +129,7 @@ def test_closed_loop_edr_tracks_the_whole_path(res):
 
 
 def test_summary_is_finite_json_with_required_fields(res, tmp_path):
-    s = experiment.write_outputs(res, tmp_path)
+    s = outputs.write_outputs(res, tmp_path)
     d = json.loads((tmp_path / "summary.json").read_text())
     assert d == json.loads(json.dumps(s))
     assert d["robot"] == "paper6r"
@@ -151,13 +150,13 @@ def test_summary_is_finite_json_with_required_fields(res, tmp_path):
 
 def test_runs_npz_round_trip(res, tmp_path):
     """runs.npz holds every run's time series; load_runs gives back the same arrays."""
-    path = experiment.write_runs(res, tmp_path / "runs.npz")
+    path = stored_runs.write_runs(res, tmp_path / "runs.npz")
     back = load_runs(path)
     assert np.array_equal(back.t, res.t) and np.array_equal(back.q_ref, res.Q_ref)
     assert back.meta["scenario"] == "paper" and back.meta["damping"]["preset"] == "paper"
     for name, r in res.path_runs.items():
         b = back.runs["along_path"][name]
-        assert set(b) == set(experiment.RUN_KEYS)
+        assert set(b) == set(stored_runs.RUN_KEYS)
         assert np.array_equal(b["qd"], r.QD, equal_nan=True)
         assert np.array_equal(b["failed"], r.failed)
         assert np.array_equal(b["factors"], res.K_ref)
@@ -187,7 +186,7 @@ def test_runs_npz_round_trip(res, tmp_path):
 def test_closed_loop_direct_elbow_branch_switch_is_found(res):
     """The direct inverse crosses k2 = 0 at the boundary touch in closed loop and stays on the
     other elbow branch (docs/reproduction.md); the separated DR and EDR keep the branch."""
-    sw = experiment.branch_switches(res)
+    sw = outputs.branch_switches(res)
     assert not {"sep-dr", "sep-edr", "sep-edr-dir"} & set(sw)
     (te, text), = sw["sep-exact"]
     assert abs(te - 3.30) <= 0.02 and "elbow" in text and "k2 < 0" in text
@@ -197,9 +196,9 @@ def test_nearmiss_wrist_peaks_direct_spikes_and_edr_within_bound(tmp_path):
     """paper-nearmiss (paper preset, along the path): the direct inverse's peak |q̇4|, |q̇6| are
     at least 10x EDR's and hundreds of times the path's nominal rate; DR and EDR stay within
     rate_bound() at every sample."""
-    nm = experiment.run("paper-nearmiss", ["sep-exact", "sep-dr", "sep-edr"], progress=False,
+    nm = runner.run("paper-nearmiss", ["sep-exact", "sep-dr", "sep-edr"], progress=False,
                         modes=("along_path",))
-    peaks = experiment.wrist_peaks(load_runs(experiment.write_runs(nm, tmp_path / "r.npz")))
+    peaks = stored_runs.wrist_peaks(load_runs(stored_runs.write_runs(nm, tmp_path / "r.npz")))
     d, e = peaks["sep-exact"], peaks["sep-edr"]
     for j in ("4", "6"):
         assert d[f"peak_qd{j}_rad_s"] >= 10 * e[f"peak_qd{j}_rad_s"]

@@ -19,9 +19,10 @@ from singav.viz._animation import FLOAT32_EXT
 
 from singav import viz
 from singav.cli import main as singav_main
-from singav.experiments import runner as experiment
+from singav.experiments import outputs, runner
+from singav.params import PAPER_EPS
 
-EPS = np.array(viz.PAPER_EPSILON)
+EPS = np.array(PAPER_EPS)
 N_INSIDE = _frames.MIN_REGION_FRAMES
 
 
@@ -127,9 +128,9 @@ def check_page_frames(html: str, arm, t: np.ndarray, runs: dict) -> int:
 
 @pytest.fixture(scope="module")
 def paper_inputs():
-    res = experiment.run("paper", list(experiment.PAPER_TRIO), modes=("closed_loop",),
+    res = runner.run("paper", list(runner.PAPER_TRIO), modes=("closed_loop",),
                          progress=False)
-    return experiment.animation_inputs(res, list(experiment.PAPER_TRIO))
+    return outputs.animation_inputs(res, list(runner.PAPER_TRIO))
 
 
 def test_paper_page_has_frames_in_every_region(paper_inputs, tmp_path):
@@ -152,9 +153,9 @@ def jaco2_page(tmp_path_factory) -> Path:
 def jaco2_runs():
     """The runs the CLI animates, recomputed the same way (same call, deterministic: no
     noise, seed 0)."""
-    res = experiment.run("jaco2", list(experiment.PAPER_TRIO), modes=("closed_loop",),
+    res = runner.run("jaco2", list(runner.PAPER_TRIO), modes=("closed_loop",),
                          progress=False)
-    return experiment.animation_inputs(res, list(experiment.PAPER_TRIO))
+    return outputs.animation_inputs(res, list(runner.PAPER_TRIO))
 
 
 def test_jaco2_animate_cli_page_has_frames_in_every_region(jaco2_page, jaco2_runs):
@@ -168,7 +169,7 @@ def test_jaco2_compare_cli_runs_end_to_end(tmp_path):
     """``singav compare --scenario jaco2`` restricted to the paper's three solvers (the CLI has
     no shorter horizon option): outputs and the meshed animation page are written."""
     out = tmp_path / "cmp"
-    assert singav_main(["compare", "--scenario", "jaco2", "--solvers", *experiment.PAPER_TRIO,
+    assert singav_main(["compare", "--scenario", "jaco2", "--solvers", *runner.PAPER_TRIO,
                         "--quiet", "--workers", "1", "--out", str(out)]) == 0
     for name in ("summary.json", "comparison.md", "animation.html"):
         assert (out / name).is_file(), name

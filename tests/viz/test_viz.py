@@ -20,6 +20,7 @@ from helpers import (
 from singav.viz import _data
 
 from singav import viz
+from singav.params import PAPER_EPS
 
 T_WRIST = 2.0  # theta5 = 0 here: inside the wrist region
 T_REGULAR = 0.3  # outside every region
@@ -32,7 +33,7 @@ def data(paper6r):
 
 def test_synthetic_path_crosses_only_the_wrist_region(paper6r, data):
     t, runs, _ = data
-    eps = np.array(viz.PAPER_EPSILON)
+    eps = np.array(PAPER_EPS)
     for q in runs.values():
         k = np.array([paper6r.factors(qi) for qi in q])
         assert np.all(np.abs(k[:, :2]) > 20 * eps[:2])
@@ -59,8 +60,8 @@ def _bad_inputs(t, runs, desired):
         "t 2-D": dict(t=t[:, None], runs={"a": q}),
         "desired wrong shape": dict(t=t, runs={"a": q}, desired=desired[:, :2]),
         "desired NaN": dict(t=t, runs={"a": q}, desired=np.full_like(desired, np.nan)),
-        "epsilon negative": dict(t=t, runs={"a": q}, epsilon=(1e-3, -1e-3, 0.05)),
-        "epsilon length": dict(t=t, runs={"a": q}, epsilon=(1e-3, 0.05)),
+        "eps negative": dict(t=t, runs={"a": q}, eps=(1e-3, -1e-3, 0.05)),
+        "eps length": dict(t=t, runs={"a": q}, eps=(1e-3, 0.05)),
         "fps zero": dict(t=t, runs={"a": q}, fps=0.0),
         "spacing negative": dict(t=t, runs={"a": q}, spacing=-1.0),
         "warn_ratio <= 1": dict(t=t, runs={"a": q}, warn_ratio=1.0),

@@ -30,10 +30,9 @@ vectorised loop. The batch and the single call give the same rates bit for bit
 from __future__ import annotations
 
 import math
-
-import numpy as np
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
 from singav._trig import sincos
@@ -217,16 +216,16 @@ def separated_dh_batch(Q, TWIST, c, OUT, DIAG):
 
 # ----------------------------------------------------------------------------- coordinate-free
 @njit(cache=True, error_model="numpy")
-def separated_cf(Z, P, pw, pe, a2, tw, p, code, variant, out, diag):
+def separated_cf(Z, P, pw, pe, a2, twist, p, code, variant, out, diag):
     """Coordinate-free separated rates (docs/derivations.md, section 7) of any PUMA-pattern arm.
 
     Z (6, 3) joint axes and P (6, 3) points on them (base frame), pw wrist centre, pe tool
     point (m), a2 the distance between axes 2 and 3 (m). Factors: k1 = z2·(z1 × r1),
     k2 = z2·(u × r3)/a2, k3 = -z4·(z5 × z6), equal to eq. (14) on a DH arm.
     """
-    if not within6(tw, TWIST_MAX):
+    if not within6(twist, TWIST_MAX):
         return 1
-    vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
+    vx, vy, vz, wx, wy, wz = twist[0], twist[1], twist[2], twist[3], twist[4], twist[5]
     # eq. (15) coordinate-free: the wrist-centre velocity v_w = v_e - w x (pe - pw)
     cx, cy, cz = cross3(wx, wy, wz, pe[0] - pw[0], pe[1] - pw[1], pe[2] - pw[2])
     vx, vy, vz = vx - cx, vy - cy, vz - cz

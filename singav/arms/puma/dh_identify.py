@@ -13,8 +13,8 @@ at the wrist centre). :func:`identify` builds the DH frames from the chain's axe
 d2 = 0 picks the common normal of the parallel axes 2, 3 through axis 2's foot; x0 and x6 are
 taken at q = 0, so o1 = o6 = 0) and then checks FK and Jacobian against Pinocchio to
 :data:`~singav.arms.chain.VERIFY_TOL` at q = 0 and random q. When it succeeds the compiled DH
-closed form serves the arm (:func:`singav.arms.puma._kernels.separated_dh_mapped`); when it fails (e.g.
-axes 3 and 4 not perpendicular) the compiled chain does.
+closed form serves the arm (:func:`singav.arms.puma._kernels.separated_dh_mapped`); when it
+fails (e.g. axes 3 and 4 not perpendicular) the compiled chain does.
 """
 
 from __future__ import annotations
@@ -26,7 +26,6 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from singav.arms.puma import kinematics
 from singav.arms.chain import (
     VERIFY_TOL,
     ChainData,
@@ -35,6 +34,7 @@ from singav.arms.chain import (
     chain_geometry_py,
     to_pinocchio,
 )
+from singav.arms.puma import kinematics
 from singav.arms.puma.kinematics import DH
 
 Array = NDArray[np.float64]
@@ -166,10 +166,10 @@ def _verify(ident: DHIdentification, chain: ChainData, model: pin.Model, n_rando
     scale = 1.0 + chain.length
     worst = 0.0
     for q in [np.zeros(6)] + [rng.uniform(-np.pi, np.pi, 6) for _ in range(n_random)]:
-        qp = to_pinocchio(chain, model, q)
-        pin.framesForwardKinematics(model, data, qp)
+        q_pin = to_pinocchio(chain, model, q)
+        pin.framesForwardKinematics(model, data, q_pin)
         ref = data.oMf[chain.tool_frame_id]
-        J_ref = pin.computeFrameJacobian(model, data, qp, chain.tool_frame_id,
+        J_ref = pin.computeFrameJacobian(model, data, q_pin, chain.tool_frame_id,
                                          pin.LOCAL_WORLD_ALIGNED)
         J_ref = J_ref[:, [model.joints[j].idx_v for j in chain.joint_ids]]
         T, J = _dh_tool(ident, q)

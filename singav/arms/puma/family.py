@@ -153,7 +153,7 @@ class PumaDH(ArmFamily):
         return kinematics.with_factors(self.dh, q, k1, k2, k3)
 
     def separated(self, arm: Arm, code: int, variant: str, p: Array) -> SeparatedForm:
-        """The closed form in frames {3} and {5} (:func:`~singav.arms.puma._kernels.separated_dh`)."""
+        """The closed form in frames {3} and {5} (:func:`.separated_dh`)."""
         d = self.dh
         g = np.array([d.a1, d.a2, d.a3, d.d3, d.d4, d.d6])
         return SeparatedForm(separated_dh, separated_dh_batch,

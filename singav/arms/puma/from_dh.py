@@ -1,7 +1,7 @@
 """``singav.from_dh``: an :class:`~singav.Arm` from a user's own modified-DH table.
 
-The table is that of :class:`~singav.arms.puma.kinematics.DH` (the PUMA pattern of the paper: alpha =
-(0, -90°, 0, -90°, 90°, -90°), lengths a1, a2, a3, d3, d4, d6 in m). The arm is served by the
+The table is that of :class:`~singav.arms.puma.kinematics.DH` (the PUMA pattern of the paper: alpha
+= (0, -90°, 0, -90°, 90°, -90°), lengths a1, a2, a3, d3, d4, d6 in m). The arm is served by the
 :class:`~singav.arms.puma.PumaDH` family (the paper's closed forms); its Pinocchio model (the
 reference and the baselines' kinematics) is built from the URDF that
 :func:`singav.arms.puma.urdf_gen.urdf_xml` writes for the table.
@@ -24,8 +24,8 @@ from numpy.typing import ArrayLike
 from singav import _validate
 from singav.arms.arm import Arm
 from singav.arms.puma.family import PumaDH
-from singav.arms.puma.urdf_gen import urdf_xml
 from singav.arms.puma.kinematics import DH
+from singav.arms.puma.urdf_gen import urdf_xml
 
 _LENGTHS = ("a1", "a2", "a3", "d3", "d4", "d6")
 

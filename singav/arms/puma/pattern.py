@@ -100,8 +100,8 @@ def check_pattern(model: pin.Model, joint_ids: tuple[int, ...], n_random: int = 
         configs.append(pinocchio_configuration(model, joint_ids, q))
     wrist_local = None
     a2 = None
-    for qp in configs:
-        Z, P = axes_and_points(model, data, qp, joint_ids)
+    for q_pin in configs:
+        Z, P = axes_and_points(model, data, q_pin, joint_ids)
         pw, a2_q = check_at(Z, P)
         local = data.oMi[joint_ids[4]].actInv(pw)
         if wrist_local is None:

@@ -65,7 +65,7 @@ def _v3(A, i):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def ur_cf_rates(Z, P, pw, pe, tw, p, code, out, diag):
+def ur_cf_rates(Z, P, pw, pe, twist, p, code, out, diag):
     """Separated joint rates of a UR-pattern arm, coordinate-free (singav's extension).
 
     Args:
@@ -73,7 +73,7 @@ def ur_cf_rates(Z, P, pw, pe, tw, p, code, out, diag):
         P: (6, 3) a point on each axis (m), base frame.
         pw: (3,) the wrist point where axes 5 and 6 meet (m).
         pe: (3,) the tool point (m).
-        tw: (6,) the tool-point twist [v; w] (m/s, rad/s), base frame.
+        twist: (6,) the tool-point twist [v; w] (m/s, rad/s), base frame.
         p: (6,) damping [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] in the units of (k1, k2, k3) = (m, m, 1).
         code: the reciprocal code EXACT, DR or EDR (:mod:`singav.reciprocals`).
         out: (6,) receives the joint rates (rad/s).
@@ -84,7 +84,7 @@ def ur_cf_rates(Z, P, pw, pe, tw, p, code, out, diag):
 
     The formula is :func:`ur_core` (vectors passed as tuples).
     """
-    if not within6(tw, TWIST_MAX):
+    if not within6(twist, TWIST_MAX):
         return 1
     a = _v3(Z, 1)
     f2 = _perp2(_v3(Z, 4), a)
@@ -92,7 +92,7 @@ def ur_cf_rates(Z, P, pw, pe, tw, p, code, out, diag):
     g2 = _perp2((P[3, 0] - P[2, 0], P[3, 1] - P[2, 1], P[3, 2] - P[2, 2]), a)
     st, r = ur_core(_v3(Z, 0), a, _v3(Z, 2), _v3(Z, 3), _v3(Z, 4), _v3(Z, 5),
                     _v3(P, 0), _v3(P, 1), _v3(P, 2), _v3(P, 3), (pw[0], pw[1], pw[2]),
-                    (pe[0], pe[1], pe[2]), tw, p[0], p[1], p[2], p[3], p[4], p[5], code, diag,
+                    (pe[0], pe[1], pe[2]), twist, p[0], p[1], p[2], p[3], p[4], p[5], code, diag,
                     1.0 / math.sqrt(f2), 1.0 / f2, 1.0 / nu2, 1.0 / g2)
     out[0], out[1], out[2], out[3], out[4], out[5] = r[0], r[1], r[2], r[3], r[4], r[5]
     return st
@@ -107,14 +107,15 @@ def _perp2(x, a):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def ur_core(z1, a, z3, z4, z5, z6, p1, p2, p3, p4, pw, pe, tw, e1, l1, e2, l2, e3, l3, code,
+def ur_core(z1, a, z3, z4, z5, z6, p1, p2, p3, p4, pw, pe, twist, e1, l1, e2, l2, e3, l3, code,
             diag, inv_f, inv_f2, inv_u2, inv_g2):
     """The one formula of the UR separated inverse (singav's extension), on 3-tuples.
 
     z1, a = z2, z3, z4, z5, z6 the unit joint axes and p1..p4 points on axes 1-4, pw the
     wrist point, pe the tool point (m), all in one frame (any: the rates and factors do not
-    depend on it), tw = [v; w] of the tool point in that frame (m/s, rad/s), (e_i, l_i) the
-    damping (ε_i, λ0_i) of k_i, code EXACT/DR/EDR (the reciprocal), diag (6,) receives [k1, k2, k3, λ1, λ2, λ3];
+    depend on it), twist = [v; w] of the tool point in that frame (m/s, rad/s), (e_i, l_i) the
+    damping (ε_i, λ0_i) of k_i, code EXACT/DR/EDR (the reciprocal), diag (6,) receives
+    [k1, k2, k3, λ1, λ2, λ3];
     inv_f = 1/|z5p|, inv_f2 = 1/|z5p|², inv_u2 = 1/|u2| (1/m), inv_g2 = 1/|u3|² (1/m²), constants
     of the arm (z5 is fixed in link 4 and turns about a with it; u2, u3 are link lengths), so
     a caller that knows them passes them and the formula divides by nothing else. Returns
@@ -129,7 +130,7 @@ def ur_core(z1, a, z3, z4, z5, z6, p1, p2, p3, p4, pw, pe, tw, e1, l1, e2, l2, e
     q̇2 = s2 (v_o·u3) ρ(D2)/|u2|; q̇3 = s3 (v_o·(a × u3) - s2 q̇2 (u2 + u3)·u3)/|u3|²;
     q̇4 = s4 (w_a - s2 q̇2 - s3 q̇3). Here s2 = 1 (a = z2), s_j = sign(z_j·a).
     """
-    vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
+    vx, vy, vz, wx, wy, wz = twist[0], twist[1], twist[2], twist[3], twist[4], twist[5]
     # step 0: v_w = v_e + w × (p_w - p_e)
     cx, cy, cz = cross3(wx, wy, wz, pw[0] - pe[0], pw[1] - pe[1], pw[2] - pe[2])
     vx, vy, vz = vx + cx, vy + cy, vz + cz
@@ -175,22 +176,22 @@ def ur_core(z1, a, z3, z4, z5, z6, p1, p2, p3, p4, pw, pe, tw, e1, l1, e2, l2, e
 
 
 @njit(cache=True, error_model="numpy")
-def separated_ur_cf(Z, P, pw, pe, tw, p, code, out, diag):
+def separated_ur_cf(Z, P, pw, pe, twist, p, code, out, diag):
     """:func:`ur_cf_rates` as a compiled call (singav's extension, not the paper's).
 
     Arguments and statuses as :func:`ur_cf_rates`, plus status 3: an argument of the wrong shape
-    (Z, P (6, 3); pw, pe (3,); tw, p, out, diag (6,)); the ndim tests are resolved at compile
+    (Z, P (6, 3); pw, pe (3,); twist, p, out, diag (6,)); the ndim tests are resolved at compile
     time.
     """
-    if Z.ndim != 2 or P.ndim != 2 or pw.ndim != 1 or pe.ndim != 1 or tw.ndim != 1:
+    if Z.ndim != 2 or P.ndim != 2 or pw.ndim != 1 or pe.ndim != 1 or twist.ndim != 1:
         return 3
     if p.ndim != 1 or out.ndim != 1 or diag.ndim != 1:
         return 3
     if (Z.shape[0] != 6 or Z.shape[1] != 3 or P.shape[0] != 6 or P.shape[1] != 3
-            or pw.shape[0] != 3 or pe.shape[0] != 3 or tw.shape[0] != 6 or p.shape[0] != 6
+            or pw.shape[0] != 3 or pe.shape[0] != 3 or twist.shape[0] != 6 or p.shape[0] != 6
             or out.shape[0] != 6 or diag.shape[0] != 6):
         return 3
-    return ur_cf_rates(Z, P, pw, pe, tw, p, code, out, diag)
+    return ur_cf_rates(Z, P, pw, pe, twist, p, code, out, diag)
 
 
 @njit(cache=True, error_model="numpy")

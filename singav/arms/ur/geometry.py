@@ -289,8 +289,8 @@ def check_ur_joints(model, joint_ids: tuple[int, ...], angle_tol: float = ANGLE_
             q[k] = rng.uniform(lo, hi) if lo < hi else lo
         configs.append(pinocchio_configuration(model, ids, q))
     ref = ref_local = None
-    for qp in configs:
-        Z, P = axes_and_points(model, data, qp, ids)
+    for q_pin in configs:
+        Z, P = axes_and_points(model, data, q_pin, ids)
         pe = None
         if frame_id is not None:
             pin.updateFramePlacements(model, data)

@@ -355,7 +355,8 @@ def test_chain_form_equals_kernel_on_chain_geometry(name):
         Z, P, pw, pe = chain_geometry_py(q, c[:U.UR_CHAIN.params])
         assert separated_ur_cf(Z, P, pw, pe, tw, WIDE.as_array(), EDR, out, diag) == 0
         assert U.separated_ur(q, tw, c, ref) == 0
-        assert np.array_equal(ref, out) and np.array_equal(c[U.UR_CHAIN.diag:U.UR_CHAIN.diag + 3], diag[:3])
+        d = U.UR_CHAIN.diag
+        assert np.array_equal(ref, out) and np.array_equal(c[d:d + 3], diag[:3])
     out = np.empty(6)
     assert U.separated_ur(np.full(6, np.nan), np.ones(6), c, out) == 1
     assert U.separated_ur(np.ones(5), np.ones(6), c, out) == 3

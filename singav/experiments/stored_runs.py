@@ -1,0 +1,168 @@
+"""The runs of a run as one compressed ``runs.npz``, and what is read back from it.
+
+:func:`write_runs` stores every run's time series (keys :data:`RUN_KEYS`), :func:`load_runs`
+loads them back as :class:`StoredRuns`, :func:`wrist_peaks` summarises the wrist rates of a
+stored run (``singav reproduce``).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from singav import reciprocals as R
+from singav.baselines.registry import solvers as build_solvers
+from singav.experiments import scenarios
+
+if TYPE_CHECKING:
+    from singav.experiments.runner import Results
+
+Array = NDArray[np.float64]
+
+
+#: Per-run arrays in ``runs.npz``, stored as ``MODE/SOLVER/KEY`` (MODE: along_path,
+#: closed_loop); see :func:`write_runs`.
+RUN_KEYS = ("q", "qd", "factors", "damping", "lin_err", "ang_err", "failed")
+
+
+def _damping_of(summary: dict[str, Any], name: str, K: Array) -> Array:
+    """λ_i(k_i) (m, m, 1) of a separation solver at the factors K (eq. 23, reconstructed);
+    NaN for a solver without a separated damping (the baselines, the exact inverse)."""
+    d = summary["methods"].get(name, {}).get("parameters", {}).get("damping")
+    if not d or summary["methods"][name]["parameters"].get("reciprocal") == "exact":
+        return np.full(K.shape, np.nan)
+    return np.column_stack([R.schedule(K[:, i], d["eps"][i], d["lam0"][i]) for i in range(3)])
+
+
+def write_runs(res: Results, path: Path) -> Path:
+    """Every run's time series as one compressed ``.npz`` (load it with :func:`load_runs`).
+
+    Keys: ``t`` (N,) s; ``q_ref`` (N, 6) rad, the reference path's configurations;
+    ``factors_ref`` (N, 3) its singular factors k1, k2 (m), k3 (1); ``meta``, a JSON string
+    (scenario, robot, damping preset with ε and λ0, closed-loop settings, solver names); and
+    per solver and mode ``MODE/SOLVER/KEY`` with MODE ``along_path`` or ``closed_loop``:
+
+    - ``q`` (N, 6) rad (closed loop only; along the path the configurations are ``q_ref``);
+    - ``qd`` (N, 6) rad/s, NaN where the solver failed (closed loop: after the failure);
+    - ``factors`` (N, 3) k1, k2 (m), k3 (1) at ``q`` (closed loop only; along the path
+      ``factors_ref``);
+    - ``damping`` (N, 3) λ1, λ2 (m), λ3 (1) of the separation solvers' schedule at those
+      factors (eq. 23, reconstructed; 0 outside the regions), NaN for the other solvers;
+    - ``lin_err`` (N,) m/s and ``ang_err`` (N,) rad/s along the path: |J q̇ − ẋ|, linear and
+      angular parts; in closed loop the pose errors, m and rad;
+    - ``failed`` (N,) bool, the samples where the solver failed (closed loop: from the
+      failure on).
+
+    :func:`load_runs` fills the along-path ``q`` and ``factors`` from the reference, so every
+    run has every key of :data:`RUN_KEYS`.
+    """
+    s = res.summary
+    sc = res.scenario or scenarios.get(s["scenario"]["name"])
+    arm = sc.arm()
+    tw = sc.trajectory().twist
+    data: dict[str, Any] = {"t": res.t, "q_ref": res.Q_ref, "factors_ref": res.K_ref}
+    J = None
+    for name, r in res.path_runs.items():
+        if J is None:
+            J = np.array([arm.jacobian(q) for q in res.Q_ref])
+        e = np.einsum("nij,nj->ni", J, np.nan_to_num(r.QD)) - tw
+        lin, ang = np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)
+        lin[r.failed], ang[r.failed] = np.nan, np.nan
+        _put(data, "along_path", name, None, r.QD, None,
+             _damping_of(s, name, res.K_ref), lin, ang, r.failed)
+    for name, r in res.loop_runs.items():
+        K = np.full((len(r.t), 3), np.nan)
+        K[:r.n_ok] = [arm.factors(q) for q in r.Q[:r.n_ok]]
+        failed = np.zeros(len(r.t), bool)
+        failed[r.n_ok:] = True
+        _put(data, "closed_loop", name, r.Q, r.QD, K, _damping_of(s, name, K), r.pos_err,
+             r.ori_err, failed)
+    meta = {"scenario": s["scenario"]["name"], "robot": s["robot"], "damping": s["damping"],
+            "closed_loop_settings": s["closed_loop_settings"],
+            "along_path": list(res.path_runs), "closed_loop": list(res.loop_runs),
+            "keys": list(RUN_KEYS)}
+    data["meta"] = np.array(json.dumps(meta))
+    np.savez_compressed(path, **data)
+    return Path(path)
+
+
+def _put(data, mode, name, q, qd, K, lam, lin, ang, failed) -> None:
+    for key, v in zip(RUN_KEYS, (q, qd, K, lam, lin, ang, failed), strict=True):
+        if v is not None:
+            data[f"{mode}/{name}/{key}"] = np.asarray(v)
+
+
+class StoredRuns(NamedTuple):
+    """``runs.npz`` loaded back: ``t`` (N,) s, ``q_ref`` (N, 6) rad, ``factors_ref`` (N, 3),
+    ``meta`` (dict) and ``runs[mode][solver][key]`` (arrays, keys :data:`RUN_KEYS`)."""
+
+    t: Array
+    q_ref: Array
+    factors_ref: Array
+    meta: dict[str, Any]
+    runs: dict[str, dict[str, dict[str, np.ndarray]]]
+
+
+def load_runs(path: str | Path) -> StoredRuns:
+    """Load a ``runs.npz`` written by ``singav reproduce`` / ``singav compare``
+    (:func:`write_runs`).
+
+    Raises:
+        ValueError: if ``path`` is not such a file (no ``meta``, or a run's key missing).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"path must be an existing runs.npz file, got {str(path)!r}")
+    with np.load(path, allow_pickle=False) as z:
+        files = set(z.files)
+        if not {"t", "q_ref", "factors_ref", "meta"} <= files:
+            raise ValueError(f"path {str(path)!r} is not a runs.npz of singav (keys missing)")
+        meta = json.loads(str(z["meta"]))
+        runs: dict[str, dict[str, dict[str, np.ndarray]]] = {}
+        for mode in ("along_path", "closed_loop"):
+            shared = {"q": z["q_ref"], "factors": z["factors_ref"]} if mode == "along_path" \
+                else {}
+            for name in meta[mode]:
+                missing = [k for k in RUN_KEYS if k not in shared
+                           and f"{mode}/{name}/{k}" not in files]
+                if missing:
+                    raise ValueError(f"path {str(path)!r}: {mode}/{name} lacks {missing}")
+                runs.setdefault(mode, {})[name] = {
+                    k: shared[k] if k in shared else z[f"{mode}/{name}/{k}"] for k in RUN_KEYS}
+        return StoredRuns(z["t"], z["q_ref"], z["factors_ref"], meta, runs)
+
+
+def wrist_peaks(stored: StoredRuns, names=("sep-exact", "direct", "sep-dr", "sep-edr"),
+                ) -> dict[str, Any]:
+    """Peak |q̇4|, |q̇6| (rad/s) along the path of each solver in ``names``, their ratio to the
+    path's nominal rate (its largest angular speed |ω|, rad/s), and for the damped solvers the
+    largest share of their derived bound ``rate_bound()`` over every sample (≤ 1: within it).
+    ``stored``: :func:`load_runs` of a run (the along-path runs and the damping preset used)."""
+    sc = scenarios.get(stored.meta["scenario"])
+    arm = sc.arm()
+    tw = sc.trajectory().twist
+    nominal = float(np.linalg.norm(tw[:, 3:], axis=1).max())
+    runs = stored.runs.get("along_path", {})
+    out: dict[str, Any] = {"nominal_rate_rad_s": nominal,
+                           "nominal_rate": "largest angular speed |w| of the path's twist"}
+    bound_solvers = build_solvers(arm, [n for n in names if n in runs and n in ("sep-dr",
+                                  "sep-edr", "sep-dr-dir", "sep-edr-dir")],
+                                  params=stored.meta["damping"]["preset"])
+    for n in names:
+        if n not in runs:
+            continue
+        qd = runs[n]["qd"]
+        p4, p6 = float(np.nanmax(np.abs(qd[:, 3]))), float(np.nanmax(np.abs(qd[:, 5])))
+        row = {"peak_qd4_rad_s": p4, "peak_qd6_rad_s": p6, "peak_qd4_over_nominal": p4 / nominal,
+               "peak_qd6_over_nominal": p6 / nominal}
+        if n in bound_solvers:
+            B = np.array([bound_solvers[n].rate_bound(x) for x in tw])
+            share = np.divide(np.abs(qd), B, out=np.zeros_like(B), where=B > 0)
+            row["max_share_of_rate_bound"] = float(np.nanmax(share))
+            row["within_rate_bound"] = bool(np.all(np.abs(qd) <= B))
+        out[n] = row
+    return out
