@@ -1,6 +1,7 @@
 # Two commands on a fresh machine (Python >= 3.10 with venv and pip):
 #   make demo   # set up .venv with the runtime dependencies and run the main job
-#   make test   # add the test extras (pytest, ruff, playwright, pdoc); run the linter and tests
+#   make test   # add the test extras (pytest, ruff, mypy, playwright, pdoc); run the linter,
+#               # the type checker and the tests
 #   make docs   # the API reference from the docstrings, into docs/api/html
 # singav is installed in editable mode; pip runs with -qq (errors only), which also hides
 # setuptools' editable-install notice.
@@ -10,7 +11,7 @@ BIN := $(VENV)/bin
 OUT ?= out/paper
 PIP := $(BIN)/python -m pip -qq --disable-pip-version-check
 
-.PHONY: demo test docs install clean
+.PHONY: demo test typecheck docs install clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -31,7 +32,17 @@ demo: $(BIN)/.runtime
 
 test: $(BIN)/.installed
 	$(BIN)/ruff check .
+	$(MAKE) --no-print-directory typecheck
 	$(BIN)/python -m pytest
+
+# mypy on the core and the baselines ([tool.mypy] in pyproject.toml): baselines/ installs as
+# singav.baselines, so the check runs on a tree of links that puts it there
+TYPECHECK := build/typecheck
+typecheck: $(BIN)/.installed
+	rm -rf $(TYPECHECK) && mkdir -p $(TYPECHECK)/singav
+	for e in singav/*; do ln -s ../../../$$e $(TYPECHECK)/singav/; done
+	ln -s ../../../baselines $(TYPECHECK)/singav/baselines
+	cd $(TYPECHECK) && ../../$(BIN)/mypy --config-file ../../pyproject.toml
 
 docs: $(BIN)/.installed
 	$(BIN)/python docs/api/build.py

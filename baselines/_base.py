@@ -76,7 +76,8 @@ def apply_gains(U: Array, gains: Array, Vt: Array, twist: Array) -> Array:
 
 def check_twist(twist: ArrayLike, name: str = "twist") -> Array:
     """Validate a twist (m/s, rad/s) as a real, finite (6,) array with every
-    ``|component| ≤ singav._validate.TWIST_MAX`` (``ValueError`` naming ``name`` otherwise)."""
+    ``|component| ≤ singav._validate.TWIST_MAX`` (``ValueError`` naming ``name`` otherwise).
+    """
     return _validate.twist(twist, name)
 
 
@@ -150,7 +151,8 @@ class PinocchioSolver:
 
     def describe(self) -> dict[str, Any]:
         """The solver's parameters by name (units in each class's docstring), under the keys
-        ``summary.json`` stores them with (:attr:`STORED_NAMES`)."""
+        ``summary.json`` stores them with (:attr:`STORED_NAMES`).
+        """
         return {self.STORED_NAMES.get(k, k): getattr(self, k) for k in self.PARAMS}
 
     def jacobian(self, q: ArrayLike) -> Array:

@@ -55,7 +55,8 @@ def box_qp(H: ArrayLike, g: ArrayLike, lo: ArrayLike, hi: ArrayLike,
     Args:
         H: (n, n) symmetric positive definite Hessian.
         g: (n,) linear term.
-        lo, hi: (n,) bounds with ``lo ≤ hi`` (entries may be ±inf; ``lo_i = hi_i`` fixes x_i).
+        lo: (n,) lower bounds, ``lo ≤ hi`` (entries may be -inf; ``lo_i = hi_i`` fixes x_i).
+        hi: (n,) upper bounds (entries may be +inf).
         x0: starting point (clipped into the box); default the box point nearest 0.
         max_iter: iteration cap (each adds or releases one bound).
 

@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
+
+from singav import _validate
 from singav.baselines._base import (
     Array,
     PinocchioSolver,
@@ -16,8 +18,6 @@ from singav.baselines._base import (
     check_twist,
 )
 from singav.baselines._boxqp import box_qp
-
-from singav import _validate
 from singav.exceptions import SolverFailure
 
 if TYPE_CHECKING:
@@ -225,10 +225,11 @@ class CasadiQP(PinocchioSolver):
         for i in range(solver.n_in()):
             name = solver.name_in(i)
             args[name] = fixed.get(name, np.zeros(solver.nnz_in(i)))
-            buf.set_arg(i, memoryview(args[name]))
+            # casadi's stubs give the C signature (pointer, size); Python passes a buffer
+            buf.set_arg(i, memoryview(args[name]))  # type: ignore[call-arg, arg-type]
         res = [np.zeros(solver.nnz_out(i)) for i in range(solver.n_out())]
         for i, r in enumerate(res):
-            buf.set_res(i, memoryview(r))
+            buf.set_res(i, memoryview(r))  # type: ignore[call-arg, arg-type]
         return solver, buf, ev, args, res, res[solver.index_out("x")]
 
     def solve_jacobian(self, J: ArrayLike, twist: ArrayLike, q: ArrayLike | None = None,
@@ -247,7 +248,7 @@ class CasadiQP(PinocchioSolver):
         uba = (self.arm.q_max - q) / self.dt
         return self._call(H, g, lba, uba)
 
-    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+    def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         return self.solve_jacobian(J, twist, q)
 
     def conic(self, H: ca.DM, g: ca.DM) -> dict[str, ca.DM]:
@@ -288,11 +289,11 @@ class CasadiQP(PinocchioSolver):
                 x = xbuf.copy()
             else:
                 empty = ca.DM(0, 1)
-                res = self._solver(h=ca.DM(H), g=ca.DM(g), a=self._a, lbx=self._lbx,
+                out = self._solver(h=ca.DM(H), g=ca.DM(g), a=self._a, lbx=self._lbx,
                                    ubx=self._ubx, lba=empty if lba is None else ca.DM(lba),
                                    uba=empty if uba is None else ca.DM(uba))
                 stats = self._solver.stats()
-                x = np.asarray(res["x"], dtype=np.float64).reshape(6)
+                x = np.asarray(out["x"], dtype=np.float64).reshape(6)
             ok = bool(stats.get("success", False))
             status = str(stats.get("return_status", "unknown status"))
         except RuntimeError as exc:  # casadi raises on ill-posed input

@@ -6,9 +6,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist
 
 from singav import _validate
+from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist
 from singav.exceptions import SingularConfiguration
 
 if TYPE_CHECKING:
@@ -40,7 +40,7 @@ def direct_rates(J: ArrayLike, twist: ArrayLike, rcond: float = RCOND) -> Array:
             f"Jacobian is singular: σ_min/σ_max = {s[-1] / s[0] if s[0] else 0.0:.3g} "
             f"< {rcond:g}")
     try:
-        return np.linalg.solve(J, twist)
+        return np.asarray(np.linalg.solve(J, twist), dtype=np.float64)
     except np.linalg.LinAlgError as exc:  # pragma: no cover - caught by the σ test first
         raise SingularConfiguration(f"Jacobian is singular: {exc}") from None
 
@@ -75,5 +75,5 @@ class DirectInverse(PinocchioSolver):
             raise ValueError(f"rcond must be in (0, 1), got {rcond!r}")
         self.rcond = rcond
 
-    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+    def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         return direct_rates(J, twist, self.rcond)

@@ -6,6 +6,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from singav._deprecation import renamed_attribute, renamed_keyword
 from singav.baselines._base import (
     Array,
     PinocchioSolver,
@@ -17,8 +19,6 @@ from singav.baselines._base import (
     damping_schedule,
     svd,
 )
-
-from singav._deprecation import renamed_attribute, renamed_keyword
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -107,5 +107,5 @@ class DLS(PinocchioSolver):
         """Squared damping λ² (units of J²) for the smallest singular value ``sigma_min``."""
         return float(damping_schedule(sigma_min, self.eps, self.lambda_max))
 
-    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+    def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         return dls_rates(J, twist, self.lambda_max, self.eps)

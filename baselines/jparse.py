@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
+
 from singav.baselines._base import Array, PinocchioSolver, check_nonnegative, check_twist, svd
 
 if TYPE_CHECKING:
@@ -36,7 +37,10 @@ def jparse_matrix(J: ArrayLike, gamma: float = GAMMA,
     Args:
         J: 6x6 Jacobian (m/rad, rad/rad).
         gamma: threshold on σ_i/σ_1, in (0, 1).
-        gain_position, gain_angular: ``k_p``, ``k_w`` (dimensionless, ≥ 0).
+        gain_position: ``k_p``, the gain of the singular position directions (dimensionless,
+            ≥ 0).
+        gain_angular: ``k_w``, the gain of the singular angular directions (dimensionless,
+            ≥ 0).
     """
     U, s, Vt = svd(J)
     if s[0] == 0.0:
@@ -113,5 +117,5 @@ class JParse(PinocchioSolver):
         """The J-PARSE inverse (6x6) of the given Jacobian with this solver's parameters."""
         return jparse_matrix(J, self.gamma, self.gain_position, self.gain_angular)
 
-    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+    def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         return self.matrix(J) @ twist

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 
+from singav.arms.arm import Arm
 from singav.baselines.casadi_qp import CasadiQP
 from singav.baselines.direct import DirectInverse
 from singav.baselines.dls import DLS
@@ -17,8 +18,6 @@ from singav.baselines.jparse import JParse
 from singav.baselines.sdls import SDLS
 from singav.baselines.selective import SelectiveDamping
 from singav.baselines.servo import ServoScaling
-
-from singav.arms.arm import Arm
 from singav.params import DampingParams
 from singav.separation import SeparationSolver
 from singav.solver import VelocitySolver
@@ -48,12 +47,17 @@ BASELINES: dict[str, Callable[[Arm], VelocitySolver]] = {
 
 def solver_factories(params: str | DampingParams = "default") -> dict[str, SolverFactory]:
     """Every solver by registry name: the separation variants with the damping ``params`` (a
-    preset name or :class:`~singav.DampingParams`), then the baselines."""
-    out: dict[str, SolverFactory] = {
-        name: (lambda arm, r=r, v=v: SeparationSolver(
-            arm, reciprocal=r, params=params,
-            variant=None if r == "exact" and v not in arm.family.variants else v))
-        for name, (r, v) in SEPARATION.items()}
+    preset name or :class:`~singav.DampingParams`), then the baselines.
+    """
+    def separation(reciprocal: str, variant: str) -> SolverFactory:
+        def build(arm: Arm) -> VelocitySolver:
+            own = (reciprocal == "exact" and arm.family is not None
+                   and variant not in arm.family.variants)
+            return SeparationSolver(arm, reciprocal=reciprocal, params=params,
+                                    variant=None if own else variant)
+        return build
+
+    out = {name: separation(r, v) for name, (r, v) in SEPARATION.items()}
     out.update(BASELINES)
     return out
 
@@ -61,9 +65,13 @@ def solver_factories(params: str | DampingParams = "default") -> dict[str, Solve
 def offered(arm: Arm, name: str) -> bool:
     """Whether the arm's family offers the separation variant of registry entry ``name``
     (``arm.family.variants``; the exact reciprocal takes the family's own variant, as its
-    rates do not depend on it); True for every baseline (they need only the Jacobian)."""
+    rates do not depend on it); True for every baseline (they need only the Jacobian), and only
+    for them on an arm without a family.
+    """
     if name not in SEPARATION:
         return True
+    if arm.family is None:
+        return False
     reciprocal, variant = SEPARATION[name]
     return reciprocal == "exact" or variant in arm.family.variants
 
@@ -71,10 +79,12 @@ def offered(arm: Arm, name: str) -> bool:
 def paper_trio(arm: Arm) -> tuple[str, str, str]:
     """The paper's three methods (direct inversion, DR, EDR; its Fig. 4) for ``arm``: the
     registry names of the exact, DR and EDR separation solvers in the first variant the arm's
-    family offers (PUMA: ``sep-exact``, ``sep-dr``, ``sep-edr``; UR: the ``-dir`` forms)."""
-    variant = arm.family.variants[0]
-    pick = [n for n, (r, v) in SEPARATION.items() if r != "exact" and v == variant]
-    return ("sep-exact", *pick)
+    family offers (PUMA: ``sep-exact``, ``sep-dr``, ``sep-edr``; UR: the ``-dir`` forms; the
+    PUMA names for an arm without a family, which has none of them).
+    """
+    variant = arm.family.variants[0] if arm.family is not None else "paper"
+    dr, edr = (n for n, (r, v) in SEPARATION.items() if r != "exact" and v == variant)
+    return ("sep-exact", dr, edr)
 
 
 def names() -> list[str]:

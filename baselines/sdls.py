@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
+
 from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
 
 if TYPE_CHECKING:
@@ -103,5 +104,5 @@ class SDLS(PinocchioSolver):
         self.gamma_max = check_positive(gamma_max, "gamma_max")
         self.dt = check_positive(dt, "dt")
 
-    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+    def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         return sdls_step(J, twist * self.dt, self.gamma_max) / self.dt

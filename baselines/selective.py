@@ -6,6 +6,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from singav._deprecation import renamed_attribute, renamed_keyword
 from singav.baselines._base import (
     Array,
     PinocchioSolver,
@@ -18,8 +20,6 @@ from singav.baselines._base import (
     svd,
 )
 from singav.baselines.dls import EPS, LAMBDA_MAX
-
-from singav._deprecation import renamed_attribute, renamed_keyword
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -107,5 +107,5 @@ class SelectiveDamping(PinocchioSolver):
         """Deprecated: :attr:`eps`."""
         return renamed_attribute(type(self).__name__, "epsilon", {"epsilon": ("eps", self.eps)})
 
-    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+    def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         return selective_rates(J, twist, self.lambda_max, self.eps, self.variant)

@@ -6,9 +6,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
-from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
 
 from singav import _validate
+from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -150,7 +150,9 @@ class ServoScaling(PinocchioSolver):
         return servo_rates(J, twist, towards, self.kappa_low, self.kappa_hard,
                            self.leaving_multiplier)
 
-    def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+    def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
+        if q is None:  # the scale looks along the motion from q (solve_jacobian takes a flag)
+            raise ValueError("ServoScaling needs q: use solve_jacobian(J, twist, towards)")
         U, s, Vt = svd(J)
         scale = self._scale(q, U, s, Vt, twist)
         if scale == 0.0:

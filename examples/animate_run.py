@@ -8,10 +8,9 @@ import os
 import sys
 from pathlib import Path
 
-from singav.viz import animate
-
 import singav
 from singav.experiments import closed_loop, line_through
+from singav.viz import animate
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("SINGAV_EXAMPLES_OUT",
                                                                   "out/examples"))

@@ -12,7 +12,9 @@ def renamed_keyword(value: Any, old_value: Any, old: str, new: str, where: str) 
     Args:
         value: the value given as ``new`` (or its default).
         old_value: the value given as ``old``; ``None`` when not given.
-        old, new: the two spellings. where: the function, for the message.
+        old: the old spelling.
+        new: the new spelling.
+        where: the function, for the message.
 
     Returns:
         ``old_value`` (after a ``DeprecationWarning`` naming ``new``) if it was given, else
@@ -29,7 +31,8 @@ def renamed_attribute(module: str, name: str, renames: dict[str, tuple[str, Any]
     """A module ``__getattr__`` body: the value of a renamed module attribute, with a warning.
 
     Args:
-        module: the module's name. name: the attribute asked for.
+        module: the module's name.
+        name: the attribute asked for.
         renames: old name → (new name, value).
 
     Raises:

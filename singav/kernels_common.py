@@ -61,7 +61,8 @@ def within6(x, bound) -> bool:
 @njit(cache=True, inline="always")
 def row6(A, i):
     """Row i of an (N, 6) array as a tuple: the batch loops pass rows in registers, which is
-    about 1.5x faster per row than an array view (a view is a struct built on every row)."""
+    about 1.5x faster per row than an array view (a view is a struct built on every row).
+    """
     return A[i, 0], A[i, 1], A[i, 2], A[i, 3], A[i, 4], A[i, 5]
 
 
@@ -97,7 +98,8 @@ def row_reciprocal(code, k, eps, lam0, diag, i):
 @njit(cache=True, inline="always")
 def trig5(q):
     """(s1, c1, ..., s5, c5) of the first five angles (single calls; the batch loops take them
-    from :func:`block_sincos`)."""
+    from :func:`block_sincos`).
+    """
     s1, c1 = sincos(q[0])
     s2, c2 = sincos(q[1])
     s3, c3 = sincos(q[2])

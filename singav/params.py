@@ -110,7 +110,7 @@ def _finite_limits(arm, joints: tuple[int, ...]) -> np.ndarray:
 
 
 def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> DampingParams:
-    """singav's own default damping of an arm, from its velocity limits and geometry (not the
+    """Singav's own default damping of an arm, from its velocity limits and geometry (not the
     paper's; the rule in ``damping.json``, docs/derivations.md section 6).
 
     λ0_i = ε_i/2, and ε_i is the smallest region whose EDR reciprocal bound B_i keeps

@@ -51,7 +51,8 @@ _F64 = np.dtype(np.float64)
 def _check_inputs(q: Array, twist: Array) -> None:
     """``ValueError`` naming the argument (and the row of a batch) unless q holds angles within
     :data:`~singav._validate.ANGLE_MAX` and twist components within
-    :data:`~singav._validate.TWIST_MAX`, all finite."""
+    :data:`~singav._validate.TWIST_MAX`, all finite.
+    """
     if q.ndim == 1:
         _validate.angles(q, "q")
         _validate.twist(twist, "twist")
@@ -119,6 +120,7 @@ class SeparationSolver:
             raise ValueError(f"variant must be one of {list(variants)} for the "
                              f"{arm.family.name} family, got {variant!r}")
         self.arm = arm
+        self._family = arm.family
         self.reciprocal = reciprocal
         self.variant = variant
         self.params = resolve(params, arm)
@@ -138,8 +140,7 @@ class SeparationSolver:
                 f"params={self.params.name!r}, variant={self.variant!r})")
 
     def describe(self) -> dict:
-        """The solver's parameters: reciprocal, variant and damping (ε, λ0 in the factors'
-        units)."""
+        """The solver's parameters: reciprocal, variant, damping (ε, λ0 in the factors' units)."""
         return {"reciprocal": self.reciprocal, "variant": self.variant,
                 "damping": {"preset": self.params.name, "eps": list(self.params.eps),
                             "lam0": list(self.params.lam0)}}
@@ -280,7 +281,7 @@ class SeparationSolver:
                    f"a standard damping λ0_i = 0 leaves 1/k undamped (lam0 = "
                    f"{list(self.params.lam0)})")
             raise ValueError(f"{self.name}: rate_bound has no finite value: {why}")
-        bound = self.arm.family.rate_bound(self.arm, twist, B, self.variant)
+        bound = self._family.rate_bound(self.arm, twist, B, self.variant)
         if not np.all(np.isfinite(bound)):  # pragma: no cover - finite by the ranges above
             raise SolverFailure(f"{self.name}: non-finite rate bound {bound}")
         return bound

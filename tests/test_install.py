@@ -44,6 +44,10 @@ def test_wheel_installs_everything_under_singav(tmp_path):
     for need in ("singav/baselines/dls.py", "singav/viz/export.py", "singav/_urdf/puma560.urdf",
                  "singav/data/robots.json", "singav/py.typed", "singav/cli/__init__.py"):
         assert need in names
+    # every package of the source tree is in the wheel (pyproject.toml lists each one)
+    for init in sorted((ROOT / "singav").rglob("__init__.py")):
+        if "__pycache__" not in init.parts:
+            assert init.relative_to(ROOT).as_posix() in names, init
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target",
                     str(target), str(wheel)], check=True, capture_output=True)

@@ -112,3 +112,15 @@ def test_peak_reciprocal_closed_form_and_refusals():
                  ("dr", 1.0, -1.0), ("dr", float("nan"), 1.0), ("edr", 1.0, 1j)):
         with pytest.raises(ValueError):
             R.peak_reciprocal(*args)
+
+
+def test_kind_is_the_deprecated_spelling_of_reciprocal():
+    """peak_reciprocal(kind=) and error_coefficient(kind=) still work and warn."""
+    with pytest.warns(DeprecationWarning, match="kind= is deprecated, use reciprocal="):
+        b = R.peak_reciprocal(kind="edr", eps=0.05, lam0=0.5)
+    assert b == R.peak_reciprocal("edr", 0.05, 0.5)
+    with pytest.warns(DeprecationWarning, match="kind= is deprecated, use reciprocal="):
+        eta = R.error_coefficient(0.01, 0.02, kind="dr")
+    assert eta == R.error_coefficient(0.01, 0.02, "dr")
+    with pytest.raises(ValueError, match="reciprocal must be 'dr' or 'edr'"):
+        R.peak_reciprocal("exact", 0.05, 0.5)

@@ -8,11 +8,10 @@ Units: t in s, joint angles in rad, positions in m; eps = (eps1 [m], eps2 [m], e
 
 from typing import Any
 
-from singav.viz.export import animate, visual_model
-from singav.viz.live import LiveViewer, serve, start_server
-
 from singav._deprecation import renamed_attribute
 from singav.params import PAPER_EPS
+from singav.viz.export import animate, visual_model
+from singav.viz.live import LiveViewer, serve, start_server
 
 __all__ = ["LiveViewer", "animate", "serve", "start_server", "visual_model"]
 

@@ -21,7 +21,8 @@ _NUMERIC = ("vector3", "quaternion")
 
 def lower_track(track: AnimationTrack) -> dict:
     """The track as three.js JSON: binary times (s) and values for numeric tracks whose
-    times stay strictly increasing in float32, meshcat's keyframe list otherwise."""
+    times stay strictly increasing in float32, meshcat's keyframe list otherwise.
+    """
     if track.jstype in _NUMERIC and track.frames:
         times = np.asarray(track.frames, dtype=np.float32)
         if times.size < 2 or np.all(np.diff(times) > 0):

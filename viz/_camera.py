@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import meshcat
 import numpy as np
 from numpy.typing import ArrayLike
+
 from singav.viz._data import Array
 
 #: Default camera: azimuth from +x towards +y and elevation (deg) of a three-quarter view from
@@ -39,7 +40,8 @@ class Camera:
 
 def view_direction(azimuth: float, elevation: float) -> Array:
     """Unit vector from the scene towards the camera: azimuth from +x towards +y, elevation
-    above the x-y plane (deg)."""
+    above the x-y plane (deg).
+    """
     a, e = np.radians(azimuth), np.radians(elevation)
     return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
 

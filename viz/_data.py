@@ -133,7 +133,8 @@ def arm_factors(arm, q: Array) -> Array | None:
 
 def sample_factors(arm, q: Array) -> Array | None:
     """(N, 3) factors [k1 (m), k2 (m), k3] at every row of ``q`` (N, 6) (rad), or ``None`` for
-    an arm without closed-form factors."""
+    an arm without closed-form factors.
+    """
     if arm_factors(arm, q[0]) is None:
         return None
     return np.array([arm.factors(qi) for qi in q], dtype=float)

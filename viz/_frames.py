@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from typing import NamedTuple
 
 import numpy as np
+
 from singav.viz._data import REGIONS, Array, frame_times
 
 #: Frames inside a region: this many times the coarse frame rate ...

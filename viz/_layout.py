@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
+
 from singav.viz._camera import CAMERA_ASPECT, CAMERA_FOV, Camera, fit_camera
 from singav.viz._data import Array, RunFrames
 

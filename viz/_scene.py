@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
+
 from singav.viz._animation import CompactAnimation
 from singav.viz._camera import VIEW_ANGLES, set_camera, view_direction
 from singav.viz._data import REGIONS, Array, active_regions, marker_colour, region_label
@@ -88,7 +89,8 @@ def line(points: Array, colour: int) -> mg.Line:
 
 class _MeshVisualizer(MeshcatVisualizer):
     """Pinocchio's MeshcatVisualizer sending meshes as binary triangle meshes (from the
-    geometry Pinocchio loaded, already scaled) instead of embedding the mesh files."""
+    geometry Pinocchio loaded, already scaled) instead of embedding the mesh files.
+    """
 
     def __init__(self, model, collision_model, visual_model, cache: dict) -> None:
         super().__init__(model, collision_model, visual_model)
@@ -127,10 +129,7 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
     root.delete()
     root.set_transform(tf.translation_matrix(-centre))
 
-    vis["/Background"].set_property("top_color", BACKGROUND)
-    vis["/Background"].set_property("bottom_color", BACKGROUND)
-    vis["/Axes"].set_property("visible", False)
-    vis["/Grid"].set_property("visible", False)  # a plain background reads best
+    _background(vis)
     if camera:
         set_camera(vis, lay.camera)
 
@@ -178,27 +177,9 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
 
         fac = r.frames.factors
         actives = actives_of.get(r.node)
-        level = None
+        level, keys = None, []
         if fac is not None:
-            ratio = np.abs(fac) / eps
-            level = np.where(ratio <= 1.0, 0, 1 + np.rint(
-                np.clip(np.log(np.maximum(ratio, 1.0)) / np.log(warn_ratio), 0.0, 1.0)
-                * (N_LEVELS - 1))).astype(int)
-            for m, region in enumerate(REGIONS):
-                node["markers"][region].set_transform(
-                    tf.translation_matrix(r.frames.markers[0, m]))
-                for j, rgb in enumerate(levels):
-                    sphere = node["markers"][region][f"level{j}"]
-                    sphere.set_object(mg.Sphere(MARKER_RADIUS), mg.MeshBasicMaterial(
-                        color=_hex(rgb), transparent=True, opacity=1.0, depthTest=False))
-                    sphere.set_property("visible", bool(level[0, m] == j))
-            keys = sorted(set(actives), key=lambda a: (len(a), [REGIONS.index(x) for x in a]))
-            for key in keys:
-                lab = node["region"][_key_name(key)]
-                text_label(lab, region_label(key), label_size, view)
-                lab.set_transform(tf.translation_matrix([0.0, 0.0, lay.label_z]))
-                lab.set_property("visible", key == actives[0])
-
+            level, keys = _markers(node, r, eps, warn_ratio, levels, actives, lay, view)
         for i in range(n_frames):
             with anim.at_frame(vis, float(times[i] - times[0])) as frame:
                 for g in moving:
@@ -207,21 +188,62 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
                 base["tool"].set_transform(tf.translation_matrix(r.frames.tool[i]))
                 if desired_frames is not None:
                     base["target"].set_transform(tf.translation_matrix(desired_frames[i]))
-                if fac is None:
-                    continue
-                last = i == n_frames - 1
-                for m, region in enumerate(REGIONS):
-                    base["markers"][region].set_transform(
-                        tf.translation_matrix(r.frames.markers[i, m]))
-                    if i == 0 or last or level[i, m] != level[i - 1, m]:  # discrete tracks
-                        for j in range(len(levels)):
-                            base["markers"][region][f"level{j}"].set_property(
-                                "visible", "boolean", bool(level[i, m] == j))
-                if i == 0 or last or actives[i] != actives[i - 1]:
-                    for key in keys:
-                        base["region"][_key_name(key)].set_property(
-                            "visible", "boolean", key == actives[i])
+                if level is not None:
+                    _marker_frame(base, r, i, i == n_frames - 1, level, len(levels), actives,
+                                  keys)
     return anim
+
+
+def _background(vis: meshcat.Visualizer) -> None:
+    """A plain background: no axes, no grid."""
+    vis["/Background"].set_property("top_color", BACKGROUND)
+    vis["/Background"].set_property("bottom_color", BACKGROUND)
+    vis["/Axes"].set_property("visible", False)
+    vis["/Grid"].set_property("visible", False)  # a plain background reads best
+
+
+def _markers(node, r: SceneRun, eps: Array, warn_ratio: float, levels: list, actives,
+             lay, view) -> tuple[np.ndarray, list]:
+    """The marker spheres (one per colour level) and region labels of one run at frame 0.
+
+    Returns the colour level of each marker at every frame (F, 3) and the region keys
+    labelled.
+    """
+    ratio = np.abs(r.frames.factors) / eps
+    level = np.where(ratio <= 1.0, 0, 1 + np.rint(
+        np.clip(np.log(np.maximum(ratio, 1.0)) / np.log(warn_ratio), 0.0, 1.0)
+        * (N_LEVELS - 1))).astype(int)
+    for m, region in enumerate(REGIONS):
+        node["markers"][region].set_transform(
+            tf.translation_matrix(r.frames.markers[0, m]))
+        for j, rgb in enumerate(levels):
+            sphere = node["markers"][region][f"level{j}"]
+            sphere.set_object(mg.Sphere(MARKER_RADIUS), mg.MeshBasicMaterial(
+                color=_hex(rgb), transparent=True, opacity=1.0, depthTest=False))
+            sphere.set_property("visible", bool(level[0, m] == j))
+    keys = sorted(set(actives), key=lambda a: (len(a), [REGIONS.index(x) for x in a]))
+    for key in keys:
+        lab = node["region"][_key_name(key)]
+        text_label(lab, region_label(key), lay.label_size, view)
+        lab.set_transform(tf.translation_matrix([0.0, 0.0, lay.label_z]))
+        lab.set_property("visible", key == actives[0])
+    return level, keys
+
+
+def _marker_frame(base, r: SceneRun, i: int, last: bool, level: np.ndarray, n_levels: int,
+                  actives, keys: list) -> None:
+    """Frame i of one run's markers and region labels (tracks change only where they do)."""
+    for m, region in enumerate(REGIONS):
+        base["markers"][region].set_transform(
+            tf.translation_matrix(r.frames.markers[i, m]))
+        if i == 0 or last or level[i, m] != level[i - 1, m]:  # discrete tracks
+            for j in range(n_levels):
+                base["markers"][region][f"level{j}"].set_property(
+                    "visible", "boolean", bool(level[i, m] == j))
+    if i == 0 or last or actives[i] != actives[i - 1]:
+        for key in keys:
+            base["region"][_key_name(key)].set_property(
+                "visible", "boolean", key == actives[i])
 
 
 def _hex(rgb: list[float]) -> int:

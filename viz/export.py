@@ -11,14 +11,14 @@ import meshcat
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
+
+from singav._deprecation import renamed_attribute, renamed_keyword
+from singav.params import PAPER_EPS
 from singav.viz import _data
 from singav.viz._frames import FramePlan, plan_frames
 from singav.viz._meshes import load_visual_model
 from singav.viz._page import OfflineWindow
 from singav.viz._scene import SceneRun, build_scene
-
-from singav._deprecation import renamed_attribute, renamed_keyword
-from singav.params import PAPER_EPS
 
 #: Upper bound on the page size (bytes); the frame rate is lowered to stay below it.
 MAX_HTML_BYTES = 19_000_000
@@ -29,7 +29,8 @@ MIN_FPS = 1.0
 def visual_model(arm) -> pin.GeometryModel:
     """The arm's visual geometry from its URDF (``arm.urdf_path``), meshes found wherever they
     live (URDF folder and parents, ``ROS_PACKAGE_PATH``, example-robot-data) and stand-ins for
-    missing ones, with a warning naming each (see :mod:`viz._meshes`)."""
+    missing ones, with a warning naming each (see :mod:`viz._meshes`).
+    """
     return load_visual_model(arm.model, arm.urdf_path).geom_model
 
 
@@ -65,7 +66,8 @@ class Prepared(NamedTuple):
 def check_inputs(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: ArrayLike | None,
                  eps: ArrayLike, spacing: float | None, warn_ratio: float) -> Inputs:
     """Check the inputs (ValueError naming the bad one), load the geometry, compute the
-    factors at every sample."""
+    factors at every sample.
+    """
     t = _data.check_times(t)
     qs = _data.check_runs(runs, len(t))
     desired = _data.check_desired(desired, len(t))
@@ -83,7 +85,8 @@ def check_inputs(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: Arra
 
 def prepare(arm, inputs: Inputs, fps: float) -> Prepared:
     """Choose the frames (:func:`viz._frames.plan_frames` at coarse rate ``fps``) and evaluate
-    everything the scene shows at them."""
+    everything the scene shows at them.
+    """
     fps = _data.check_positive(fps, "fps")
     t, qs, desired, gm = inputs.t, inputs.runs, inputs.desired, inputs.geom_model
     plan = plan_frames(t, inputs.factors, inputs.eps, fps)

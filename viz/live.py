@@ -19,11 +19,11 @@ import meshcat
 import numpy as np
 import zmq
 from numpy.typing import ArrayLike
-from singav.viz import _data
-from singav.viz.export import check_inputs, populate
 
 from singav._deprecation import renamed_keyword
 from singav.params import PAPER_EPS
+from singav.viz import _data
+from singav.viz.export import check_inputs, populate
 
 _SERVER_SCRIPT = Path(__file__).with_name("_server.py")
 
@@ -56,6 +56,7 @@ class LiveViewer:
 
     @property
     def pid(self) -> int:
+        """The process id of the server."""
         return self.process.pid
 
     @property

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import pinocchio as pin
@@ -64,7 +65,8 @@ def _load_ur(name: str) -> Arm:
 
 def _load_z1() -> Arm:
     """The Z1 arm: its seventh joint (the gripper, which does not carry the tool frame) is
-    locked at 0 rad, then the UR family serves the six arm joints."""
+    locked at 0 rad, then the UR family serves the six arm joints.
+    """
     from singav.arms.ur import URCoordinateFree  # noqa: I001
 
     path = ur_urdf_path("z1")
@@ -77,9 +79,9 @@ def _load_z1() -> Arm:
                family=URCoordinateFree.detect(model, (1, 2, 3, 4, 5, 6)))
 
 
-_LOADERS: dict[str, Callable[[], Arm]] = {n: (lambda n=n: _load_dh(n)) for n in DH_ROBOTS}
+_LOADERS: dict[str, Callable[[], Arm]] = {n: partial(_load_dh, n) for n in DH_ROBOTS}
 _LOADERS["jaco2"] = _load_jaco2
-_LOADERS.update({n: (lambda n=n: _load_ur(n)) for n in UR_URDFS})
+_LOADERS.update({n: partial(_load_ur, n) for n in UR_URDFS})
 _LOADERS["z1"] = _load_z1
 
 

@@ -250,7 +250,7 @@ def turn(c, o, q, r00, r01, r02, r10, r11, r12, r20, r21, r22):
 
 @njit(cache=True, inline="always")
 def move(c, o, r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz):
-    """p + R t for the vector t at c[o:o+3] (m)."""
+    """P + R t for the vector t at c[o:o+3] (m)."""
     tx, ty, tz = c[o], c[o + 1], c[o + 2]
     return (px + r00 * tx + r01 * ty + r02 * tz,
             py + r10 * tx + r11 * ty + r12 * tz,
@@ -306,7 +306,7 @@ def _fk(q, c, tool):
 
 
 def _checked(q: ArrayLike, c: Array) -> Array:
-    """q as a contiguous float64 (6,) vector; c must hold a chain array."""
+    """Q as a contiguous float64 (6,) vector; c must hold a chain array."""
     q = np.ascontiguousarray(_validate.vector(q, 6, "q"))
     if not (isinstance(c, np.ndarray) and c.dtype == np.float64 and c.ndim == 1
             and c.shape[0] >= CHAIN.size):

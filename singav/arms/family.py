@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav.arms import singular, tracking
+from singav.exceptions import PatternError
 from singav.spatial import check_rotations, wrap
 
 if TYPE_CHECKING:
@@ -109,15 +110,28 @@ class ArmFamily(ABC):
         """One line for listings (``singav robots``)."""
         return self.name
 
+    @classmethod
+    def detect(cls, model: pin.Model, joint_ids: tuple[int, ...]) -> ArmFamily:
+        """The family serving a Pinocchio model whose joints ``joint_ids`` (base to tool) have
+        the family's pattern, for :data:`singav.arms.from_urdf.URDF_FAMILIES`.
+
+        Raises:
+            PatternError: naming the condition that fails; by default, that the family is not
+                detected in URDFs.
+        """
+        raise PatternError(f"the {cls.name} family is not detected in URDFs")
+
     def attach(self, arm: Arm) -> None:
         """Prepare the family for the arm it serves, once, when the :class:`~singav.Arm` is
         built (e.g. compile and verify its kinematics); ``ValueError`` if it cannot serve it.
-        The default does nothing."""
+        The default does nothing.
+        """
         return None
 
     def parameters(self, arm: Arm) -> dict[str, float]:
         """The family's named geometric parameters of the arm (m, rad), e.g. a PUMA arm's DH
-        lengths, for listings and for constructions on named arms; empty by default."""
+        lengths, for listings and for constructions on named arms; empty by default.
+        """
         return {}
 
     @abstractmethod
@@ -136,12 +150,14 @@ class ArmFamily(ABC):
     def separated(self, arm: Arm, code: int, variant: str, p: Array) -> SeparatedForm:
         """The separated inverse with reciprocal ``code`` (EXACT/DR/EDR of
         :mod:`singav.reciprocals`), ``variant`` and damping p = [ε1, λ0_1, ε2, λ0_2, ε3,
-        λ0_3]."""
+        λ0_3].
+        """
 
     @abstractmethod
     def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:
         """Per-joint bound (rad/s) on |q̇_i| at any configuration for the twist, given
-        |ρ_i| ≤ B_i (1/m, 1/m, 1). ``ValueError`` where the family has not derived one."""
+        |ρ_i| ≤ B_i (1/m, 1/m, 1). ``ValueError`` where the family has not derived one.
+        """
 
     @abstractmethod
     def sizing(self, arm: Arm) -> Sizing:
@@ -150,21 +166,24 @@ class ArmFamily(ABC):
     def shoulder_radius(self, arm: Arm) -> float:
         """Radius (m) of the cylinder about axis 1 that holds the wrist centre at the shoulder
         singularity k1 = 0 (0: axis 1 itself). ``ValueError`` where the family has not
-        derived it (the default)."""
+        derived it (the default).
+        """
         raise ValueError(f"{arm.name}: the shoulder radius is not derived for the "
                          f"{self.name} family")
 
     def error_directions(self, arm: Arm, q: ArrayLike) -> Array:
         """The three twists (rows, [v; w] at the tool point, base frame) that the damped
         shoulder, elbow and wrist factors lose at q. ``ValueError`` where the family has not
-        derived them (the default)."""
+        derived them (the default).
+        """
         raise ValueError(f"{arm.name}: error directions are not derived for the {self.name} "
                          "family")
 
     def ik(self, arm: Arm, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
         """IK solutions, shape (n, 6): here the one that Newton's method on the Pinocchio model
         reaches from ``q_ref`` (default 0) to 1e-12, or none (:func:`newton_ik`; families with
-        a closed form override it)."""
+        a closed form override it).
+        """
         return newton_ik(arm, pose, q_ref)
 
     def track_ik(self, arm: Arm, rotations: Array, positions: Array, q0: Array) -> Array:

@@ -1,5 +1,6 @@
 """Joint axes and points of an arm read from its Pinocchio model, and the tolerances of the
-geometric checks of every arm family."""
+geometric checks of every arm family.
+"""
 
 from __future__ import annotations
 
@@ -14,20 +15,20 @@ Array = NDArray[np.float64]
 ANGLE_TOL = 1e-6  # rad: |cos| of a right angle, |sin| of a parallel pair
 DIST_TOL = 1e-6  # m: distance of each wrist axis from the wrist centre
 
-Array = NDArray[np.float64]
-
 
 def pinocchio_configuration(model: pin.Model, joint_ids: tuple[int, ...], q: ArrayLike,
                             ) -> Array:
     """Pinocchio configuration of the six joint angles ``q`` (rad) of the joints ``joint_ids``
-    (revolute: the angle; continuous: cos, sin); other joints at the neutral."""
+    (revolute: the angle; continuous: cos, sin); other joints at the neutral.
+    """
+    angles = np.asarray(q, dtype=np.float64)
     q_pin = pin.neutral(model)
     for k, j in enumerate(joint_ids):
         i = model.joints[j].idx_q
         if model.joints[j].nq == 1:
-            q_pin[i] = q[k]
+            q_pin[i] = angles[k]
         else:
-            q_pin[i], q_pin[i + 1] = math.cos(q[k]), math.sin(q[k])
+            q_pin[i], q_pin[i + 1] = math.cos(angles[k]), math.sin(angles[k])
     return q_pin
 
 
@@ -44,5 +45,6 @@ def axes_and_points(model: pin.Model, data: pin.Data, q_pin: Array,
 
 
 def line_distance(p: Array, z: Array, x: Array) -> float:
+    """Distance (m) of the point ``x`` from the line through ``p`` along the unit vector ``z``."""
     d = x - p
     return float(np.linalg.norm(d - np.dot(d, z) * z))

@@ -24,7 +24,8 @@ if TYPE_CHECKING:
 def factor_dependence(arm: Arm, rng: np.random.Generator, step: float = 1e-3,
                       ) -> np.ndarray:
     """(3, n) booleans: whether factor k_i changes with joint j (finite differences at eight
-    random configurations; a change above 1e-9 in the factor's unit counts)."""
+    random configurations; a change above 1e-9 in the factor's unit counts).
+    """
     n = arm.n_joints
     dep = np.zeros((3, n), dtype=bool)
     for q in arm.random_configurations(8, rng):
@@ -110,15 +111,15 @@ def place_factors(arm: Arm, q: ArrayLike, targets: tuple[float | None, float | N
     Raises:
         ValueError: for a bad ``q``, or a factor that cannot be placed by its own joint.
     """
-    q = _validate.angles(q, "q", arm.n_joints).copy()
+    out = _validate.angles(q, "q", arm.n_joints).copy()
     gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(
         0 if rng is None else rng)
     for i, j in placement_plan(factor_dependence(arm, gen)):
         target = targets[i]
         if target is None:
             continue
-        placed = bisect_factor(arm, q, i, j, float(target), gen)
+        placed = bisect_factor(arm, out, i, j, float(target), gen)
         if placed is None:
             return None
-        q = placed
-    return q
+        out = placed
+    return out

@@ -42,7 +42,8 @@ class TrackingFailure(UnreachablePose):
 def limit_shift(arm: Arm, q: Array, prev: Array) -> Array:
     """``q`` (rad) with each joint at its 2π image nearest ``prev``; off the limits, the images
     that fit (:meth:`singav.Arm.nearest_solution`, which raises UnreachablePose if none
-    does)."""
+    does).
+    """
     shifted = prev + wrap(q - prev)
     if np.all(shifted >= arm.q_min) and np.all(shifted <= arm.q_max):
         return shifted

@@ -83,7 +83,7 @@ def _read_xml(path: Path) -> tuple[dict[str, _Joint], list[str]]:
 
 
 def _link_parents(joints: dict[str, _Joint]) -> dict[str, _Joint]:
-    """child link -> the joint that carries it."""
+    """Child link -> the joint that carries it."""
     return {j.child: j for j in joints.values()}
 
 

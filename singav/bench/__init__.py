@@ -1,0 +1,1 @@
+"""``singav bench``: timing, flop counts, stress and QP-plugin studies of every solver."""

@@ -38,7 +38,7 @@ from singav.reciprocals import EDR
 
 
 def _arms() -> dict[str, tuple]:
-    """name -> (kernel, batch kernel, constants) for the three arms timed."""
+    """Name -> (kernel, batch kernel, constants) for the three arms timed."""
     import singav
     from singav.arms.catalogue import JACO2_TOOL, jaco2_urdf_path
     from singav.separation import SeparationSolver
@@ -97,6 +97,7 @@ def measure(rounds: int = 40, block: int = 20000, batch_n: int = 100000,
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m singav.bench.chain_timing [--rounds N] [--json]``: print the timings."""
     p = argparse.ArgumentParser(prog="python -m singav.bench.chain_timing",
                                 description=__doc__.split("\n")[0])
     p.add_argument("--rounds", type=int, default=40)

@@ -1,5 +1,6 @@
 """Flop counts of one separated step, by running the kernels in pure Python with a counting
-float, beside a textbook count for DLS-SVD."""
+float, beside a textbook count for DLS-SVD.
+"""
 
 from __future__ import annotations
 
@@ -74,7 +75,8 @@ class CountingFloat(float):
 
 class _CountingMath:
     """Stand-in for ``math``: sqrt counts as a flop, sin/cos/exp/expm1 as function calls (the
-    kernels' sin-cos pairs come from :func:`singav._trig.sincos`, counted as one call each)."""
+    kernels' sin-cos pairs come from :func:`singav._trig.sincos`, counted as one call each).
+    """
 
     def __getattr__(self, name: str) -> Any:
         real = getattr(math, name)
@@ -98,7 +100,8 @@ def _counting_sincos(x: float) -> tuple[CountingFloat, CountingFloat]:
 def _kernel_modules(row: Any) -> list[ModuleType]:
     """The modules whose compiled functions a row function calls: its own module and,
     transitively, the module of every compiled function in their globals (but that of
-    :func:`singav._trig.sincos`, counted as one call)."""
+    :func:`singav._trig.sincos`, counted as one call).
+    """
     seen: dict[str, ModuleType] = {}
     todo = [sys.modules[row.py_func.__module__]]
     own = _compiled_sincos.py_func.__module__  # sincos is counted as one call, not patched
@@ -120,7 +123,8 @@ WIDE_EPS = (1e3, 1e3, 1e3)
 def countable(arm: Any) -> bool:
     """Whether :func:`count_step` can count the kernel that serves ``arm``: its family's form
     names the row function it runs (DH closed form, identified DH table, UR planar form; not
-    the compiled chains)."""
+    the compiled chains).
+    """
     from singav.separation import SeparationSolver
 
     return SeparationSolver(arm, "edr", params="paper").form.row is not None
@@ -190,7 +194,8 @@ def bench_flops(arm: Any) -> dict[str, Any]:
 
     DH arms: inside at :func:`inside_configuration` (paper preset), the paper variant. Other
     countable arms (:func:`countable`): the family's first variant, inside with every region
-    :data:`WIDE_EPS` wide at the outside configuration."""
+    :data:`WIDE_EPS` wide at the outside configuration.
+    """
     from singav.params import DampingParams, resolve
 
     tw = np.array([0.1, -0.05, 0.08, 0.2, -0.1, 0.3])

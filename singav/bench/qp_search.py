@@ -39,7 +39,8 @@ def near_singular(arm: singav.Arm, which: str, delta: float, rng: np.random.Gene
                   ) -> np.ndarray | None:
     """A random configuration (rad) of an arm with the factors in ``which`` equal to ±δ
     (random signs; :meth:`singav.Arm.configuration_with_factors`, exact on a DH arm). None if
-    out of reach."""
+    out of reach.
+    """
     ks = {k: float(rng.choice((-1.0, 1.0))) * delta for k in ("k1", "k2", "k3") if k in which}
     return arm.configuration_with_factors(arm.random_configurations(1, rng)[0], **ks)
 

@@ -34,7 +34,8 @@ def evaluate_targets(single: dict[str, Any], batch: dict[str, Any],
                      edr: dict[str, str] | None = None) -> list[dict[str, Any]]:
     """The targets with pass/miss and margin; ``urdf_arms`` (arms read from a URDF) get their
     own: single call ≤ 2 µs and ≤ 1.5x paper6r's, batch (N ≥ 1e5) ≥ 5 M/s. ``edr``: the
-    registry name of each arm's EDR solver (default ``sep-edr``; UR arms: ``sep-edr-dir``)."""
+    registry name of each arm's EDR solver (default ``sep-edr``; UR arms: ``sep-edr-dir``).
+    """
     edr = edr or {}
     ref = single[REFERENCE][SEP]["median_us"]
     big = [r["configs_per_s"] for arm, rs in batch.items() if arm not in urdf_arms

@@ -107,7 +107,8 @@ def _twists(n: int, rng: np.random.Generator) -> np.ndarray:
 def dh_samples(arm: singav.Arm, n: int, eps: tuple[float, float, float],
                rng: np.random.Generator) -> Samples:
     """``n`` samples of a DH arm by :meth:`singav.Arm.configuration_with_factors` (exact
-    placement, eq. 14 inverted)."""
+    placement, eq. 14 inverted).
+    """
     Q = np.empty((n, 6))
     done = 0
     while done < n:

@@ -68,7 +68,6 @@ def run_all(quick: bool = False, seed: int = 0, jit: bool = True,
             calls: int | None = None, robots: Sequence[str] = (),
             urdf: str | Path | None = None, tool: str | None = None) -> dict[str, Any]:
     """Everything ``singav bench`` reports, as one dict (arms: :func:`bench_arms`)."""
-
     t_start = time.perf_counter()
     # timed calls per solver: its own ``bench_calls`` (1/50 of it with ``quick``), or ``calls``
     if calls is not None and calls < 1:

@@ -45,6 +45,7 @@ def machine_info() -> dict[str, Any]:
 
 # ----------------------------------------------------------------------------- single calls
 def timer_overhead_ns(n: int = 20000) -> float:
+    """The median cost (ns) of one ``time.perf_counter_ns`` pair, over ``n`` pairs."""
     pc = time.perf_counter_ns
     ts = np.empty(n)
     for i in range(n):

@@ -53,7 +53,8 @@ class _Parser(argparse.ArgumentParser):
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
     """Shows ``(default: X)`` after every option whose default is a value (a default of
-    ``None`` or a flag's ``False`` is described in the help text itself)."""
+    ``None`` or a flag's ``False`` is described in the help text itself).
+    """
 
     def _get_help_string(self, action: argparse.Action) -> str | None:
         if action.default is None or action.default is False or "(default:" in (action.help or ""):

@@ -1,5 +1,6 @@
 """Argument types and name checks of the command line: every mistake is refused in one line
-before any work starts (argparse types for numbers, :func:`known` for names)."""
+before any work starts (argparse types for numbers, :func:`known` for names).
+"""
 
 from __future__ import annotations
 

@@ -95,7 +95,8 @@ def _wrap(text: str) -> str:
 
 def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
     """Run scenario ``sc`` for ``args.solvers`` and write its outputs (summary, tables, figures,
-    runs.npz, animation) into ``folder``; the summary."""
+    runs.npz, animation) into ``folder``; the summary.
+    """
     from singav.experiments import outputs, runner
 
     res = runner.run(sc, args.solvers, progress=not args.quiet, workers=args.workers,
@@ -133,7 +134,8 @@ def print_report(s: dict[str, Any], out: Path, total: float) -> None:
 
 def run_scenario(scenario: Any, args: argparse.Namespace, out: Path, command: str) -> int:
     """Run ``scenario`` (a name or a Scenario), write its outputs into ``out`` atomically
-    (:class:`singav.cli._output.Output`) and print a compact summary and the files written."""
+    (:class:`singav.cli._output.Output`) and print a compact summary and the files written.
+    """
     from singav.cli._output import Output, summary_line
 
     check_run_names(args)

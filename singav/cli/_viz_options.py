@@ -51,7 +51,8 @@ def check_viz_options(args: argparse.Namespace) -> Any:
 
 def scenario_runs(args: argparse.Namespace, sc: Any = None) -> tuple[Any, Any, Any, Any]:
     """(arm, t, runs, desired) of the closed-loop runs of ``args.solvers`` on the scenario
-    (``sc``, or ``args.scenario`` checked by :func:`check_viz_options`)."""
+    (``sc``, or ``args.scenario`` checked by :func:`check_viz_options`).
+    """
     from singav.baselines.registry import paper_trio
     from singav.experiments import outputs, runner
 

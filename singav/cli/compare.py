@@ -19,7 +19,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the scenario into ``--out`` (default ``out/<scenario>``); ``--list``: print the
-    scenarios and solvers."""
+    scenarios and solvers.
+    """
     from singav.baselines.registry import names as solver_names
     from singav.experiments import scenarios
 

@@ -1,5 +1,6 @@
 """``singav defaults``: the damping presets side by side with DLS and the direct inverse on
-near-miss paths (the study behind docs/defaults.md)."""
+near-miss paths (the study behind docs/defaults.md).
+"""
 
 from __future__ import annotations
 

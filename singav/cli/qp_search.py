@@ -1,5 +1,4 @@
-"""``singav qp-search``: seeded search for QP inputs the plugin gets wrong near singularities.
-"""
+"""``singav qp-search``: seeded search for QP inputs the plugin gets wrong near singularities."""
 
 from __future__ import annotations
 

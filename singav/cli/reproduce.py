@@ -1,5 +1,6 @@
 """``singav reproduce``: the paper's scenario and its near-miss reconstruction for every solver
-(the main job), both with the paper's damping preset unless ``--params`` says otherwise."""
+(the main job), both with the paper's damping preset unless ``--params`` says otherwise.
+"""
 
 from __future__ import annotations
 
@@ -36,7 +37,8 @@ def combined_summary(out: Path, preset: str) -> dict:
     """OUT/summary.json of the reproduction from the scenarios' own outputs:
     ``{"damping_preset", "note", "scenarios": {name: that scenario's summary, with "outputs"
     (its folder, relative to OUT) and "wrist_peaks"
-    (:func:`singav.experiments.stored_runs.wrist_peaks`)}}``."""
+    (:func:`singav.experiments.stored_runs.wrist_peaks`)}}``.
+    """
     from singav.experiments import stored_runs
 
     d: dict = {"damping_preset": preset,
@@ -56,7 +58,8 @@ def combined_summary(out: Path, preset: str) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``paper`` into OUT and ``paper-nearmiss`` into OUT/paper-nearmiss, then write
-    OUT/summary.json holding both; the whole folder appears at once when complete."""
+    OUT/summary.json holding both; the whole folder appears at once when complete.
+    """
     from singav.cli._output import Output, summary_line
     from singav.experiments import outputs
 

@@ -1,5 +1,4 @@
-"""``singav stress``: near-singular samples through every damped separation solver on every arm.
-"""
+"""``singav stress``: near-singular samples through every damped separation solver, every arm."""
 
 from __future__ import annotations
 

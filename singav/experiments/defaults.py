@@ -118,7 +118,8 @@ def line_metrics(arm: Arm, traj: Trajectory, Q: Array, sv: dict[str, Any]) -> di
 def closed_loop_metrics(name: str = "paper-nearmiss") -> dict[str, dict[str, float]]:
     """Closed loop (:func:`singav.experiments.simulate.closed_loop`, 1 kHz, K = 10 1/s, velocity
     limits) on a stored scenario: per solver the peaks of q̇4, q̇6 (rad/s), the largest jump
-    (rad/s), the peak position (mm) and orientation (deg) errors, and the time of failure if any."""
+    (rad/s), the peak position (mm) and orientation (deg) errors, and the time of failure if any.
+    """
     from .simulate import closed_loop
 
     sc = scenarios.get(name)
@@ -196,7 +197,8 @@ def markdown(res: dict[str, Any]) -> str:
 
 def report(n: int = 12, seed: int = 0, out: Path | None = None) -> dict[str, Any]:
     """``singav defaults``: run :func:`study` and the closed loop, print the tables (and write
-    ``nearmiss.json`` into ``out``)."""
+    ``nearmiss.json`` into ``out``).
+    """
     if n < 1:
         raise ValueError(f"n must be >= 1, got {n}")
     res = study(n, seed, progress=True)

@@ -6,7 +6,8 @@ path (the boundary touch and the wrist crossing), the member is chosen that is *
 as EDR there* — peak |q̈| along the reference path (rad/s², finite differences at the path's 1 ms)
 no larger than EDR's — and *most accurate* among those (RMS twist error in the window: linear for
 the boundary, angular for the wrist). ``singav matched`` prints the table; docs/reproduction.md
-shows it."""
+shows it.
+"""
 
 from __future__ import annotations
 

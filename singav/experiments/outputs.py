@@ -69,7 +69,8 @@ def branch_switches(res: Results, eps=PAPER_EPS) -> dict[str, list[tuple[float, 
     (s) where the run's k1 or k2 crosses zero before taking the opposite sign to the reference
     path's while both lie outside the region (|k| > ε), with a text for the figures; factors
     sampled every 10 ms. The reference branch is the
-    one the path's closed-form IK keeps (``Q_ref``)."""
+    one the path's closed-form IK keeps (``Q_ref``).
+    """
     arm = _arm(res)
     out: dict[str, list[tuple[float, str]]] = {}
     for name, r in res.loop_runs.items():
@@ -94,7 +95,8 @@ def branch_switches(res: Results, eps=PAPER_EPS) -> dict[str, list[tuple[float, 
 
 def write_figures(res: Results, out: Path) -> list[Path]:
     """The paper's figures (2, 3, 4, 6, 7) of the paper's three methods, and Figs. 4, 6, 7 of
-    the other solvers, into ``out``; the damping preset of the run shades the regions."""
+    the other solvers, into ``out``; the damping preset of the run shades the regions.
+    """
     out = Path(out)
     s = res.summary
     arm = _arm(res)
@@ -177,7 +179,8 @@ def write_summary(s: dict[str, Any], out: Path) -> None:
 def _clip(res: Results, names) -> float:
     """Plot range (rad/s) of a figure of ``names``: 3x the largest rate along the path of its
     damped methods, so that the direct inverse's spikes leave the frame visibly instead of
-    flattening the other curves."""
+    flattening the other curves.
+    """
     damped = [res.path_runs[n].QD for n in names if n in res.path_runs
               and n not in ("sep-exact", "direct")]
     vals = [np.nanmax(np.abs(Q)) for Q in damped if np.isfinite(Q).any()]
@@ -187,7 +190,8 @@ def _clip(res: Results, names) -> float:
 def animation_inputs(res: Results, names=None):
     """(arm, t, runs, desired) of the closed-loop runs of ``names`` (default: the paper's three
     methods for the arm, :func:`singav.baselines.registry.paper_trio`) for
-    :func:`singav.viz.animate`; after a failure a run holds its last valid pose."""
+    :func:`singav.viz.animate`; after a failure a run holds its last valid pose.
+    """
     sc = res.scenario or scenarios.get(res.summary["scenario"]["name"])
     arm = sc.arm()
     runs = {}

@@ -67,7 +67,7 @@ class SingularLine(NamedTuple):
 
 
 def _pose_jacobian(arm: Arm, q: Array) -> Array:
-    """d x / d q of the eq. (4) coordinates x = (alpha, beta, gamma, P) (6 x 6)."""
+    """D x / d q of the eq. (4) coordinates x = (alpha, beta, gamma, P) (6 x 6)."""
     J = arm.jacobian(q)
     e = spatial.euler_zyx(arm.fk(q).rotation)
     E = spatial.euler_rate_matrix(e)
@@ -101,7 +101,7 @@ def _walk(arm: Arm, line: StraightLine, s_from: float, s_to: float, q: Array,
 
 def _min_abs_factor(arm: Arm, line: StraightLine, s_star: float, q_star: Array, j: int,
                     half: float = 0.05, n: int = 10) -> float:
-    """min |k_j| along ``line`` for s within ``half`` of s* (grid, then golden section)."""
+    """Min |k_j| along ``line`` for s within ``half`` of s* (grid, then golden section)."""
     def k_at(s: float, q_ref: Array) -> tuple[float, Array]:
         x = line.x_at_s(s)
         q = arm.ik_nearest(pin.SE3(spatial.rotation_zyx(x[:3]), x[3:]), q_ref)
@@ -151,7 +151,8 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
             cylinder r = |d3| about axis 1: give a direction tangent to it.
         miss: min |k| wanted along the line, in the factor's unit (module docstring); 0 for a
             line through fk(q*). Must be < 1 for k3.
-        tf, ts: duration and acceleration time (s) of the trapezoid (0 < 2 ts ≤ tf).
+        tf: duration (s) of the trapezoid.
+        ts: acceleration time (s) of the trapezoid (0 < 2 ts ≤ tf).
         t_star: time (s) of the passage, in [0, tf]; default tf / 2 (tf for k2).
         span: size (rad) of the default direction's joint motion.
 
@@ -164,6 +165,31 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
         UnreachablePose: if the line leaves the workspace on the branch of q*.
     """
     q = _validate.angles(q_singular, "q_singular").copy()
+    j, miss, span, t_star, s_star, boundary = _line_settings(arm, q, direction, miss, tf, ts,
+                                                             t_star, span)
+    D = _line_direction(arm, q, j, direction, boundary, span, s_star, tf, ts)
+    T_star = arm.fk(q)
+    x_star = pose_coordinates(T_star)
+    line, q_line = _line(x_star, D, s_star, tf, ts), q
+    if miss > 0.0:
+        line, q_line = _missed_line(arm, q, j, D, miss, s_star, tf, ts)
+    try:
+        q0 = _walk(arm, line, s_star, 0.0, q_line, max(20, int(200 * s_star)))
+        _walk(arm, line, s_star, 1.0, q_line, max(20, int(200 * (1.0 - s_star))))
+    except UnreachablePose as exc:
+        raise UnreachablePose(f"{arm.name}: the line leaves the workspace (or the joint "
+                              f"limits) on the branch of q_singular: {exc}") from None
+    return SingularLine(line, q0, t_star, j, miss, q_line)
+
+
+def _line_settings(arm: Arm, q: Array, direction: ArrayLike | None, miss: float, tf: float,
+                   ts: float, t_star: float | None, span: float,
+                   ) -> tuple[int, float, float, float, float, bool]:
+    """The checked settings of :func:`line_through`.
+
+    Returns (factor index j, miss, span, t*, s*, whether the line ends at the elbow's
+    boundary).
+    """
     k = np.asarray(arm.factors(q), dtype=float)
     j = int(np.argmin(np.abs(k)))
     if abs(k[j]) > SINGULAR_TOL:
@@ -183,6 +209,12 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
     if not (math.isfinite(t_star) and 0.0 <= t_star <= tf):
         raise ValueError(f"t_star must be within [0, tf] = [0, {tf}], got {t_star!r}")
     s_star = float(trapezoid(np.array([t_star]), tf, ts).s[0])
+    return j, miss, span, t_star, s_star, boundary
+
+
+def _line_direction(arm: Arm, q: Array, j: int, direction: ArrayLike | None, boundary: bool,
+                    span: float, s_star: float, tf: float, ts: float) -> Array:
+    """The displacement x_e - x_0 of :func:`line_through` (its ``direction`` argument)."""
     if boundary:  # arrive along the lost direction u (radial at a stretched elbow)
         u = np.linalg.svd(arm.jacobian(q))[0][:, 5]
         _pose_jacobian(arm, q)  # refuses the Euler-angle singularity
@@ -208,55 +240,56 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
         D = _validate.vector(direction, 6, "direction").copy()
     if not np.linalg.norm(D) > 0.0:
         raise ValueError("direction must be non-zero")
+    return D
+
+
+def _missed_line(arm: Arm, q: Array, j: int, D: Array, miss: float, s_star: float, tf: float,
+                 ts: float) -> tuple[StraightLine, Array]:
+    """The line of direction D moved off fk(q*) until its min |k_j| = ``miss``.
+
+    It moves along the lost twist direction, by secant steps in a bracket; returns the line
+    and the configuration at s* on it.
+    """
     T_star = arm.fk(q)
     x_star = pose_coordinates(T_star)
-    line, q_line = _line(x_star, D, s_star, tf, ts), q
-    if miss > 0.0:
-        u = np.linalg.svd(arm.jacobian(q))[0][:, 5]  # the lost tool twist direction [v; w]
-        try:  # its sign: the side the workspace is on (either side for a wrist or shoulder)
-            arm.ik_nearest(pin.exp6(pin.Motion(miss * u)) * T_star, q)
-        except UnreachablePose:
-            u = -u
+    u = np.linalg.svd(arm.jacobian(q))[0][:, 5]  # the lost tool twist direction [v; w]
+    try:  # its sign: the side the workspace is on (either side for a wrist or shoulder)
+        arm.ik_nearest(pin.exp6(pin.Motion(miss * u)) * T_star, q)
+    except UnreachablePose:
+        u = -u
 
-        def shifted(delta: float) -> tuple[StraightLine, Array]:
-            X = pin.exp6(pin.Motion(delta * u)) * T_star
-            x = pose_coordinates(X)
-            x[:3] = x_star[:3] + spatial.wrap(x[:3] - x_star[:3])
-            return _line(x, D, s_star, tf, ts), arm.ik_nearest(X, q)
+    def shifted(delta: float) -> tuple[StraightLine, Array]:
+        X = pin.exp6(pin.Motion(delta * u)) * T_star
+        x = pose_coordinates(X)
+        x[:3] = x_star[:3] + spatial.wrap(x[:3] - x_star[:3])
+        return _line(x, D, s_star, tf, ts), arm.ik_nearest(X, q)
 
-        def miss_of(delta: float) -> float:
-            ln, qd = shifted(delta)
-            return _min_abs_factor(arm, ln, s_star, qd, j)
+    def miss_of(delta: float) -> float:
+        ln, qd = shifted(delta)
+        return _min_abs_factor(arm, ln, s_star, qd, j)
 
-        # secant steps kept inside a bracket [lo, hi] of f(delta) = min |k| - miss
-        lo, f_lo, hi = 0.0, -miss, miss
+    # secant steps kept inside a bracket [lo, hi] of f(delta) = min |k| - miss
+    lo, f_lo, hi = 0.0, -miss, miss
+    f_hi = miss_of(hi) - miss
+    while f_hi < 0.0:
+        lo, f_lo, hi = hi, f_hi, 2.0 * hi
+        if hi > 1.0:
+            raise ValueError(f"miss = {miss!r} is not reached by moving the line off "
+                             "q_singular along its singular direction")
         f_hi = miss_of(hi) - miss
-        while f_hi < 0.0:
-            lo, f_lo, hi = hi, f_hi, 2.0 * hi
-            if hi > 1.0:
-                raise ValueError(f"miss = {miss!r} is not reached by moving the line off "
-                                 "q_singular along its singular direction")
-            f_hi = miss_of(hi) - miss
-        delta = hi
-        for _ in range(MISS_ITERATIONS):
-            delta = hi - f_hi * (hi - lo) / (f_hi - f_lo)
-            if not lo < delta < hi:
-                delta = 0.5 * (lo + hi)
-            f = miss_of(delta) - miss
-            if abs(f) <= MISS_TOL * miss:
-                break
-            if f < 0.0:
-                lo, f_lo = delta, f
-            else:
-                hi, f_hi = delta, f
+    delta = hi
+    for _ in range(MISS_ITERATIONS):
+        delta = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+        if not lo < delta < hi:
+            delta = 0.5 * (lo + hi)
+        f = miss_of(delta) - miss
+        if abs(f) <= MISS_TOL * miss:
+            break
+        if f < 0.0:
+            lo, f_lo = delta, f
         else:
-            raise ValueError(f"miss = {miss!r}: no line found with min |k| within "
-                             f"{MISS_TOL:g} of it")
-        line, q_line = shifted(delta)
-    try:
-        q0 = _walk(arm, line, s_star, 0.0, q_line, max(20, int(200 * s_star)))
-        _walk(arm, line, s_star, 1.0, q_line, max(20, int(200 * (1.0 - s_star))))
-    except UnreachablePose as exc:
-        raise UnreachablePose(f"{arm.name}: the line leaves the workspace (or the joint "
-                              f"limits) on the branch of q_singular: {exc}") from None
-    return SingularLine(line, q0, t_star, j, miss, q_line)
+            hi, f_hi = delta, f
+    else:
+        raise ValueError(f"miss = {miss!r}: no line found with min |k| within "
+                         f"{MISS_TOL:g} of it")
+    return shifted(delta)

@@ -61,9 +61,11 @@ _FALLBACK = ("#555555", "#aa3377", "#228833", "#4477aa")
 
 
 def style(name: str) -> Style:
-    """The fixed colour, line style and label of solver ``name`` (the one palette of every
-    figure). A name outside the registry gets a grey-family colour chosen from its characters,
-    the same in every figure and run, with a dotted line."""
+    """The fixed colour, line style and label of solver ``name`` (the one palette of every figure).
+
+    A name outside the registry gets a grey-family colour chosen from its characters, the same in
+    every figure and run, with a dotted line.
+    """
     if name in _STYLES:
         return _STYLES[name]
     return Style(_FALLBACK[sum(map(ord, name)) % len(_FALLBACK)], ":", name)
@@ -71,7 +73,8 @@ def style(name: str) -> Style:
 
 class Window(NamedTuple):
     """A singular window: the region ``name``'s visit, widened for a zoomed panel (t0, t1 in
-    s); ``t_min`` is the time of the smallest |k|."""
+    s); ``t_min`` is the time of the smallest |k|.
+    """
 
     name: str
     t0: float
@@ -93,7 +96,8 @@ def singular_windows(t: ArrayLike, K: ArrayLike, eps: Sequence[float],
     """One window per visit of a singular region: centred on the smallest |k_i| of the visit,
     half-width the larger of ``min_half`` (s; the paper's 0.5 s elbow window) and half
     the visit plus 15 % of the visit's length (to show the region's exits), cut to the time
-    range."""
+    range.
+    """
     t, K = np.asarray(t, float), np.asarray(K, float)
     out = []
     for i, name in enumerate(REGIONS):
@@ -199,7 +203,8 @@ def fig2_error_coefficient(params: DampingParams, path: Path) -> Path:
 def fig3_singular_factors(t, K, params: DampingParams, path: Path, events=None) -> Path:
     """Fig. 3: (a) forearm factors k1, k2 (mm), (b) wrist factor k3 along the path, with a zoom
     column per singular window; the event lines (boundary touch, wrist passage) are drawn only
-    where the path enters that region, and labelled."""
+    where the path enters that region, and labelled.
+    """
     t, K = np.asarray(t), np.asarray(K)
     eps = params.eps
     wins = singular_windows(t, K, eps)
@@ -264,8 +269,7 @@ def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, tit
                       qd_max: ArrayLike | None = None,
                       failures: Mapping[str, Sequence[float]] | None = None,
                       notes: Mapping[str, Sequence[tuple[float, str]]] | None = None) -> Path:
-    """Joint rates, one row per joint, a full-time column and a zoom column per singular
-    window.
+    """Joint rates, one row per joint, a full-time column and a zoom column per singular window.
 
     Run n is shifted up by n·offset (rad/s), as the paper's "ω+0.1" (the same convention in
     Figs. 4 and 6). Values beyond ±clip (rad/s) leave the frame. ``qd_max`` (6,) rad/s: the
@@ -294,62 +298,13 @@ def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, tit
                 handles += ax.plot(t, y, color=st.color, ls=st.ls, lw=1.0, label=lab)
             ok = np.flatnonzero(np.isfinite(y))
             last.append(y[ok[-1]] if ok.size else 0.0)
-        for n, name in enumerate(runs):
-            fl = (failures or {}).get(name, [])
-            if fl:
-                y = np.asarray(runs[name])[:, j]
-                ok = np.isfinite(y)  # ✕ on the curve: the last valid values around the failure
-                yv = [(float(np.interp(fl[0], t[ok], y[ok])) if ok.any() else 0.0)
-                      + n * offset] * len(row)
-                _mark_failures(row, name, {name: fl}, yv, handles)
-        for name, evs in (notes or {}).items():
-            for te, text in evs:
-                for ax in row:
-                    handles.append(ax.axvline(te, color=style(name).color, ls=(0, (6, 2, 1, 2)),
-                                              lw=1.2, label=f"{style(name).label}: {text}"))
-        for c, ax in enumerate(row):
-            if c > 0:  # zoom: y-range of the data inside the window
-                w = wins[c - 1]
-                sel = (t >= w.t0) & (t <= w.t1)
-                ys = np.concatenate([np.asarray(QD)[sel, j] + n * offset
-                                     for n, QD in enumerate(runs.values())])
-                ys = ys[np.isfinite(ys)]
-                if ys.size:
-                    pad = 0.08 * (np.ptp(ys) + 1e-12)
-                    ax.set_ylim(ys.min() - pad, ys.max() + pad)
-            if clip is not None:
-                lo, hi = ax.get_ylim()
-                ax.set_ylim(max(lo, -clip), min(hi, clip + offset * len(runs)))
-            _floor_ylim(ax, floor)
+        _rate_failures(row, t, runs, j, offset, failures, handles)
+        _event_lines(row, notes, handles)
+        _rate_limits(row, t, wins, runs, j, offset, clip, floor)
         if clip is not None:  # say how far a cut curve goes
-            for name, QD in runs.items():
-                y = np.asarray(QD)[:, j]
-                if np.isfinite(y).any() and np.nanmax(np.abs(y)) > clip:
-                    k = int(np.nanargmax(np.abs(y)))
-                    for ax in row:
-                        lo, hi = ax.get_ylim()
-                        x0, x1 = ax.get_xlim()
-                        if x0 <= t[k] <= x1:
-                            right = t[k] > x0 + 0.35 * (x1 - x0)
-                            ann = ax.annotate(
-                                f"{style(name).label}:\npeak {y[k]:+.3g} rad/s\nat {t[k]:.3f} s "
-                                "(cut)", (t[k], hi if y[k] > 0 else lo),
-                                xytext=(-4 if right else 4, -4 if y[k] > 0 else 4),
-                                textcoords="offset points", fontsize=7, color=style(name).color,
-                                ha="right" if right else "left",
-                                va="top" if y[k] > 0 else "bottom")
-                            ann.set_in_layout(False)
+            _cut_peaks(row, t, runs, j, clip)
         if qd_max is not None:
-            lim = float(np.asarray(qd_max)[j])
-            lo, hi = row[0].get_ylim()
-            if -lim >= lo or lim <= hi:
-                for ax in row:
-                    handles.append(ax.axhline(lim, color="r", ls="--", lw=0.8,
-                                              label="velocity limit ±q̇max"))
-                    ax.axhline(-lim, color="r", ls="--", lw=0.8)
-            row[0].text(0.005, 0.97, f"limit ±{lim:.3g} rad/s"
-                        + ("" if (-lim >= lo or lim <= hi) else " (off the frame)"),
-                        transform=row[0].transAxes, fontsize=7, va="top", color="r")
+            _velocity_limit(row, float(np.asarray(qd_max)[j]), handles)
         row[0].set_ylabel(f"({'abcdef'[j]}) ω{j + 1} (rad/s)")
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
@@ -359,6 +314,82 @@ def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, tit
     _legend(fig, handles)
     fig.suptitle(title)
     return _save(fig, path)
+
+
+def _rate_failures(row, t, runs, j: int, offset: float,
+                   failures: Mapping[str, Sequence[float]] | None, handles: list) -> None:
+    """✕ at each run's first failure on joint j's curve (the last valid values around it)."""
+    for n, name in enumerate(runs):
+        fl = (failures or {}).get(name, [])
+        if fl:
+            y = np.asarray(runs[name])[:, j]
+            ok = np.isfinite(y)  # ✕ on the curve: the last valid values around the failure
+            yv = [(float(np.interp(fl[0], t[ok], y[ok])) if ok.any() else 0.0)
+                  + n * offset] * len(row)
+            _mark_failures(row, name, {name: fl}, yv, handles)
+
+
+def _event_lines(row, notes: Mapping[str, Sequence[tuple[float, str]]] | None,
+                 handles: list) -> None:
+    """Labelled vertical lines at each run's events (t in s, text)."""
+    for name, evs in (notes or {}).items():
+        for te, text in evs:
+            for ax in row:
+                handles.append(ax.axvline(te, color=style(name).color, ls=(0, (6, 2, 1, 2)),
+                                          lw=1.2, label=f"{style(name).label}: {text}"))
+
+
+def _rate_limits(row, t, wins, runs, j: int, offset: float, clip: float | None,
+                 floor: float) -> None:
+    """The y-ranges of a row: each zoom column fits its window's data; all cut at ±clip."""
+    for c, ax in enumerate(row):
+        if c > 0:  # zoom: y-range of the data inside the window
+            w = wins[c - 1]
+            sel = (t >= w.t0) & (t <= w.t1)
+            ys = np.concatenate([np.asarray(QD)[sel, j] + n * offset
+                                 for n, QD in enumerate(runs.values())])
+            ys = ys[np.isfinite(ys)]
+            if ys.size:
+                pad = 0.08 * (np.ptp(ys) + 1e-12)
+                ax.set_ylim(ys.min() - pad, ys.max() + pad)
+        if clip is not None:
+            lo, hi = ax.get_ylim()
+            ax.set_ylim(max(lo, -clip), min(hi, clip + offset * len(runs)))
+        _floor_ylim(ax, floor)
+
+
+def _cut_peaks(row, t, runs, j: int, clip: float) -> None:
+    """Label the peak (rad/s, s) of each curve the ±clip frame cuts."""
+    for name, QD in runs.items():
+        y = np.asarray(QD)[:, j]
+        if np.isfinite(y).any() and np.nanmax(np.abs(y)) > clip:
+            k = int(np.nanargmax(np.abs(y)))
+            for ax in row:
+                lo, hi = ax.get_ylim()
+                x0, x1 = ax.get_xlim()
+                if x0 <= t[k] <= x1:
+                    right = t[k] > x0 + 0.35 * (x1 - x0)
+                    ann = ax.annotate(
+                        f"{style(name).label}:\npeak {y[k]:+.3g} rad/s\nat {t[k]:.3f} s "
+                        "(cut)", (t[k], hi if y[k] > 0 else lo),
+                        xytext=(-4 if right else 4, -4 if y[k] > 0 else 4),
+                        textcoords="offset points", fontsize=7, color=style(name).color,
+                        ha="right" if right else "left",
+                        va="top" if y[k] > 0 else "bottom")
+                    ann.set_in_layout(False)
+
+
+def _velocity_limit(row, lim: float, handles: list) -> None:
+    """The velocity limit ±lim (rad/s) drawn on a row, or stated when off the frame."""
+    lo, hi = row[0].get_ylim()
+    if -lim >= lo or lim <= hi:
+        for ax in row:
+            handles.append(ax.axhline(lim, color="r", ls="--", lw=0.8,
+                                      label="velocity limit ±q̇max"))
+            ax.axhline(-lim, color="r", ls="--", lw=0.8)
+    row[0].text(0.005, 0.97, f"limit ±{lim:.3g} rad/s"
+                + ("" if (-lim >= lo or lim <= hi) else " (off the frame)"),
+                transform=row[0].transAxes, fontsize=7, va="top", color="r")
 
 
 #: Closed-loop abort thresholds (m, rad): a run whose pose error exceeds them is stopped.
@@ -372,7 +403,8 @@ def tracking_error_panels(t, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], 
                           abort: tuple[float, float] = ABORT) -> Path:
     """Fig. 7: position (mm) and orientation (deg) error vs time for each run (log axes), a
     zoom column per singular window, the abort thresholds ``abort`` (m, rad) drawn and each
-    failure marked ✕ at its time."""
+    failure marked ✕ at its time.
+    """
     t = np.asarray(t)
     wins = singular_windows(t, K, eps)
     fig, axes = _grid(2, wins, row_h=2.8)

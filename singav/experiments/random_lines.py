@@ -34,7 +34,8 @@ _WRIST_CLEAR = 0.2
 
 def _singular_q(arm: Arm, kind: str, rng: np.random.Generator, k2: float = 0.0) -> Array:
     """A random configuration within the limits, exactly singular in k3, k1 or k2 (for
-    "elbow": at k2 = ``k2`` (m) instead)."""
+    "elbow": at k2 = ``k2`` (m) instead).
+    """
     if kind not in _KINDS:
         raise ValueError(f"unknown singularity kind {kind!r}")
     factor = {"shoulder": "k1", "elbow": "k2", "wrist": "k3"}[kind]
@@ -216,7 +217,8 @@ def _random_lines_any(arm: Arm, n: int, seed: int, tf: float, ts: float, dt: flo
     exact crossing may switch branch there, as on DH arms), a near miss only on one continuous
     branch (no joint step above 0.2 rad). A kind whose factor vanishes nowhere within the joint
     limits (200 random starts find no zero; e.g. the Z1's wrist, |q5| ≤ 1.34 rad) is left out
-    with a warning; ``ValueError`` if none is left."""
+    with a warning; ``ValueError`` if none is left.
+    """
     for kind in kinds:
         if kind not in _KINDS:
             raise ValueError(f"unknown singularity kind {kind!r}")

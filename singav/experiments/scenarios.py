@@ -142,7 +142,8 @@ FILE_KEYS = {"name", "robot", "urdf", "tool_frame", "x0", "xe", "tf", "ts", "dt"
 
 class FileScenario(Scenario):
     """A scenario read from a file (:func:`load_file`); its arm may come from a URDF, named in
-    ``construction["urdf"]`` with the tool frame ``construction["tool_frame"]``."""
+    ``construction["urdf"]`` with the tool frame ``construction["tool_frame"]``.
+    """
 
     __slots__ = ()
 
@@ -193,6 +194,23 @@ def load_file(path: str | Path) -> Scenario:
             unknown robot, a missing URDF, an x0 out of reach or a q0 that does not reach x0.
     """
     path = Path(path)
+    data = _read_table(path)
+    robot, construction = _file_arm(path, data)
+    x0, xe = _vector6(path, data, "x0"), _vector6(path, data, "xe")
+    tf, ts, dt = (_positive(path, data, k) for k in ("tf", "ts", "dt"))
+    try:
+        line = StraightLine(x0, xe, tf, ts)
+        line.times(dt)
+    except ValueError as exc:
+        raise ValueError(f"{path}: 'tf', 'ts', 'dt': {exc}") from None
+    sc = FileScenario(data.get("name", path.stem), robot, x0, xe, tf, ts, dt, np.zeros(6),
+                      data.get("description", f"scenario file {path.name}"),
+                      f"user file: {path}", {}, construction)
+    return sc._replace(q0=_file_q0(path, data, sc.arm(), line, robot))
+
+
+def _read_table(path: Path) -> dict[str, Any]:
+    """The keys of a scenario file, checked for what :func:`load_file` needs of them."""
     if path.suffix not in (".json", ".toml"):
         raise ValueError(f"scenario file {path} must end in .json or .toml")
     try:
@@ -217,6 +235,11 @@ def load_file(path: str | Path) -> Scenario:
     if "name" in data and not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", data["name"]):
         raise ValueError(f"{path}: 'name' must be letters, digits, '.', '_' or '-' (it names "
                          f"the output folder), got {data['name']!r}")
+    return data
+
+
+def _file_arm(path: Path, data: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    """(robot name, construction) of a scenario file: a named robot, or a URDF + tool frame."""
     if ("robot" in data) == ("urdf" in data):
         raise ValueError(f"{path}: give either 'robot' (a name) or 'urdf' (+ 'tool_frame')")
     construction: dict[str, Any] = {"source": str(path)}
@@ -227,24 +250,20 @@ def load_file(path: str | Path) -> Scenario:
         if not urdf.is_file():
             raise ValueError(f"{path}: 'urdf' {data['urdf']!r}: no file at {urdf}")
         construction.update(urdf=str(urdf), tool_frame=data["tool_frame"])
-        robot = data.get("name", urdf.stem)
-    else:
-        if "tool_frame" in data:
-            raise ValueError(f"{path}: 'tool_frame' goes with 'urdf', not 'robot'")
-        robot = data["robot"]
-        if robot not in robots():
-            raise ValueError(f"{path}: 'robot' {robot!r} unknown; known: {', '.join(robots())}")
-    x0, xe = _vector6(path, data, "x0"), _vector6(path, data, "xe")
-    tf, ts, dt = (_positive(path, data, k) for k in ("tf", "ts", "dt"))
-    try:
-        line = StraightLine(x0, xe, tf, ts)
-        line.times(dt)
-    except ValueError as exc:
-        raise ValueError(f"{path}: 'tf', 'ts', 'dt': {exc}") from None
-    sc = FileScenario(data.get("name", path.stem), robot, x0, xe, tf, ts, dt, np.zeros(6),
-                      data.get("description", f"scenario file {path.name}"),
-                      f"user file: {path}", {}, construction)
-    arm = sc.arm()
+        return data.get("name", urdf.stem), construction
+    if "tool_frame" in data:
+        raise ValueError(f"{path}: 'tool_frame' goes with 'urdf', not 'robot'")
+    robot = data["robot"]
+    if robot not in robots():
+        raise ValueError(f"{path}: 'robot' {robot!r} unknown; known: {', '.join(robots())}")
+    return robot, construction
+
+
+def _file_q0(path: Path, data: dict[str, Any], arm: Arm, line: StraightLine,
+             robot: str) -> Array:
+    """The start of the tracked IK branch: the file's ``q0`` (checked to reach x0), else the
+    IK solution at x0 nearest q = 0 within the limits.
+    """
     pose = line.at(0.0).pose(0)
     if "q0" in data:
         q0 = _vector6(path, data, "q0")
@@ -252,16 +271,15 @@ def load_file(path: str | Path) -> Scenario:
         if not np.all(np.abs(err) <= 1e-6):
             raise ValueError(f"{path}: 'q0' does not reach x0 (pose error "
                              f"{np.abs(err).max():.2e} m or rad > 1e-6)")
-    else:
-        cands = arm.ik(pose)
-        if len(cands) == 0:
-            raise ValueError(f"{path}: 'x0' is out of reach of {robot}")
-        try:
-            q0 = arm.nearest_solution(cands, np.zeros(6))
-        except UnreachablePose as exc:
-            raise ValueError(f"{path}: 'x0': no IK solution within the joint limits ({exc})"
-                             ) from None
-    return sc._replace(q0=q0)
+        return q0
+    cands = arm.ik(pose)
+    if len(cands) == 0:
+        raise ValueError(f"{path}: 'x0' is out of reach of {robot}")
+    try:
+        return arm.nearest_solution(cands, np.zeros(6))
+    except UnreachablePose as exc:
+        raise ValueError(f"{path}: 'x0': no IK solution within the joint limits ({exc})"
+                         ) from None
 
 
 # --------------------------------------------------------------------------- shared helpers
@@ -273,7 +291,8 @@ def s_at(t: float, tf: float, ts: float) -> float:
 def branch_start(arm: Arm, line: StraightLine, dt: float, t_star: float,
                 q_star: ArrayLike) -> Array | None:
     """The IK solution at x0 whose tracked branch passes through ``q_star`` (joints 2, 3 and
-    th1 mod π) at ``t_star``; ``None`` if none does. Prefers th5 > 0 at the start."""
+    th1 mod π) at ``t_star``; ``None`` if none does. Prefers th5 > 0 at the start.
+    """
     traj = line.sample(dt)
     i = int(np.argmin(np.abs(traj.t - t_star)))
     cands = arm.ik(traj.pose(0))
@@ -304,7 +323,8 @@ def t_of_s(s: float, tf: float, ts: float) -> float:
 
 def arm_q123(arm: Arm, positions: Array, q_ref: Array) -> Array:
     """Joints 1-3 (rad) reaching the wrist-centre ``positions`` (N, 3) (m) on the arm branch
-    continuing ``q_ref`` (d6 = 0: the orientation does not move the wrist centre)."""
+    continuing ``q_ref`` (d6 = 0: the orientation does not move the wrist centre).
+    """
     out = np.empty((len(positions), 3))
     prev = np.asarray(q_ref, float)[:3]
     for i, p in enumerate(positions):
@@ -342,7 +362,8 @@ def wrist_miss_axis(arm: Arm, line: StraightLine, s_star: float, q123: Array,
 
 def tilted_line(line: StraightLine, s_star: float, axis: Array, delta: float) -> StraightLine:
     """``line`` with its Euler-angle part moved so that at s* it passes exp(δ axis) R(e(s*))
-    (same Euler direction, same positions)."""
+    (same Euler direction, same positions).
+    """
     d = line.xe[:3] - line.x0[:3]
     R = spatial.rotation_zyx(line.x_at_s(s_star)[:3])
     e = spatial.euler_zyx(pin.exp3(delta * np.asarray(axis, float)) @ R)

@@ -77,6 +77,7 @@ def along_path(solver: VelocitySolver, traj: Trajectory | StraightLine, Q: Array
     twists.
 
     Args:
+        solver: the velocity solver (:class:`singav.VelocitySolver`).
         traj: a sampled :class:`Trajectory` with N samples, or a :class:`StraightLine`, then
             evaluated at N times evenly spaced over [0, tf] (``line.sample(tf / (N - 1))``).
         Q: the configurations, e.g. from :func:`singav.experiments.trajectory.track_ik`.
@@ -149,7 +150,8 @@ class LoopRun(NamedTuple):
 
 def limit_rates(qd: Array, qd_max: Array) -> tuple[Array, bool]:
     """Scale ``qd`` uniformly so that |qd_i| ≤ qd_max_i (keeps the direction); the one
-    velocity limiting every solver gets in :func:`closed_loop`."""
+    velocity limiting every solver gets in :func:`closed_loop`.
+    """
     r = float(np.max(np.abs(qd) / qd_max))
     if r > 1.0:
         return qd / r, True
@@ -185,6 +187,7 @@ def closed_loop(
     """Resolved-rate control from ``q0`` (rad) along ``path``, Euler-integrated every ``dt``.
 
     Args:
+        solver: the velocity solver (:class:`singav.VelocitySolver`); its arm is simulated.
         path: what to follow: a :class:`StraightLine` (sampled every ``dt``, default 1e-3 s);
             a sampled :class:`Trajectory` such as ``straight_line()`` returns (run at its own
             uniform step; ``dt``, if given, must equal it); or a twist callback
@@ -192,10 +195,13 @@ def closed_loop(
             is the callback's twist alone (no pose reference, so ``gain``, ``noise`` and
             ``diverge`` do not apply and ``pos_err``/``ori_err`` are NaN). A callback that
             raises or returns a non-finite twist stops the run with the error reported.
+        q0: the start configuration (rad).
+        dt: the control period (s); default 1e-3 for a line, the trajectory's own step.
         gain: (K_p, K_o) in 1/s: command = ẋ_d + [K_p (p_d - p); K_o log(R_d Rᵀ)].
         limit: scale q̇ uniformly to the velocity limits (:func:`limit_rates`).
         noise: standard deviations of the measured position (m) and orientation (rad, a
             random rotation vector), drawn from ``numpy.random.default_rng(seed)``.
+        seed: the seed of the measurement noise.
         diverge: position (m) and orientation (rad) errors beyond which the run is stopped and
             the solver reported as failed at that time.
         tf: duration (s) of a callback run (required then, refused otherwise); tf / dt must be
@@ -211,35 +217,8 @@ def closed_loop(
     q = _validate.vector(q0, 6, "q0").copy()
     if dt is not None:
         dt = _validate.positive(dt, "dt")
-    kp, ko = (float(g) for g in gain)
-    if not (kp >= 0 and ko >= 0 and np.isfinite(kp) and np.isfinite(ko)):
-        raise ValueError(f"gains must be finite and >= 0, got {gain}")
-    sp, so = (float(s) for s in noise)
-    if not (sp >= 0 and so >= 0 and np.isfinite(sp) and np.isfinite(so)):
-        raise ValueError(f"noise must be finite and >= 0, got {noise}")
-    if qd_max is None:
-        qd_max = arm.qd_max
-    else:
-        qd_max = _validate.vector(qd_max, 6, "qd_max")
-        if not np.all(qd_max > 0):
-            raise ValueError(f"qd_max must be > 0 for every joint, got {qd_max}")
-    callback = None
-    if isinstance(path, (StraightLine, Trajectory)):
-        if tf is not None:
-            raise ValueError("tf applies to a twist callback only; a path has its own duration")
-        t, ref = _reference(path, dt)
-        if dt is None:  # a line at the default step, a sampled path at its own
-            dt = DT if isinstance(path, StraightLine) else float(t[1] - t[0])
-    elif callable(path):
-        if tf is None:
-            raise ValueError("tf (s) is required with a twist callback")
-        tf = _validate.positive(tf, "tf")
-        dt = DT if dt is None else dt
-        t = StraightLine(np.zeros(6), np.zeros(6), tf, tf / 2.0).times(dt)
-        callback, ref = path, None
-    else:
-        raise ValueError(f"path must be a StraightLine, a Trajectory or a callable "
-                         f"f(t, q) -> twist, got {type(path).__name__}")
+    kp, ko, sp, so, qd_max = _loop_settings(arm, gain, noise, qd_max)
+    t, ref, callback, dt = _loop_clock(path, dt, tf)
     rng = np.random.default_rng(seed)
     n = len(t)
     Q = np.full((n, 6), np.nan)
@@ -296,3 +275,46 @@ def closed_loop(
         q = q + qd * dt
     m = n if failed is None else i
     return LoopRun(solver.name, t, Q, QD, ep, eo, lim, step[:m], failed, err)
+
+
+def _loop_settings(arm, gain: tuple[float, float], noise: tuple[float, float],
+                   qd_max: ArrayLike | None) -> tuple[float, float, float, float, Array]:
+    """The checked gains (1/s), noise levels (m, rad) and velocity limits (rad/s) of
+    :func:`closed_loop`.
+    """
+    kp, ko = (float(g) for g in gain)
+    if not (kp >= 0 and ko >= 0 and np.isfinite(kp) and np.isfinite(ko)):
+        raise ValueError(f"gains must be finite and >= 0, got {gain}")
+    sp, so = (float(s) for s in noise)
+    if not (sp >= 0 and so >= 0 and np.isfinite(sp) and np.isfinite(so)):
+        raise ValueError(f"noise must be finite and >= 0, got {noise}")
+    if qd_max is None:
+        limits = arm.qd_max
+    else:
+        limits = _validate.vector(qd_max, 6, "qd_max")
+        if not np.all(limits > 0):
+            raise ValueError(f"qd_max must be > 0 for every joint, got {limits}")
+    return kp, ko, sp, so, limits
+
+
+def _loop_clock(path: Path, dt: float | None, tf: float | None,
+                ) -> tuple[Array, Trajectory | None, Callable | None, float]:
+    """(times (s), the sampled reference or None, the twist callback or None, the step (s))
+    of a :func:`closed_loop` run along ``path``.
+    """
+    if isinstance(path, (StraightLine, Trajectory)):
+        if tf is not None:
+            raise ValueError("tf applies to a twist callback only; a path has its own duration")
+        t, ref = _reference(path, dt)
+        if dt is None:  # a line at the default step, a sampled path at its own
+            dt = DT if isinstance(path, StraightLine) else float(t[1] - t[0])
+        return t, ref, None, dt
+    if callable(path):
+        if tf is None:
+            raise ValueError("tf (s) is required with a twist callback")
+        tf = _validate.positive(tf, "tf")
+        dt = DT if dt is None else dt
+        t = StraightLine(np.zeros(6), np.zeros(6), tf, tf / 2.0).times(dt)
+        return t, None, path, dt
+    raise ValueError(f"path must be a StraightLine, a Trajectory or a callable "
+                     f"f(t, q) -> twist, got {type(path).__name__}")

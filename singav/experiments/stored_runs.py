@@ -31,7 +31,8 @@ RUN_KEYS = ("q", "qd", "factors", "damping", "lin_err", "ang_err", "failed")
 
 def _damping_of(summary: dict[str, Any], name: str, K: Array) -> Array:
     """λ_i(k_i) (m, m, 1) of a separation solver at the factors K (eq. 23, reconstructed);
-    NaN for a solver without a separated damping (the baselines, the exact inverse)."""
+    NaN for a solver without a separated damping (the baselines, the exact inverse).
+    """
     d = summary["methods"].get(name, {}).get("parameters", {}).get("damping")
     if not d or summary["methods"][name]["parameters"].get("reciprocal") == "exact":
         return np.full(K.shape, np.nan)
@@ -98,7 +99,8 @@ def _put(data, mode, name, q, qd, K, lam, lin, ang, failed) -> None:
 
 class StoredRuns(NamedTuple):
     """``runs.npz`` loaded back: ``t`` (N,) s, ``q_ref`` (N, 6) rad, ``factors_ref`` (N, 3),
-    ``meta`` (dict) and ``runs[mode][solver][key]`` (arrays, keys :data:`RUN_KEYS`)."""
+    ``meta`` (dict) and ``runs[mode][solver][key]`` (arrays, keys :data:`RUN_KEYS`).
+    """
 
     t: Array
     q_ref: Array
@@ -141,7 +143,8 @@ def wrist_peaks(stored: StoredRuns, names=("sep-exact", "direct", "sep-dr", "sep
     """Peak |q̇4|, |q̇6| (rad/s) along the path of each solver in ``names``, their ratio to the
     path's nominal rate (its largest angular speed |ω|, rad/s), and for the damped solvers the
     largest share of their derived bound ``rate_bound()`` over every sample (≤ 1: within it).
-    ``stored``: :func:`load_runs` of a run (the along-path runs and the damping preset used)."""
+    ``stored``: :func:`load_runs` of a run (the along-path runs and the damping preset used).
+    """
     sc = scenarios.get(stored.meta["scenario"])
     arm = sc.arm()
     tw = sc.trajectory().twist

@@ -171,7 +171,8 @@ class StraightLine:
 
     def at(self, t: ArrayLike) -> Trajectory:
         """The line evaluated at arbitrary times ``t`` (scalar or 1-D, s) — e.g. for a closed
-        loop running on its own clock."""
+        loop running on its own clock.
+        """
         t = np.atleast_1d(np.asarray(t, dtype=np.float64))
         if t.ndim != 1:
             raise ValueError(f"t must be a scalar or 1-D, got shape {t.shape}")
@@ -260,7 +261,8 @@ class Events(NamedTuple):
 
 def sign_changes(t: ArrayLike, k: ArrayLike) -> Array:
     """Times where ``k`` changes sign: linear interpolation between the two samples, or the
-    middle of a run of exact zeros between samples of opposite signs."""
+    middle of a run of exact zeros between samples of opposite signs.
+    """
     t = np.asarray(t, dtype=float)
     k = np.asarray(k, dtype=float)
     nz = np.flatnonzero(k != 0.0)

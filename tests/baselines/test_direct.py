@@ -11,10 +11,10 @@ from helpers import (
     singular_configuration,
     synthetic,
 )
-from singav.baselines import DirectInverse
-from singav.baselines.direct import direct_rates
 
 import singav
+from singav.baselines import DirectInverse
+from singav.baselines.direct import direct_rates
 
 
 def test_equals_solve_away_from_singularities(arm):

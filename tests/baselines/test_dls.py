@@ -11,7 +11,8 @@ from helpers import (
     singular_configuration,
     synthetic,
 )
-from singav.baselines import DLS
+
+from singav.baselines import DLS, SelectiveDamping
 from singav.baselines._base import damping_schedule
 from singav.baselines.dls import EPS, LAMBDA_MAX, dls_rates
 
@@ -100,3 +101,21 @@ def test_bad_jacobian():
         dls_rates(np.ones((6, 5)), np.ones(6))
     with pytest.raises(ValueError):
         dls_rates(np.full((6, 6), np.inf), np.ones(6))
+
+
+def test_epsilon_is_the_deprecated_spelling_of_eps(paper6r):
+    """DLS(epsilon=), SelectiveDamping(epsilon=), .epsilon and dls.EPSILON still work and warn;
+    summary.json keeps the key 'epsilon' (describe())."""
+    from singav.baselines import dls
+
+    with pytest.warns(DeprecationWarning, match="epsilon= is deprecated, use eps="):
+        s = DLS(paper6r, epsilon=0.02)
+    assert s.eps == 0.02 and s.describe() == {"lambda_max": LAMBDA_MAX, "epsilon": 0.02}
+    assert repr(s) == "DLS('paper6r', lambda_max=0.05, eps=0.02)"
+    with pytest.warns(DeprecationWarning, match=r"DLS.epsilon is deprecated, use eps"):
+        assert s.epsilon == 0.02
+    with pytest.warns(DeprecationWarning, match=r"dls.EPSILON is deprecated, use EPS"):
+        assert dls.EPSILON == EPS
+    with pytest.warns(DeprecationWarning, match="epsilon= is deprecated"):
+        t = SelectiveDamping(paper6r, epsilon=0.03)
+    assert t.eps == 0.03 and t.describe()["epsilon"] == 0.03

@@ -11,6 +11,7 @@ from helpers import (
     singular_configuration,
     synthetic,
 )
+
 from singav.baselines import JParse
 from singav.baselines.jparse import GAMMA, jparse_matrix, jparse_rates
 

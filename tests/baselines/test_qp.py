@@ -12,11 +12,11 @@ from helpers import (
     synthetic,
     twist_within_limits,
 )
+
+import singav
 from singav.baselines import DLS, CasadiQP
 from singav.baselines._boxqp import box_qp
 from singav.baselines.casadi_qp import DAQP_PRIMAL_TOL, LAMBDA, PLUGIN, daqp_tolerance, qp_matrices
-
-import singav
 
 #: Near-singular puma560 inputs (q rad, twist m/s and rad/s) where DAQP reported success on a
 #: point violating the velocity bounds by 3e-5 … 5e-4 rad/s (which used to raise

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from helpers import SINGULAR_CASES, regular_configurations, singular_configuration, synthetic
+
 from singav.baselines import SDLS
 from singav.baselines.sdls import GAMMA_MAX, clamp_max_abs, sdls_step, sdls_terms
 

@@ -11,6 +11,7 @@ from helpers import (
     singular_configuration,
     synthetic,
 )
+
 from singav.baselines import SelectiveDamping
 from singav.baselines.dls import dls_rates
 from singav.baselines.selective import selective_damping, selective_rates

@@ -11,6 +11,7 @@ from helpers import (
     singular_configuration,
     synthetic,
 )
+
 from singav.baselines import ServoScaling
 from singav.baselines.servo import (
     KAPPA_HARD,

@@ -117,7 +117,6 @@ def test_each_mistake_is_one_line_and_exit_2(argv, capsys, tmp_path, monkeypatch
 
 def test_unknown_names_list_the_known_ones(capsys):
     from singav.baselines.registry import names
-
     from singav.experiments import scenarios
 
     assert main(["compare", "--scenario", "paper", "--solvers", "edr"]) == 2

@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 from helpers import check_png
-from singav.baselines.registry import solvers
 
+from singav.baselines.registry import solvers
 from singav.experiments import load_runs, outputs, runner, scenarios, stored_runs
 from singav.experiments.simulate import along_path
 from singav.experiments.trajectory import track_ik

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from singav.baselines.registry import solvers
 
+from singav.baselines.registry import solvers
 from singav.experiments import scenarios
 from singav.experiments.simulate import along_path
 from singav.experiments.trajectory import track_ik

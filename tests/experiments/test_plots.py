@@ -7,8 +7,8 @@ import pytest
 from helpers import check_png
 from matplotlib.colors import to_hex
 from matplotlib.lines import Line2D
-from singav.baselines.registry import names as registry_names
 
+from singav.baselines.registry import names as registry_names
 from singav.experiments import plots
 from singav.params import preset
 

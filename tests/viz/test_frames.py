@@ -14,13 +14,13 @@ import numpy as np
 import pytest
 import umsgpack
 from helpers import CHROMIUM, CHROMIUM_ARGS, SEEK_JS, png_pixels, require_chromium
-from singav.viz import _data, _frames
-from singav.viz._animation import FLOAT32_EXT
 
 from singav import viz
 from singav.cli import main as singav_main
 from singav.experiments import outputs, runner
 from singav.params import PAPER_EPS
+from singav.viz import _data, _frames
+from singav.viz._animation import FLOAT32_EXT
 
 EPS = np.array(PAPER_EPS)
 N_INSIDE = _frames.MIN_REGION_FRAMES

@@ -10,10 +10,10 @@ import coal
 import numpy as np
 import pinocchio as pin
 import pytest
-from singav.viz import _meshes
 
 import singav
 from singav import viz
+from singav.viz import _meshes
 
 # A tetrahedron with extents (0.1, 0.2, 0.3) m: vertices at the origin and on the axes.
 TETRA = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.2, 0.0], [0.0, 0.0, 0.3]])

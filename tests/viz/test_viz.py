@@ -17,10 +17,10 @@ from helpers import (
     require_chromium,
     synthetic_runs,
 )
-from singav.viz import _data
 
 from singav import viz
 from singav.params import PAPER_EPS
+from singav.viz import _data
 
 T_WRIST = 2.0  # theta5 = 0 here: inside the wrist region
 T_REGULAR = 0.3  # outside every region
@@ -39,6 +39,31 @@ def test_synthetic_path_crosses_only_the_wrist_region(paper6r, data):
         assert np.all(np.abs(k[:, :2]) > 20 * eps[:2])
         inside = np.abs(k[:, 2]) <= eps[2]
         assert inside[np.searchsorted(t, T_WRIST)] and not inside[np.searchsorted(t, T_REGULAR)]
+
+
+def test_epsilon_is_the_deprecated_spelling_of_eps(paper6r, data, monkeypatch):
+    """viz.PAPER_EPSILON is singav.params.PAPER_EPS; animate(epsilon=) and serve(epsilon=) pass
+    their thresholds on as eps= does, each with a DeprecationWarning."""
+    from singav.viz import export, live
+
+    t, runs, desired = data
+    with pytest.warns(DeprecationWarning, match="use singav.params.PAPER_EPS"):
+        assert viz.PAPER_EPSILON == PAPER_EPS
+    seen = []
+
+    def stop(arm, t, runs, desired, eps, *rest):
+        seen.append(tuple(eps))
+        raise ValueError("checked")
+
+    monkeypatch.setattr(export, "check_inputs", stop)
+    monkeypatch.setattr(live, "check_inputs", stop)
+    for f in (viz.animate, viz.serve):
+        with pytest.raises(ValueError, match="checked"):
+            f(paper6r, t, runs, eps=(2e-3, 2e-3, 0.06))
+        with pytest.warns(DeprecationWarning, match="epsilon= is deprecated, use eps="), \
+                pytest.raises(ValueError, match="checked"):
+            f(paper6r, t, runs, epsilon=(3e-3, 2e-3, 0.06))
+    assert seen == [(2e-3, 2e-3, 0.06), (3e-3, 2e-3, 0.06)] * 2
 
 
 # --------------------------------------------------------------------------- input checks

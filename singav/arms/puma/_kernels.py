@@ -105,7 +105,8 @@ DH_C = DHLayout(g=0, params=6, code=12, variant=13, diag=14, size=20)
 
 def dh_constants(g, p, code: int, variant: int) -> np.ndarray:
     """The constant array ``c`` (layout :data:`DH_C`) of :func:`separated_dh` and
-    :func:`separated_dh_batch`."""
+    :func:`separated_dh_batch`.
+    """
     L = DH_C
     c = np.zeros(L.size)
     c[L.g:L.g + 6] = g
@@ -351,7 +352,8 @@ def mapped_constants(g, p, code: int, variant: int, Rb, signs, offsets, e6,
 def _mapped_rates(q, tw, c, diag):
     """Input test, θ = s q + o and its sines and cosines, then :func:`_mapped_core` (single
     calls; the batch loop takes the sines and cosines from
-    :func:`singav.kernels_common.block_sincos`)."""
+    :func:`singav.kernels_common.block_sincos`).
+    """
     if not (within6(q, ANGLE_MAX) and within6(tw, TWIST_MAX)):
         return 1, NAN6
     S, O = MAPPED_C.signs, MAPPED_C.offsets
@@ -371,7 +373,8 @@ def _mapped_core(t, s6, c6, tw, c, diag):
     (s6, c6) of θ6 (read only for a tool point off axis 6); the twist rotated into the DH base
     frame {0} (and moved to the wrist centre for a tool point off axis 6), the rates
     multiplied by the signs. The entries of c are read in place (a slice is a view built on
-    every row of a batch)."""
+    every row of a batch).
+    """
     S, R, E = MAPPED_C.signs, MAPPED_C.rb, MAPPED_C.e6
     vx, vy, vz, wx, wy, wz = tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]
     r = (c[R], c[R + 1], c[R + 2], c[R + 3], c[R + 4], c[R + 5], c[R + 6], c[R + 7], c[R + 8])

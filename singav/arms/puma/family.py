@@ -16,6 +16,7 @@ The pattern itself (section 7) is checked by :func:`singav.arms.puma.pattern.che
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -149,7 +150,8 @@ class PumaDH(ArmFamily):
                                    rng: np.random.Generator | int | None = None,
                                    ) -> Array | None:
         """Eq. (14) inverted in closed form (:func:`singav.arms.puma.kinematics.with_factors`):
-        exact values, the factors left ``None`` kept; ``rng`` is not used."""
+        exact values, the factors left ``None`` kept; ``rng`` is not used.
+        """
         return kinematics.with_factors(self.dh, q, k1, k2, k3)
 
     def separated(self, arm: Arm, code: int, variant: str, p: Array) -> SeparatedForm:
@@ -204,6 +206,7 @@ class PumaCoordinateFree(ArmFamily):
 
     @property
     def description(self) -> str:
+        """One line for listings."""
         return "PUMA pattern, coordinate-free form from the URDF, compiled (derivations section 7)"
 
     @classmethod
@@ -234,15 +237,17 @@ class PumaCoordinateFree(ArmFamily):
 
     def _constants(self, code: int, var: int, p: Array) -> Array:
         if self.identified is None:
+            assert self.chain is not None  # attached
             return chain_constants(self.chain, self.pattern.a2, p, code, var)
         i, d = self.identified, self.identified.dh
         return mapped_constants([d.a1, d.a2, d.a3, d.d3, d.d4, d.d6], p, code, var,
                                 i.base.rotation, i.signs, i.offsets, i.e6, i.general)
 
     @property
-    def kernels(self) -> tuple:
+    def kernels(self) -> tuple[Callable[..., int], Callable[..., int]]:
         """The compiled (single, batch) kernels serving the arm: the DH closed form of the
-        identified table, or the chain's coordinate-free form."""
+        identified table, or the chain's coordinate-free form.
+        """
         if self.identified is not None:
             return separated_dh_mapped, separated_dh_mapped_batch
         return separated_chain_puma, separated_chain_puma_batch
@@ -254,7 +259,8 @@ class PumaCoordinateFree(ArmFamily):
 
     def geometry(self, arm: Arm, q: ArrayLike) -> tuple[Array, Array, Array, Array]:
         """(Z, P, p_w, p_e): joint axes (6, 3) and points on them (6, 3), wrist centre and tool
-        point (m), in the base frame, from the compiled chain."""
+        point (m), in the base frame, from the compiled chain.
+        """
         q = _validate.angles(q, "q")
         return chain_geometry_py(q, self._data(arm).data)
 
@@ -269,10 +275,12 @@ class PumaCoordinateFree(ArmFamily):
 
     def factors(self, arm: Arm, q: ArrayLike) -> Array:
         """[k1, k2, k3] of the serving kernel: eq. (14) of the identified DH table (signs as
-        its θ), else the coordinate-free factors (section 7); equal in magnitude."""
+        its θ), else the coordinate-free factors (section 7); equal in magnitude.
+        """
         q = np.ascontiguousarray(_validate.angles(q, "q"))
         self._data(arm)
         c = self._fc
+        assert c is not None  # set with the chain
         self.kernels[0](q, np.zeros(6), c, np.empty(6))
         return c[-6:-3].copy()
 
@@ -280,9 +288,10 @@ class PumaCoordinateFree(ArmFamily):
         """The kernels of :attr:`kernels` with their constants."""
         self._data(arm)
         c = self._constants(code, _VARIANT_CODES[variant], p)
+        single, batch = self.kernels
         if self.identified is not None:
-            return SeparatedForm(*self.kernels, c, MAPPED_C.params, _mapped_rates)
-        return SeparatedForm(*self.kernels, c, PUMA_CHAIN.params)
+            return SeparatedForm(single, batch, c, MAPPED_C.params, _mapped_rates)
+        return SeparatedForm(single, batch, c, PUMA_CHAIN.params)
 
     def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:
         """Not derived: ``ValueError``."""

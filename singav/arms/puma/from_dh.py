@@ -43,7 +43,7 @@ def _dh_table(dh: DH | Mapping[str, float]) -> DH:
     missing = [k for k in _LENGTHS if k not in dh]
     if missing:
         raise ValueError(f"dh: missing lengths {missing}; give all of {_LENGTHS} (m)")
-    values = {}
+    values: dict[str, float] = {}
     for k in _LENGTHS:
         v = dh[k]
         if isinstance(v, bool) or not isinstance(v, Real):
@@ -80,8 +80,8 @@ def from_dh(dh: DH | Mapping[str, float], q_min: ArrayLike | None = None,
     Args:
         dh: a :class:`~singav.DH`, or a mapping with the six lengths ``a1, a2, a3, d3, d4, d6``
             (m; a2 > 0).
-        q_min, q_max: joint position limits (rad), six finite values each, q_min < q_max;
-            default ±π.
+        q_min: lower joint position limits (rad), six finite values, q_min < q_max; default -π.
+        q_max: upper joint position limits (rad), six finite values; default π.
         qd_max: joint velocity limits (rad/s), six finite values > 0; default none (``inf``:
             the ``"default"`` damping then asks for them).
         name: robot name (the URDF's robot name too).

@@ -67,7 +67,8 @@ class DH:
 # --------------------------------------------------------------------------- frame {3}
 def r03(q: ArrayLike) -> Array:
     """Orientation 0R3 = Rz(θ1) Rx(-90°) Rz(θ2 + θ3) of frame {3} (the DH table's joints 1-3)."""
-    return rot_z(q[0]) @ rot_x(-math.pi / 2) @ rot_z(q[1] + q[2])
+    t = np.asarray(q, dtype=np.float64)
+    return rot_z(t[0]) @ rot_x(-math.pi / 2) @ rot_z(t[1] + t[2])
 
 
 # --------------------------------------------------------------------------- forward
@@ -191,25 +192,25 @@ def with_factors(dh: DH, q: ArrayLike, k1: float | None = None, k2: float | None
     keep their value. Returns ``None`` where a value cannot be reached (|k3| > 1, |k2| > L, or
     |k1 - a1| > hypot(P, Q)). The one implementation of "a configuration with given factors".
     """
-    q = _validate.vector(q, 6, "q").copy()
+    out = _validate.vector(q, 6, "q").copy()
     if k3 is not None:
         if abs(k3) > 1.0:
             return None
-        q[4] = math.asin(k3)
+        out[4] = math.asin(k3)
     if k2 is not None:
         L = math.hypot(dh.a3, dh.d4)
         if abs(k2) > L:
             return None
-        q[2] = (math.atan2(-dh.d4, dh.a3) if k2 == 0.0
-                else math.atan2(dh.a3, dh.d4) - math.acos(k2 / L))
+        out[2] = (math.atan2(-dh.d4, dh.a3) if k2 == 0.0
+                  else math.atan2(dh.a3, dh.d4) - math.acos(k2 / L))
     if k1 is not None:
-        P = dh.a2 + dh.a3 * math.cos(q[2]) - dh.d4 * math.sin(q[2])
-        Q = dh.a3 * math.sin(q[2]) + dh.d4 * math.cos(q[2])
+        P = dh.a2 + dh.a3 * math.cos(out[2]) - dh.d4 * math.sin(out[2])
+        Q = dh.a3 * math.sin(out[2]) + dh.d4 * math.cos(out[2])
         c = (k1 - dh.a1) / math.hypot(P, Q)
         if abs(c) > 1.0:
             return None
-        q[1] = math.acos(c) - math.atan2(Q, P)
-    return q
+        out[1] = math.acos(c) - math.atan2(Q, P)
+    return out
 
 
 # --------------------------------------------------------------------------- inverse

@@ -65,7 +65,7 @@ def check_at(Z: Array, P: Array) -> tuple[Array, float]:
         M = np.eye(3) - np.outer(Z[k], Z[k])
         A += M
         b += M @ P[k]
-    pw = np.linalg.lstsq(A, b, rcond=None)[0]
+    pw = np.asarray(np.linalg.lstsq(A, b, rcond=None)[0], dtype=np.float64)
     dist = [line_distance(P[k], Z[k], pw) for k in (3, 4, 5)]
     worst = int(np.argmax(dist))
     if dist[worst] > DIST_TOL:
@@ -98,8 +98,8 @@ def check_pattern(model: pin.Model, joint_ids: tuple[int, ...], n_random: int = 
             hi = min(hi, math.pi) if math.isfinite(hi) else math.pi
             q[k] = rng.uniform(lo, hi) if lo < hi else lo
         configs.append(pinocchio_configuration(model, joint_ids, q))
-    wrist_local = None
-    a2 = None
+    wrist_local: Array | None = None
+    a2 = 0.0
     for q_pin in configs:
         Z, P = axes_and_points(model, data, q_pin, joint_ids)
         pw, a2_q = check_at(Z, P)

@@ -60,7 +60,8 @@ def robot_spec(name: str) -> RobotSpec:
 
 def urdf_dir() -> Path:
     """Directory of the shipped URDFs: the repository's ``urdf/`` (source checkout or editable
-    install) or the installed copy ``singav/_urdf``."""
+    install) or the installed copy ``singav/_urdf``.
+    """
     pkg = Path(__file__).resolve().parents[2]  # singav/
     repo = pkg.parent / "urdf"
     if (repo / "paper6r.urdf").exists():

@@ -5,7 +5,8 @@ identical to what the tables give. Joint i's frame is the modified-DH frame {i}
 (docs/conventions.md): origin xyz = (a_{i-1}, -sin(alpha_{i-1}) d_i, cos(alpha_{i-1}) d_i), rpy =
 (alpha_{i-1}, 0, 0), axis z. A fixed joint adds the ``tool`` frame at Trans_z(d6) from frame {6}.
 Geometry is primitive (cylinders), inertias are those of uniform cylinders of the drawn size:
-plausible, not identified."""
+plausible, not identified.
+"""
 
 from __future__ import annotations
 

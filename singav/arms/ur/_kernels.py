@@ -298,7 +298,8 @@ def _rod(c, o, s, co):
 @njit(cache=True, inline="always", error_model="numpy")
 def _planar_rates(q, tw, c, diag):
     """Input test, the sines and cosines of q, then :func:`_planar_core` (single calls; the
-    batch loop takes them from :func:`singav._trig.block_sincos`)."""
+    batch loop takes them from :func:`singav._trig.block_sincos`).
+    """
     if not (within6(q, ANGLE_MAX) and within6(tw, TWIST_MAX)):
         return 1, NAN6
     s6, c6 = sincos(q[5]) if c[PLANAR.on_axis] == 0.0 else (0.0, 1.0)
@@ -311,7 +312,8 @@ def _planar_core(t, s6, c6, tw, c, diag):
 
     t = (s1, c1, ..., s5, c5) the sines and cosines of q1..q5, (s6, c6) those of q6 (read only
     for a tool point off axis 6), tw (6,) the tool twist in the base frame, c the constants
-    (:data:`PLANAR`)."""
+    (:data:`PLANAR`).
+    """
     L = PLANAR
     s1, c1, s2, c2, s3, c3, s4, c4, s5, c5 = t
     g3, g4 = c[L.s3], c[L.s4]
@@ -393,8 +395,10 @@ def planar_constants(Z0: np.ndarray, P0: np.ndarray, pw0: np.ndarray, pe0: np.nd
     """The constant array of :func:`separated_ur_planar` from the geometry at q = 0.
 
     Args:
-        Z0, P0: (6, 3) joint axes (positive senses) and points on them at q = 0, base frame (m).
-        pw0, pe0: (3,) the wrist point and the tool point at q = 0 (m).
+        Z0: (6, 3) joint axes (positive senses) at q = 0, base frame.
+        P0: (6, 3) points on them at q = 0 (m).
+        pw0: (3,) the wrist point at q = 0 (m).
+        pe0: (3,) the tool point at q = 0 (m).
         p: (6,) damping [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3].
         code: the reciprocal code EXACT, DR or EDR.
 

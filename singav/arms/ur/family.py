@@ -82,7 +82,8 @@ def planar_agrees(chain: ChainData, q0_geometry: tuple[Array, Array, Array, Arra
                   n_random: int = 20, seed: int = 0) -> bool:
     """The planar form's exact rates and factors equal the chain form's (:data:`PLANAR_TOL`,
     1e-12) at q = 0 and ``n_random`` random q with cond of the rates' map modest (factors
-    |k_i| > 1e-3 of their unit)."""
+    |k_i| > 1e-3 of their unit).
+    """
     cp = planar_constants(*q0_geometry, np.zeros(6), EXACT)
     cc = ur_constants(chain, np.zeros(6), EXACT)
     rng = np.random.default_rng(seed)
@@ -129,6 +130,7 @@ class URCoordinateFree(ArmFamily):
 
     @property
     def description(self) -> str:
+        """One line for listings."""
         return "UR pattern, coordinate-free form from the URDF (singav's extension, docs/ur.md)"
 
     @classmethod
@@ -157,13 +159,15 @@ class URCoordinateFree(ArmFamily):
 
     def geometry(self, arm: Arm, q: ArrayLike) -> tuple[Array, Array, Array, Array]:
         """(Z, P, p_w, p_e): joint axes (6, 3), joint origins (6, 3), wrist point and tool
-        point (m), base frame, at the six angles q (rad)."""
+        point (m), base frame, at the six angles q (rad).
+        """
         q = _validate.angles(q, "q")
         return chain_geometry_py(q, self._chain(arm)[0].data)
 
     def constant_geometry(self, arm: Arm) -> URGeometry:
         """The arm's constant geometry (:class:`~singav.arms.ur.geometry.URGeometry`), with the
-        tool offset |p_e - p_w| (m) and the model's own deviations from the pattern."""
+        tool offset |p_e - p_w| (m) and the model's own deviations from the pattern.
+        """
         return self._chain(arm)[1]
 
     # ------------------------------------------------------------------ the interface
@@ -179,7 +183,8 @@ class URCoordinateFree(ArmFamily):
     def factors(self, arm: Arm, q: ArrayLike) -> Array:
         """[k1 (m), k2 (m), k3 (1)] (module docstring), evaluated by the kernel that serves
         the arm's separated inverse (the planar form, or the chain's where it is refused), so
-        they equal the diagnostics of ``SeparationSolver.solve`` bit for bit."""
+        they equal the diagnostics of ``SeparationSolver.solve`` bit for bit.
+        """
         if self._planar_ok(arm):
             q = _validate.angles(q, "q")
             key = (id(arm.model), arm.tool_frame_id)
@@ -196,13 +201,15 @@ class URCoordinateFree(ArmFamily):
         """The three twists (rows, [v; w] at the tool point, base frame) that the damped
         shoulder, elbow and wrist factors lose at q (docs/ur.md, "Where the error goes";
         :func:`~singav.arms.ur.geometry.ur_error_directions`): [a; 0], [û3; 0] and
-        [n × (p_e - p_w); n]. With damped factors J q̇ - twist lies in their span."""
+        [n × (p_e - p_w); n]. With damped factors J q̇ - twist lies in their span.
+        """
         Z, P, pw, pe = self.geometry(arm, q)
         return ur_error_directions(Z, P, pw, pe)
 
     def separated(self, arm: Arm, code: int, variant: str, p: Array) -> SeparatedForm:
         """The planar form (:func:`~singav.arms.ur._kernels.separated_ur_planar`), checked at
-        first use against the chain's coordinate-free form; that form where they disagree."""
+        first use against the chain's coordinate-free form; that form where they disagree.
+        """
         if variant not in self.variants:
             raise ValueError(f"variant must be one of {list(self.variants)} for the UR family "
                              f"(its elbow has the direction form only), got {variant!r}")
@@ -220,7 +227,8 @@ class URCoordinateFree(ArmFamily):
     def _planar_ok(self, arm: Arm) -> bool:
         """Whether the planar form equals the chain's coordinate-free form on this arm: exact
         rates within :data:`PLANAR_TOL` (relative) and factors within 1e-12 at q = 0 and 20
-        random configurations (the chain itself is checked against Pinocchio to 1e-10)."""
+        random configurations (the chain itself is checked against Pinocchio to 1e-10).
+        """
         key = (id(arm.model), arm.tool_frame_id)
         ok = self._planar.get(key)
         if ok is None:

@@ -160,8 +160,10 @@ def check_ur_pattern(Z: ArrayLike, P: ArrayLike, angle_tol: float = ANGLE_TOL,
     |u2| > dist_tol, |u3| > dist_tol. A degenerate arm would be singular at every configuration.
 
     Args:
-        Z: (6, 3) unit joint axes, base frame. P: (6, 3) a point on each axis (m).
-        angle_tol: tolerance on sines of angles (1). dist_tol: tolerance on distances (m).
+        Z: (6, 3) unit joint axes, base frame.
+        P: (6, 3) a point on each axis (m).
+        angle_tol: tolerance on sines of angles (1).
+        dist_tol: tolerance on distances (m).
         pe: the tool point (m), for :attr:`URGeometry.tool_offset` (NaN without it).
 
     Raises:
@@ -188,10 +190,11 @@ def check_ur_pattern(Z: ArrayLike, P: ArrayLike, angle_tol: float = ANGLE_TOL,
     if dist > dist_tol:
         raise PatternError(f"not a UR-pattern arm: axes 5 and 6 do not meet, they pass {dist:.4g}"
                            f" m apart (tolerance {dist_tol:g} m)")
-    for label, s in (("z1 × a", np.linalg.norm(np.cross(Z[0], a))),
-                     ("z5 × a", np.linalg.norm(np.cross(Z[4], a)))):
-        if s <= angle_tol:
-            raise PatternError(f"degenerate UR-pattern arm: |{label}| = {s:.3g} (≤ {angle_tol:g}):"
+    for label, sin_a in (("z1 × a", np.linalg.norm(np.cross(Z[0], a))),
+                         ("z5 × a", np.linalg.norm(np.cross(Z[4], a)))):
+        if sin_a <= angle_tol:
+            raise PatternError(f"degenerate UR-pattern arm: |{label}| = {sin_a:.3g} (≤ "
+                               f"{angle_tol:g}):"
                                f" singular at every configuration")
     u2 = _perp(P[2] - P[1], a)
     u3 = _perp(P[3] - P[2], a)
@@ -202,7 +205,8 @@ def check_ur_pattern(Z: ArrayLike, P: ArrayLike, angle_tol: float = ANGLE_TOL,
                                f" m): singular at every configuration")
     z5a, z56 = float(Z[4] @ a), float(Z[4] @ Z[5])
     z5p = float(np.linalg.norm(_perp(Z[4], a)))
-    signs = tuple(1 if float(Z[j] @ a) > 0 else -1 for j in (1, 2, 3))
+    s2, s3, s4 = (1 if float(Z[j] @ a) > 0 else -1 for j in (1, 2, 3))
+    signs = (s2, s3, s4)
     e4 = float(np.linalg.norm(_perp(pw - P[3], a)))
     nu2, nu3 = float(np.linalg.norm(u2)), float(np.linalg.norm(u3))
     h = float(a @ (pw - P[1]))
@@ -259,9 +263,14 @@ def check_ur_joints(model, joint_ids: tuple[int, ...], angle_tol: float = ANGLE_
     change between them (within the tolerances).
 
     Args:
-        model: the Pinocchio model. joint_ids: the ids of joints 1..6, base to tool.
-        angle_tol, dist_tol: as :func:`check_ur_pattern`. frame_id: the tool frame, or None
-            (then :attr:`URGeometry.tool_offset` is NaN and :attr:`URModel.frame_id` is -1).
+        model: the Pinocchio model.
+        joint_ids: the ids of joints 1..6, base to tool.
+        angle_tol: as :func:`check_ur_pattern` (1).
+        dist_tol: as :func:`check_ur_pattern` (m).
+        n_random: how many random configurations besides the neutral.
+        seed: the seed of the random configurations.
+        frame_id: the tool frame, or None (then :attr:`URGeometry.tool_offset` is NaN and
+            :attr:`URModel.frame_id` is -1).
 
     Raises:
         PatternError: naming the failed condition.
@@ -310,6 +319,8 @@ def check_ur_joints(model, joint_ids: tuple[int, ...], angle_tol: float = ANGLE_
             raise PatternError("not a UR-pattern arm: the senses of axes 2-4 change")
         if np.linalg.norm(local - ref_local) > dist_tol:
             raise PatternError("not a UR-pattern arm: the wrist point moves in joint 5's frame")
+    if ref is None:  # pragma: no cover - the neutral configuration is always checked
+        raise PatternError("not a UR-pattern arm: no configuration checked")
     return URModel(ids, -1 if frame_id is None else int(frame_id), np.asarray(ref_local), ref)
 
 

@@ -45,7 +45,8 @@ def _data_path() -> Path:
 
 def rebuild(todo: list[str] | None = None, *, write: bool = False) -> dict[str, Any]:
     """Rebuild the named scenarios (all with a construction when ``None``), print each as JSON
-    and, with ``write``, store them in ``singav/data/scenarios.json``."""
+    and, with ``write``, store them in ``singav/data/scenarios.json``.
+    """
     todo = list(RECONSTRUCT) if todo is None else todo
     unknown = [n for n in todo if n not in RECONSTRUCT]
     if unknown:

@@ -173,7 +173,8 @@ def _wrist_crossing_line(arm: Arm, p0: Array, pe: Array, e_end: Array, s_star: f
                          q_branch: Array, psi: float) -> tuple[Array, Array, Array]:
     """(x0, xe, q_arm*): a pose line from p0 to pe whose Euler angles end at ``e_end`` and pass
     at s* the Z-Y-X angles of the arm configuration there (branch nearest ``q_branch``) with
-    th5 = 0 and th4 + th6 = psi."""
+    th5 = 0 and th4 + th6 = psi.
+    """
     ps = p0 + s_star * (pe - p0)
     sols = arm.ik(pin.SE3(np.eye(3), ps))
     qa = min(sols, key=lambda s: float(np.linalg.norm(spatial.wrap(s[:3] - q_branch[:3]))))
@@ -245,7 +246,8 @@ def reconstruct_paper_nearmiss(k3_min: float = 1e-3, window_s: float = 0.5) -> d
     |z4 × z6| = |sin th5| over the 1 ms samples within ``window_s`` of 15.4 s equals ``k3_min``. Of
     the two sides (±δ) the first whose tracked path stays within the joint limits without a jump is
     kept (θ4 swings by about +π; the other side would run θ4 into its limit). k3 keeps its sign: th5
-    stays on one continuous branch."""
+    stays on one continuous branch.
+    """
     if not (math.isfinite(k3_min) and 0.0 < k3_min < 0.05):
         raise ValueError(f"k3_min must be in (0, 0.05), got {k3_min!r}")
     base = get("paper")

@@ -27,8 +27,9 @@ _UR_PROVENANCE = ("reconstructed: not in the paper (it has no UR arm); singav's 
 
 def _ur_factor_root(arm: Arm, q: Array, joint: int, factor: int, target: float,
                     lo: float, hi: float) -> Array:
-    """q with joint ``joint`` moved within [lo, hi] (rad) by bisection until factor ``factor``
-    of :meth:`Arm.factors` equals ``target`` (the bracket must change the sign of k - target)."""
+    """Q with joint ``joint`` moved within [lo, hi] (rad) by bisection until factor ``factor``
+    of :meth:`Arm.factors` equals ``target`` (the bracket must change the sign of k - target).
+    """
     def f(x: float) -> float:
         qq = q.copy()
         qq[joint] = x
@@ -53,7 +54,8 @@ def _line_through(arm: Arm, q_star: Array, qd_star: Array, s_star: float,
                   scale: float) -> tuple[Array, Array]:
     """(x0, xe): the pose line through pose(q*) at s* whose direction is the pose rate of the
     joint rate ``qd_star`` at q* (times ``scale``, per unit s): x' = (E⁻¹ w, v), [v; w] =
-    J(q*) q̇*."""
+    J(q*) q̇*.
+    """
     xs = pose_coordinates(arm.fk(q_star))
     tw = arm.jacobian(q_star) @ qd_star
     d = np.r_[np.linalg.solve(spatial.euler_rate_matrix(xs[:3]), tw[3:]), tw[:3]] * scale
@@ -97,7 +99,8 @@ def reconstruct_ur5_shoulder() -> dict[str, Any]:
 def _track_from(arm: Arm, line: StraightLine, q_star: Array, s_star: float,
                 n: int = 1000) -> Array:
     """The configuration at s = 0 of the branch that passes q* at s*: the line from pose(s*)
-    back to x0 tracked in ``n`` steps by :func:`track_ik` (Newton IK from q*)."""
+    back to x0 tracked in ``n`` steps by :func:`track_ik` (Newton IK from q*).
+    """
     back = StraightLine(line.x_at_s(s_star), line.x0, 1.0, 0.1)
     return track_ik(arm, back.sample(1.0 / n), q_star)[-1]
 
