@@ -22,6 +22,7 @@ MODULES = [
     "singav.separation",
     "singav.params",
     "singav.reciprocals",
+    "singav.spatial",
     "singav.solver",
     "singav.exceptions",
     "singav.arms",
