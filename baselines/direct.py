@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist
+from singav.baselines._compiled import check_backend, kernel_for
 
 from singav import _validate
 from singav.exceptions import SingularConfiguration
@@ -49,7 +50,7 @@ class DirectInverse(PinocchioSolver):
     """Direct inverse ``q̇ = J⁻¹ ẋ`` of the Pinocchio Jacobian (no damping).
 
     Reference: the undamped resolved-rate scheme (Whitney 1969), the "direct inversion"
-    baseline of Cui et al. (2017). Solved with ``np.linalg.solve``.
+    baseline of Cui et al. (2017).
 
     At a singularity it does not return garbage: it raises
     :class:`singav.SingularConfiguration` when ``σ_6 < rcond · σ_1``, i.e. when the condition
@@ -59,21 +60,32 @@ class DirectInverse(PinocchioSolver):
     the rates are returned, large as they are, because showing them is the point of this
     baseline.
 
+    The reference backend solves with ``np.linalg.solve``; the compiled kernel (the default)
+    with the SVD it tests σ_6 with,
+    ``q̇ = V Σ⁻¹ Uᵀ ẋ``; it and ``np.linalg.solve`` differ by rounding, up to about
+    κ(J) ε_mach relative.
+
     Args:
         arm: the arm.
         rcond: relative singularity threshold (dimensionless, in (0, 1)); default 1e-12.
+        backend: ``"compiled"`` (default): the compiled kernel of
+            :mod:`singav.baselines._compiled`; ``"reference"``: :func:`direct_rates`
+            (``np.linalg.solve``), the numpy code the compiled kernel is checked against.
     """
 
     name = "direct"
-    PARAMS = ("rcond",)
+    PARAMS = ("rcond", "backend")
     nominal_call_us = 23.0
 
-    def __init__(self, arm: Arm, *, rcond: float = RCOND) -> None:
+    def __init__(self, arm: Arm, *, rcond: float = RCOND, backend: str = "compiled") -> None:
         super().__init__(arm)
         rcond = check_positive(rcond, "rcond")
         if rcond >= 1.0:
             raise ValueError(f"rcond must be in (0, 1), got {rcond!r}")
         self.rcond = rcond
+        self.backend = check_backend(backend)
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
-        return direct_rates(J, twist, self.rcond)
+        if self.backend == "reference":
+            return direct_rates(J, twist, self.rcond)
+        return kernel_for(self, "direct", (self.rcond,), self.name).solve(J, twist)

@@ -17,6 +17,7 @@ from singav.baselines._base import (
     damping_schedule,
     svd,
 )
+from singav.baselines._compiled import check_backend, kernel_for
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -70,28 +71,35 @@ class DLS(PinocchioSolver):
         arm: the arm.
         lambda_max: maximum damping λ_max (units of J, ≥ 0); default 0.05.
         epsilon: singular-region width ε on σ_6 (units of J, > 0 or ``inf``); default 0.05.
+        backend: ``"compiled"`` (default): the compiled kernel of
+            :mod:`singav.baselines._compiled`; ``"reference"``: :func:`dls_rates`, the numpy code
+            the compiled kernel is checked against.
     """
 
     name = "dls"
-    PARAMS = ("lambda_max", "epsilon")
+    PARAMS = ("lambda_max", "epsilon", "backend")
     nominal_call_us = 33.0
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX,
-                 epsilon: float = EPSILON) -> None:
+                 epsilon: float = EPSILON, backend: str = "compiled") -> None:
         super().__init__(arm)
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
         self.epsilon = check_positive(epsilon, "epsilon", allow_inf=True)
+        self.backend = check_backend(backend)
         if self.epsilon == np.inf:
             self.name = "dls-const"
 
     @classmethod
-    def constant_lambda(cls, arm: Arm, lambda_: float = LAMBDA_MAX) -> DLS:
+    def constant_lambda(cls, arm: Arm, lambda_: float = LAMBDA_MAX,
+                        backend: str = "compiled") -> DLS:
         """Constant-damping DLS ``q̇ = (JᵀJ + λ² I)⁻¹ Jᵀ ẋ`` (``epsilon = inf``), λ in units of J."""
-        return cls(arm, lambda_max=lambda_, epsilon=np.inf)
+        return cls(arm, lambda_max=lambda_, epsilon=np.inf, backend=backend)
 
     def damping(self, sigma_min: float) -> float:
         """Squared damping λ² (units of J²) for the smallest singular value ``sigma_min``."""
         return float(damping_schedule(sigma_min, self.epsilon, self.lambda_max))
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
-        return dls_rates(J, twist, self.lambda_max, self.epsilon)
+        if self.backend == "reference":
+            return dls_rates(J, twist, self.lambda_max, self.epsilon)
+        return kernel_for(self, "dls", (self.lambda_max, self.epsilon), self.name).solve(J, twist)

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 from singav.baselines._base import Array, PinocchioSolver, check_nonnegative, check_twist, svd
+from singav.baselines._compiled import check_backend, kernel_for
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -87,15 +88,20 @@ class JParse(PinocchioSolver):
         singular_direction_gain: gain k_p on the position rows (≥ 0); default 1.0.
         singular_direction_gain_angular: gain k_w on the orientation rows (≥ 0); default: the
             same as ``singular_direction_gain``.
+        backend: ``"compiled"`` (default): the compiled kernel of
+            :mod:`singav.baselines._compiled`; ``"reference"``: :func:`jparse_matrix` times the
+            twist, the numpy code the compiled kernel is checked against (:meth:`matrix` is
+            always the numpy one).
     """
 
     name = "jparse"
-    PARAMS = ("gamma", "gain_position", "gain_angular")
+    PARAMS = ("gamma", "gain_position", "gain_angular", "backend")
     nominal_call_us = 40.0
 
     def __init__(self, arm: Arm, *, gamma: float = GAMMA,
                  singular_direction_gain: float = SINGULAR_DIRECTION_GAIN,
-                 singular_direction_gain_angular: float | None = None) -> None:
+                 singular_direction_gain_angular: float | None = None,
+                 backend: str = "compiled") -> None:
         super().__init__(arm)
         try:
             g = float(gamma)
@@ -108,10 +114,14 @@ class JParse(PinocchioSolver):
         self.gain_angular = (self.gain_position if singular_direction_gain_angular is None else
                              check_nonnegative(singular_direction_gain_angular,
                                                "singular_direction_gain_angular"))
+        self.backend = check_backend(backend)
 
     def matrix(self, J: ArrayLike) -> Array:
         """The J-PARSE inverse (6x6) of the given Jacobian with this solver's parameters."""
         return jparse_matrix(J, self.gamma, self.gain_position, self.gain_angular)
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
-        return self.matrix(J) @ twist
+        if self.backend == "reference":
+            return self.matrix(J) @ twist
+        params = (self.gamma, self.gain_position, self.gain_angular)
+        return kernel_for(self, "jparse", params, self.name).solve(J, twist)

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
+from singav.baselines._compiled import check_backend, kernel_for
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -92,16 +93,24 @@ class SDLS(PinocchioSolver):
         arm: the arm.
         gamma_max: maximum joint change per step (rad, > 0); default π/4 (Buss & Kim).
         dt: step length (s, > 0); default 1.0.
+        backend: ``"compiled"`` (default): the compiled kernel of
+            :mod:`singav.baselines._compiled`; ``"reference"``: :func:`sdls_step`, the numpy code
+            the compiled kernel is checked against.
     """
 
     name = "sdls"
-    PARAMS = ("gamma_max", "dt")
+    PARAMS = ("gamma_max", "dt", "backend")
     nominal_call_us = 80.0
 
-    def __init__(self, arm: Arm, *, gamma_max: float = GAMMA_MAX, dt: float = DT) -> None:
+    def __init__(self, arm: Arm, *, gamma_max: float = GAMMA_MAX, dt: float = DT,
+                 backend: str = "compiled") -> None:
         super().__init__(arm)
         self.gamma_max = check_positive(gamma_max, "gamma_max")
         self.dt = check_positive(dt, "dt")
+        self.backend = check_backend(backend)
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
-        return sdls_step(J, twist * self.dt, self.gamma_max) / self.dt
+        if self.backend == "reference":
+            return sdls_step(J, twist * self.dt, self.gamma_max) / self.dt
+        params = (self.gamma_max, self.dt, RANK_TOL)
+        return kernel_for(self, "sdls", params, self.name).solve(J, twist)

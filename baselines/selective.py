@@ -17,6 +17,7 @@ from singav.baselines._base import (
     damping_schedule,
     svd,
 )
+from singav.baselines._compiled import check_backend, kernel_for
 from singav.baselines.dls import EPSILON, LAMBDA_MAX
 
 if TYPE_CHECKING:
@@ -82,20 +83,27 @@ class SelectiveDamping(PinocchioSolver):
         lambda_max: maximum damping (units of J, ≥ 0); default 0.05.
         epsilon: damping threshold on each σ_i (units of J, > 0, finite); default 0.05.
         variant: ``"per_value"`` (default) or ``"smallest"``.
+        backend: ``"compiled"`` (default): the compiled kernel of
+            :mod:`singav.baselines._compiled`; ``"reference"``: :func:`selective_rates`, the
+            numpy code the compiled kernel is checked against.
     """
 
     name = "selective"
-    PARAMS = ("lambda_max", "epsilon", "variant")
+    PARAMS = ("lambda_max", "epsilon", "variant", "backend")
     nominal_call_us = 34.0
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, epsilon: float = EPSILON,
-                 variant: str = "per_value") -> None:
+                 variant: str = "per_value", backend: str = "compiled") -> None:
         super().__init__(arm)
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
         self.epsilon = check_positive(epsilon, "epsilon")
         if variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
         self.variant = variant
+        self.backend = check_backend(backend)
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
-        return selective_rates(J, twist, self.lambda_max, self.epsilon, self.variant)
+        if self.backend == "reference":
+            return selective_rates(J, twist, self.lambda_max, self.epsilon, self.variant)
+        params = (self.lambda_max, self.epsilon, VARIANTS.index(self.variant))
+        return kernel_for(self, "selective", params, self.name).solve(J, twist)

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
+from singav.baselines._compiled import check_backend, kernel_for
 
 from singav import _validate
 
@@ -86,21 +88,30 @@ class ServoScaling(PinocchioSolver):
 
     Units: κ and all thresholds are dimensionless condition numbers of the SI Jacobian.
 
+    Backends: ``"compiled"`` (default) takes ``J⁺ ẋ`` and κ from the compiled kernel of
+    :mod:`singav.baselines._compiled` (one SVD); the direction probe, needed only for
+    κ_low < κ < κ_hard, stays the numpy code (it needs the Jacobian at another
+    configuration). ``"reference"`` is the numpy code throughout (:func:`servo_rates`,
+    :func:`pinv_rates`), the one the compiled kernel is checked against. The compiled rates
+    are used only where they are applied (scale > 0, so κ < κ_hard): there the two agree to
+    rounding.
+
     Args:
         arm: the arm.
         kappa_low: condition number where the slowdown starts (≥ 1); default 17.
         kappa_hard: condition number of the hard stop (> kappa_low); default 30.
         leaving_multiplier: stretch of the slowdown band when leaving (≥ 1); default 2.
         step_scale: length of the direction probe step (m or rad, > 0); default 0.01.
+        backend: ``"compiled"`` (default) or ``"reference"`` (see Backends above).
     """
 
     name = "servo"
-    PARAMS = ("kappa_low", "kappa_hard", "leaving_multiplier", "step_scale")
+    PARAMS = ("kappa_low", "kappa_hard", "leaving_multiplier", "step_scale", "backend")
     nominal_call_us = 28.0
 
     def __init__(self, arm: Arm, *, kappa_low: float = KAPPA_LOW,
                  kappa_hard: float = KAPPA_HARD, leaving_multiplier: float = LEAVING_MULTIPLIER,
-                 step_scale: float = STEP_SCALE) -> None:
+                 step_scale: float = STEP_SCALE, backend: str = "compiled") -> None:
         super().__init__(arm)
         self.kappa_low = check_positive(kappa_low, "kappa_low")
         self.kappa_hard = check_positive(kappa_hard, "kappa_hard")
@@ -113,6 +124,7 @@ class ServoScaling(PinocchioSolver):
             raise ValueError("leaving_multiplier must be ≥ 1 (else the scale turns negative "
                              f"before kappa_hard), got {leaving_multiplier!r}")
         self.step_scale = check_positive(step_scale, "step_scale")
+        self.backend = check_backend(backend)
 
     def moving_towards(self, q: ArrayLike, twist: ArrayLike, J: ArrayLike | None = None) -> bool:
         """Whether ``twist`` (m/s, rad/s) at ``q`` (rad) moves towards the nearest singularity.
@@ -147,10 +159,29 @@ class ServoScaling(PinocchioSolver):
 
     def solve_jacobian(self, J: ArrayLike, twist: ArrayLike, towards: bool = True) -> Array:
         """Joint rates (rad/s) for the twist with the given Jacobian and direction flag."""
-        return servo_rates(J, twist, towards, self.kappa_low, self.kappa_hard,
-                           self.leaving_multiplier)
+        if self.backend == "reference":
+            return servo_rates(J, twist, towards, self.kappa_low, self.kappa_hard,
+                               self.leaving_multiplier)
+        J, twist = _validate.matrix(J, (6, 6), "J"), check_twist(twist)
+        return self._compiled_rates(J, twist, lambda: towards)
+
+    def _compiled_rates(self, J: Array, twist: Array, towards: Callable[[], bool]) -> Array:
+        """``scale · J⁺ ẋ`` with J⁺ ẋ and κ from the compiled kernel; ``towards()`` is asked
+        only for κ_low < κ < κ_hard."""
+        kernel = kernel_for(self, "pinv", (), self.name)
+        status, qd = kernel.call(J, twist)
+        kappa = condition_number(kernel.sigma)
+        towards_ = True if kappa <= self.kappa_low or kappa >= self.kappa_hard else towards()
+        scale = servo_scale(kappa, towards_, self.kappa_low, self.kappa_hard,
+                            self.leaving_multiplier)
+        if scale == 0.0:
+            return np.zeros(6)
+        kernel.check(status, twist, qd)
+        return scale * qd
 
     def _solve(self, J: Array, twist: Array, q: Array) -> Array:
+        if self.backend == "compiled":
+            return self._compiled_rates(J, twist, lambda: self._towards(q, *svd(J), twist))
         U, s, Vt = svd(J)
         scale = self._scale(q, U, s, Vt, twist)
         if scale == 0.0:
