@@ -9,7 +9,7 @@ Jacobian ``J`` (rows ``[v; w]``, m/rad and rad/rad; n ≥ 6 joints).
   one-sided Jacobi rotations (M. R. Hestenes, "Inversion of matrices by biorthogonalization
   and related results", J. SIAM 6(1), 1958) on the rows of J, i.e. the columns of Jᵀ: rotate
   pairs of rows until every pair is orthogonal to working precision,
-  ``|b_pᵀb_q| ≤ ε_mach ‖b_p‖‖b_q‖``; then ``s_i = ‖b_i‖``, ``v_i = b_i/s_i``, and U is the
+  ``|b_pᵀb_q| ≤ n ε_mach ‖b_p‖‖b_q‖``; then ``s_i = ‖b_i‖``, ``v_i = b_i/s_i``, and U is the
   product of the rotations. Jacobi is accurate for small singular values (J. Demmel,
   K. Veselić, "Jacobi's method is more accurate than QR", SIAM J. Matrix Anal. Appl. 13(4),
   1992) and deterministic. J is first scaled by a power of two (exact) so that its largest
@@ -58,7 +58,11 @@ from singav.exceptions import SingularConfiguration, SolverFailure
 Array = NDArray[np.float64]
 
 OK, BAD_INPUT, SINGULAR, BAD_SHAPE, NO_CONVERGENCE, NONFINITE = 0, 1, 2, 3, 4, 5
-#: Machine epsilon of float64: the Jacobi rotations stop at |b_pᵀb_q| ≤ EPS ‖b_p‖‖b_q‖.
+#: Machine epsilon of float64. The Jacobi rotations stop at |b_pᵀb_q| ≤ n EPS ‖b_p‖‖b_q‖ for
+#: rows of n entries: n ε_mach bounds the rounding of the n-term product itself, so a smaller
+#: threshold is not always reachable (a rotation by an angle below the rounding of the rows
+#: changes nothing, and the sweeps would repeat it; seen at ε_mach on 1 of 1500 6x7
+#: Jacobians).
 EPS = float(np.finfo(np.float64).eps)
 #: Sweep cap of the Jacobi iteration (6x6 and 6x7 Jacobians of the shipped arms need 5-15).
 MAX_SWEEPS = 60
@@ -106,6 +110,7 @@ def _svd(J, U, s, V, B):
             B[i, k] = J[i, k] * scale
         for k in range(6):
             U[i, k] = 1.0 if i == k else 0.0
+    tol = n * EPS
     converged = False
     for _ in range(MAX_SWEEPS):
         rotated = False
@@ -117,7 +122,7 @@ def _svd(J, U, s, V, B):
                     a += x * x
                     b += y * y
                     g += x * y
-                if a < TINY or b < TINY or abs(g) <= EPS * math.sqrt(a) * math.sqrt(b):
+                if a < TINY or b < TINY or abs(g) <= tol * math.sqrt(a) * math.sqrt(b):
                     continue
                 rotated = True
                 # the rotation that makes rows p and q orthogonal: tan θ = t, the smaller root
