@@ -47,7 +47,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 from numba.core.dispatcher import Dispatcher
 from numpy.typing import ArrayLike, NDArray
 
@@ -422,8 +422,8 @@ def _pinv(J, tw, c, out, U, s, V, B, g, w):
 @njit(cache=True, inline="always", error_model="numpy")
 def _rows(formula, Js, TW, c, OUT, ST):
     """The loop of every kernel: per row the input test, ``_svd``, then ``formula``; ST[i]
-    each row's status, c[SIGMA:SIGMA + 6] the last row's singular values. Returns the first
-    failing status (or OK)."""
+    each row's status, c[SIGMA:SIGMA + 6] the singular values of the last SVD (NaN if none
+    ran). Returns the first failing status (or OK)."""
     N, n = Js.shape[0], Js.shape[2]
     if (Js.shape[1] != 6 or n < 6 or TW.shape[0] != N or TW.shape[1] != 6 or OUT.shape[0] != N
             or OUT.shape[1] != n or ST.shape[0] != N or c.shape[0] < C_SIZE):
@@ -486,9 +486,12 @@ def pinv_kernel(Js, TW, c, OUT, ST):
 
 _KERNELS = {"direct": direct_kernel, "dls": dls_kernel, "selective": selective_kernel,
             "sdls": sdls_kernel, "jparse": jparse_kernel, "pinv": pinv_kernel}
-_BATCH = "int64(float64[:, :, :], float64[:, :], float64[:], float64[:, :], int64[:])"
-#: The one signature each kernel is compiled for (arrays of any layout).
-_SIGNATURES = {svd_single: "int64(float64[:, :], float64[:, ::1], float64[::1], float64[:, ::1])",
+_IN2, _IN3 = (types.Array(types.float64, d, "A", readonly=True) for d in (2, 3))
+_BATCH = types.int64(_IN3, _IN2, types.float64[:], types.float64[:, :], types.int64[:])
+#: The one signature each kernel is compiled for: arrays of any layout, the inputs (J, twists)
+#: read-only, so that writeable and read-only inputs share it.
+_SIGNATURES = {svd_single: types.int64(_IN2, types.float64[:, ::1], types.float64[::1],
+                                       types.float64[:, ::1]),
                **{k: _BATCH for k in _KERNELS.values()}}
 
 

@@ -429,6 +429,12 @@ def test_bad_input_is_refused_by_name():
                           ((Js, TW[:, :5]), r"^TW\b"), ((J, tw), r"^Js\b")):
         with pytest.raises(ValueError, match=pattern):
             k.batch(*args)
+    frozen_J, frozen_tw = J.copy(), tw.copy()  # read-only input is read, not refused
+    frozen_J.setflags(write=False)
+    frozen_tw.setflags(write=False)
+    assert np.array_equal(k.rates(frozen_J, frozen_tw), k.rates(J, tw))
+    assert np.array_equal(k.batch(frozen_J[None], frozen_tw[None])[0], k.rates(J, tw))
+    assert np.array_equal(k.rates(np.asfortranarray(J), tw), k.rates(J, tw))
     for solver in (DLS(load("paper6r")), SDLS(load("paper6r")), DirectInverse(load("paper6r"))):
         with pytest.raises(ValueError, match=r"^J\b"):
             solver.solve_jacobian(bad_J, tw)
