@@ -64,7 +64,8 @@ OK, BAD_INPUT, SINGULAR, BAD_SHAPE, NO_CONVERGENCE, NONFINITE = 0, 1, 2, 3, 4, 5
 #: changes nothing, and the sweeps would repeat it; seen at ε_mach on 1 of 1500 6x7
 #: Jacobians).
 EPS = float(np.finfo(np.float64).eps)
-#: Sweep cap of the Jacobi iteration (6x6 and 6x7 Jacobians of the shipped arms need 5-15).
+#: Sweep cap of the Jacobi iteration (Jacobians of the shipped arms, 6x6 and 6x7: 4-15 sweeps,
+#: 6-7 on average).
 MAX_SWEEPS = 60
 #: Squared row norm, of J scaled to max |J_ij| in [0.5, 1), below which a row counts as zero
 #: (its σ_i < 1e-145 max |J_ij|, far below the rounding ε_mach σ_1 of every other σ).

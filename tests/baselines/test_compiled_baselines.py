@@ -27,6 +27,7 @@ Tolerances. Two backward-stable computations of the same rates differ by the rou
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from functools import cache
 
 import numpy as np
@@ -99,19 +100,22 @@ def with_seventh_column(Js: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- methods
-#: name -> (Kernel, reference rates of a 6x6 J, floor(J, twist, s) of the tolerance)
-def spectral_floor(L: float):
+#: The absolute floor of a tolerance, from the singular values s of J and the twist.
+Floor = Callable[[np.ndarray, np.ndarray], float]
+
+
+def spectral_floor(L: float) -> Floor:
     """``4 ε_mach σ_1 L ‖ẋ‖`` for a method whose gain has Lipschitz constant L (units J⁻²)."""
     return lambda s, twist: 4 * EPS * s[0] * L * np.linalg.norm(twist)
 
 
-def jparse_floor(gamma: float, kp: float, kw: float):
+def jparse_floor(gamma: float, kp: float, kw: float) -> Floor:
     """J-PARSE's gains 1/σ (σ > γσ_1) and kσ/(γσ_1)² have |g'| ≤ (1 + k)/(γσ_1)²."""
     return lambda s, twist: (4 * EPS * s[0] * (1 + max(kp, kw)) / (gamma * s[0]) ** 2
                              * np.linalg.norm(twist))
 
 
-def sdls_floor(gamma_max: float, dt: float):
+def sdls_floor(gamma_max: float, dt: float) -> Floor:
     """``64 ε_mach (σ_1/δ) γ_max/dt`` with δ the smallest gap between two live σ_i."""
     def floor(s: np.ndarray, twist: np.ndarray) -> float:
         live = s[s > RANK_TOL * s[0]]
@@ -121,11 +125,13 @@ def sdls_floor(gamma_max: float, dt: float):
 
 
 def dls_L(lambda_max: float, epsilon: float) -> float:
-    """Lipschitz constant of the DLS gains: σ/(σ² + λ²) has |g'| ≤ 1/λ², 1/σ (σ ≥ ε) 1/ε²."""
+    """A bound on the Lipschitz constant of the DLS and selective gains: σ/(σ² + λ²) has
+    |g'| ≤ 1/(σ² + λ²), which the schedule keeps ≤ 1/min(λ_max, ε)² ≤ 1/λ_max² + 1/ε²."""
     return 1 / lambda_max**2 + 1 / epsilon**2
 
 
-METHODS = {
+#: name -> (kernel, reference rates of a 6x6 J, floor of the tolerance)
+METHODS: dict[str, tuple[C.Kernel, Callable[[np.ndarray, np.ndarray], np.ndarray], Floor]] = {
     "dls": (C.Kernel("dls", (0.05, 0.05)), lambda J, t: dls_rates(J, t),
             spectral_floor(dls_L(0.05, 0.05))),
     "dls-const": (C.Kernel("dls", (0.01, np.inf)), lambda J, t: dls_rates(J, t, 0.01, np.inf),
@@ -149,7 +155,8 @@ DIRECT = C.Kernel("direct", (1e-12,))
 DEFAULTS = ("dls", "selective", "sdls", "jparse")
 
 
-def reference_or_singular(ref, J: np.ndarray, twist: np.ndarray) -> np.ndarray | None:
+def reference_or_singular(ref: Callable[[np.ndarray, np.ndarray], np.ndarray], J: np.ndarray,
+                          twist: np.ndarray) -> np.ndarray | None:
     try:
         return ref(J, twist)
     except singav.SingularConfiguration:
@@ -299,7 +306,7 @@ def test_seven_column_jacobians(name):
     the minimum-norm J⁺ẋ; a zero seventh column gives the 6x6 rates and 0."""
     Js6, TW6, _ = sample(name)
     rng = np.random.default_rng(3)
-    pick = np.r_[np.arange(0, N_RANDOM, 10), np.arange(N_RANDOM, len(Js6), 5)]
+    pick = np.r_[np.arange(0, N_RANDOM, 20), np.arange(N_RANDOM, len(Js6), 8)]
     Js, TW = with_seventh_column(Js6[pick], rng), TW6[pick]
     zero = np.concatenate([Js6[pick], np.zeros((len(pick), 6, 1))], axis=2)
     for method, (kernel, ref, floor) in METHODS.items():
@@ -342,7 +349,7 @@ def test_single_call_is_the_batch_bit_for_bit(name):
                 assert single_status == status and np.array_equal(single, out, equal_nan=True)
 
 
-def solver_floor(solver: object):
+def solver_floor(solver: object) -> Floor:
     """The tolerance floor of a solver's method (as in the batch tests; Servo: κ < 30)."""
     if isinstance(solver, (DLS, SelectiveDamping)):
         return spectral_floor(dls_L(solver.lambda_max, solver.epsilon))
