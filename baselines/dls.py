@@ -19,6 +19,7 @@ from singav.baselines._base import (
     damping_schedule,
     svd,
 )
+from singav.baselines._compiled import check_backend, kernel_for
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -77,19 +78,23 @@ class DLS(PinocchioSolver):
         lambda_max: maximum damping λ_max (units of J, ≥ 0); default 0.05.
         eps: singular-region width ε on σ_6 (units of J, > 0 or ``inf``); default 0.05.
         epsilon: the deprecated spelling of ``eps``.
+        backend: ``"compiled"`` (default): the compiled kernel of
+            :mod:`singav.baselines._compiled`; ``"reference"``: :func:`dls_rates`, the numpy code
+            the compiled kernel is checked against.
     """
 
     name = "dls"
-    PARAMS = ("lambda_max", "eps")
+    PARAMS = ("lambda_max", "eps", "backend")
     STORED_NAMES = {"eps": "epsilon"}
     nominal_call_us = 33.0
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, eps: float = EPS,
-                 epsilon: float | None = None) -> None:
+                 epsilon: float | None = None, backend: str = "compiled") -> None:
         super().__init__(arm)
         eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "DLS")
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
         self.eps = check_positive(eps, "eps", allow_inf=True)
+        self.backend = check_backend(backend)
         if self.eps == np.inf:
             self.name = "dls-const"
 
@@ -99,13 +104,16 @@ class DLS(PinocchioSolver):
         return renamed_attribute(type(self).__name__, "epsilon", {"epsilon": ("eps", self.eps)})
 
     @classmethod
-    def constant_lambda(cls, arm: Arm, lambda_: float = LAMBDA_MAX) -> DLS:
+    def constant_lambda(cls, arm: Arm, lambda_: float = LAMBDA_MAX,
+                        backend: str = "compiled") -> DLS:
         """Constant-damping DLS ``q̇ = (JᵀJ + λ² I)⁻¹ Jᵀ ẋ`` (``eps = inf``), λ in units of J."""
-        return cls(arm, lambda_max=lambda_, eps=np.inf)
+        return cls(arm, lambda_max=lambda_, eps=np.inf, backend=backend)
 
     def damping(self, sigma_min: float) -> float:
         """Squared damping λ² (units of J²) for the smallest singular value ``sigma_min``."""
         return float(damping_schedule(sigma_min, self.eps, self.lambda_max))
 
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
-        return dls_rates(J, twist, self.lambda_max, self.eps)
+        if self.backend == "reference":
+            return dls_rates(J, twist, self.lambda_max, self.eps)
+        return kernel_for(self, "dls", (self.lambda_max, self.eps), self.name).solve(J, twist)

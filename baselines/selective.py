@@ -19,6 +19,7 @@ from singav.baselines._base import (
     damping_schedule,
     svd,
 )
+from singav.baselines._compiled import check_backend, kernel_for
 from singav.baselines.dls import EPS, LAMBDA_MAX
 
 if TYPE_CHECKING:
@@ -85,15 +86,19 @@ class SelectiveDamping(PinocchioSolver):
         eps: damping threshold ε on each σ_i (units of J, > 0, finite); default 0.05.
         variant: ``"per_value"`` (default) or ``"smallest"``.
         epsilon: the deprecated spelling of ``eps``.
+        backend: ``"compiled"`` (default): the compiled kernel of
+            :mod:`singav.baselines._compiled`; ``"reference"``: :func:`selective_rates`, the
+            numpy code the compiled kernel is checked against.
     """
 
     name = "selective"
-    PARAMS = ("lambda_max", "eps", "variant")
+    PARAMS = ("lambda_max", "eps", "variant", "backend")
     STORED_NAMES = {"eps": "epsilon"}
     nominal_call_us = 34.0
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, eps: float = EPS,
-                 variant: str = "per_value", epsilon: float | None = None) -> None:
+                 variant: str = "per_value", epsilon: float | None = None,
+                 backend: str = "compiled") -> None:
         super().__init__(arm)
         eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "SelectiveDamping")
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
@@ -101,6 +106,7 @@ class SelectiveDamping(PinocchioSolver):
         if variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
         self.variant = variant
+        self.backend = check_backend(backend)
 
     @property
     def epsilon(self) -> float:
@@ -108,4 +114,7 @@ class SelectiveDamping(PinocchioSolver):
         return renamed_attribute(type(self).__name__, "epsilon", {"epsilon": ("eps", self.eps)})
 
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
-        return selective_rates(J, twist, self.lambda_max, self.eps, self.variant)
+        if self.backend == "reference":
+            return selective_rates(J, twist, self.lambda_max, self.eps, self.variant)
+        params = (self.lambda_max, self.eps, VARIANTS.index(self.variant))
+        return kernel_for(self, "selective", params, self.name).solve(J, twist)
