@@ -21,13 +21,14 @@ ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = {"singav": "singav", "baselines": "singav.baselines", "viz": "singav.viz"}
 #: layer → the layers it may import from
 ALLOWED = {
-    "core": {"core"},
-    "baselines": {"core", "baselines"},
-    "viz": {"core", "viz"},
-    "experiments": {"core", "baselines", "experiments", "facade"},
-    "bench": {"core", "baselines", "experiments", "bench", "facade"},
-    "cli": {"core", "baselines", "experiments", "bench", "cli", "viz", "facade"},
-    "facade": {"core", "baselines"},
+    "utils": {"utils"},
+    "core": {"utils", "core"},
+    "baselines": {"utils", "core", "baselines"},
+    "viz": {"utils", "core", "viz"},
+    "experiments": {"utils", "core", "baselines", "experiments", "facade"},
+    "bench": {"utils", "core", "baselines", "experiments", "bench", "facade"},
+    "cli": {"utils", "core", "baselines", "experiments", "bench", "cli", "viz", "facade"},
+    "facade": {"utils", "core", "baselines"},
 }
 
 
@@ -35,7 +36,7 @@ def layer(module: str) -> str:
     """The layer of an installed module name."""
     if module == "singav":
         return "facade"
-    for sub in ("baselines", "viz", "experiments", "bench", "cli"):
+    for sub in ("utils", "baselines", "viz", "experiments", "bench", "cli"):
         if module == f"singav.{sub}" or module.startswith(f"singav.{sub}."):
             return sub
     return "core"
@@ -193,4 +194,12 @@ def test_viz_may_not_import_the_harness(tmp_path):
     root = _tree(tmp_path, {"singav/__init__.py": "", "singav/experiments/__init__.py": "",
                             "viz/__init__.py": "from singav.experiments import x\n"})
     assert any("viz module singav.viz imports experiments" in v
+               for v in violations(root, FOLDERS))
+
+
+def test_utils_import_nothing_of_singav_above_them(tmp_path):
+    root = _tree(tmp_path, {"singav/__init__.py": "", "singav/params.py": "",
+                            "singav/utils/__init__.py": "",
+                            "singav/utils/outdir.py": "from singav import params\n"})
+    assert any("utils module singav.utils.outdir imports core module singav.params" in v
                for v in violations(root, FOLDERS))

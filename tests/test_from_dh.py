@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import math
+import os
+import stat
 
 import numpy as np
 import pytest
 
 import singav
 from singav.arms.puma import PumaCoordinateFree, PumaDH
+from singav.utils.private_files import private_folder_ok
 
 TABLES = [
     {"a1": 0.1, "a2": 0.5, "a3": 0.05, "d3": 0.1, "d4": 0.45, "d6": 0.08},
@@ -58,7 +61,7 @@ def test_the_written_urdf_loads_as_the_same_arm(custom):
 
 def test_default_urdf_location_and_limits():
     arm = singav.from_dh(TABLES[0], q_min=[-1] * 6, q_max=[2] * 6)
-    assert arm.urdf_path.is_file() and arm.urdf_path.parent.name == "singav-from-dh"
+    assert arm.urdf_path.is_file() and private_folder_ok(arm.urdf_path.parent)
     assert np.all(np.isinf(arm.qd_max))  # no velocity limits given
     np.testing.assert_array_equal(arm.q_min, -np.ones(6))
     with pytest.raises(ValueError, match=r"joint 1 has no velocity limit.*qd_max="):
@@ -94,3 +97,49 @@ def test_refuses_bad_tables(dh, match):
 def test_refuses_bad_limits_and_options(kwargs, match):
     with pytest.raises(ValueError, match=match):
         singav.from_dh(TABLES[0], **kwargs)
+
+
+# ------------------------------------------------------------------ the generated URDF's folder
+def test_default_urdf_is_written_into_a_private_cache_folder(tmp_path, monkeypatch):
+    monkeypatch.setenv("SINGAV_CACHE_DIR", str(tmp_path / "cache"))
+    arm = singav.from_dh(TABLES[0])
+    assert arm.urdf_path.parent == tmp_path / "cache" / "from-dh"
+    for folder in (tmp_path / "cache", tmp_path / "cache" / "from-dh"):
+        assert stat.S_IMODE(os.lstat(folder).st_mode) & 0o077 == 0  # nobody else's
+
+
+def test_a_symlink_planted_at_the_urdf_name_is_replaced_never_written_through(tmp_path,
+                                                                              monkeypatch):
+    monkeypatch.setenv("SINGAV_CACHE_DIR", str(tmp_path / "cache"))
+    arm = singav.from_dh(TABLES[0])
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious")
+    arm.urdf_path.unlink()
+    arm.urdf_path.symlink_to(victim)  # what another user could plant in a shared folder
+    again = singav.from_dh(TABLES[0])
+    assert victim.read_text() == "precious"
+    assert again.urdf_path == arm.urdf_path and not again.urdf_path.is_symlink()
+    assert again.urdf_path.read_text().startswith("<?xml")
+
+
+def test_a_cache_folder_others_can_write_is_not_used(tmp_path, monkeypatch):
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    shared.chmod(0o777)  # like the old shared $TMPDIR/singav-from-dh
+    monkeypatch.setenv("SINGAV_CACHE_DIR", str(shared))
+    arm = singav.from_dh(TABLES[0])
+    assert shared not in arm.urdf_path.parents and not any(shared.iterdir())
+    assert private_folder_ok(arm.urdf_path.parent) and arm.urdf_path.is_file()
+
+
+def test_a_cache_folder_owned_by_another_user_is_not_used(tmp_path, monkeypatch):
+    other = tmp_path / "other"
+    other.mkdir(mode=0o700)
+    monkeypatch.setenv("SINGAV_CACHE_DIR", str(other))
+    if os.geteuid() == 0:
+        os.chown(other, 65534, 65534)  # nobody
+        arm = singav.from_dh(TABLES[0])
+        assert other not in arm.urdf_path.parents and private_folder_ok(arm.urdf_path.parent)
+    else:  # the same check, seen from a user who does not own it
+        monkeypatch.setattr(os, "geteuid", lambda: os.lstat(other).st_uid + 1)
+        assert not private_folder_ok(other)

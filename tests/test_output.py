@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -14,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from singav.cli._output import MANIFEST, Output, read_manifest
 from singav.experiments import scenarios
+from singav.utils.outdir import MANIFEST, Output, read_manifest
 
 ROOT = Path(__file__).resolve().parents[1]
 SOLVERS = ["--solvers", "sep-edr", "dls", "--workers", "1"]
@@ -236,3 +237,168 @@ def test_file_output_refuses_a_foreign_file_and_records_its_own(tmp_path):
         o.path.write_text("v2")
     assert own.read_text() == "v2" and read_manifest(tmp_path) == ["mine.html"]
     assert _leftovers(tmp_path) == []
+
+
+# ------------------------------------------------------------------ only what it wrote
+def _write(o: Output, files: dict[str, str]) -> None:
+    for rel, text in files.items():
+        p = o.path / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text)
+
+
+def _tree(folder: Path) -> dict[str, str]:
+    return {str(p.relative_to(folder)): p.read_text() for p in sorted(folder.rglob("*"))
+            if p.is_file() and p.name != MANIFEST}
+
+
+def test_force_moves_a_user_file_or_folder_with_an_output_name_aside_never_deletes(tmp_path):
+    out = tmp_path / "o"
+    (out / "paper-nearmiss").mkdir(parents=True)
+    (out / "summary.json").write_text("my summary")
+    (out / "paper-nearmiss" / "notes.txt").write_text("my notes")
+    said: list[str] = []
+    with Output(out, force=True, notify=said.append) as o:
+        _write(o, {"summary.json": "{}", "paper-nearmiss/fig.png": "png"})
+    tree = _tree(out)
+    assert tree["summary.json"] == "{}" and tree["paper-nearmiss/fig.png"] == "png"
+    kept = {k: v for k, v in tree.items() if ".bak-" in k}
+    assert sorted(kept.values()) == ["my notes", "my summary"]  # both kept, under new names
+    assert len(said) == 2 and all("moved aside" in line for line in said)
+    assert set(read_manifest(out)) == {"summary.json", "paper-nearmiss/fig.png"}
+
+
+def test_a_user_file_inside_a_singav_subfolder_is_foreign(tmp_path):
+    out = tmp_path / "o"
+    with Output(out) as o:
+        _write(o, {"summary.json": "1", "paper-nearmiss/fig.png": "1"})
+    (out / "paper-nearmiss" / "my_analysis.txt").write_text("notes")
+    with pytest.raises(ValueError, match=r"singav did not write \(paper-nearmiss/my_analysis"):
+        Output(out).__enter__()
+    with Output(out, force=True) as o:
+        _write(o, {"summary.json": "2", "paper-nearmiss/fig.png": "2"})
+    assert _tree(out) == {"summary.json": "2", "paper-nearmiss/fig.png": "2",
+                          "paper-nearmiss/my_analysis.txt": "notes"}
+    with Output(out, force=True) as o:  # the subfolder is no longer produced: the user's file
+        _write(o, {"summary.json": "3"})  # keeps it alive, singav's own file goes
+    assert _tree(out) == {"summary.json": "3", "paper-nearmiss/my_analysis.txt": "notes"}
+    assert _leftovers(tmp_path) == []
+
+
+def test_a_singav_file_the_user_edited_is_the_users(tmp_path):
+    out = tmp_path / "o"
+    with Output(out) as o:
+        _write(o, {"a.txt": "singav", "b.txt": "singav"})
+    (out / "a.txt").write_text("edited by the user")
+    with pytest.raises(ValueError, match=r"singav did not write \(a\.txt\)"):
+        Output(out).__enter__()
+    with Output(out, force=True, notify=lambda line: None) as o:
+        _write(o, {"a.txt": "new"})
+    tree = _tree(out)
+    assert tree.pop("a.txt") == "new"
+    assert list(tree.values()) == ["edited by the user"]  # b.txt (own) gone, the edit kept
+
+
+@pytest.mark.parametrize("entry", ["../outside.txt", "/etc/hostname", "sub/../../outside.txt",
+                                   "./a.txt", ""])
+def test_a_manifest_listing_paths_outside_out_is_refused_even_with_force(tmp_path, entry):
+    outside = tmp_path / "outside.txt"
+    outside.write_text("precious")
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "a.txt").write_text("x")
+    (out / MANIFEST).write_text(json.dumps({"format": 2, "folders": [], "files": {
+        entry: {"size": 8, "sha256": hashlib.sha256(b"precious").hexdigest()},
+        "a.txt": {"size": 1, "sha256": hashlib.sha256(b"x").hexdigest()}}}))
+    for force in (False, True):
+        with pytest.raises(ValueError, match=r"manifest .* lists .* not a plain path"):
+            Output(out, force=force).__enter__()
+    assert outside.read_text() == "precious" and (out / "a.txt").read_text() == "x"
+    assert _leftovers(tmp_path) == []
+
+
+def test_a_format_1_manifest_listing_paths_outside_out_is_refused(tmp_path):
+    (tmp_path / "x").mkdir()
+    (tmp_path / "x" / "keep.txt").write_text("precious")
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / MANIFEST).write_text(json.dumps({"files": ["../x"]}))
+    with pytest.raises(ValueError, match=r"lists '\.\./x'"):
+        Output(out, force=True).__enter__()
+    assert (tmp_path / "x" / "keep.txt").read_text() == "precious"
+
+
+def test_a_manifest_path_through_a_symlink_is_never_followed(tmp_path):
+    victim = tmp_path / "elsewhere"
+    victim.mkdir()
+    (victim / "fig.png").write_text("precious")
+    out = tmp_path / "o"
+    with Output(out) as o:
+        _write(o, {"sub/fig.png": "singav"})
+    shutil.rmtree(out / "sub")
+    (out / "sub").symlink_to(victim)  # the manifest still lists sub/ and sub/fig.png
+    with Output(out, force=True, notify=lambda line: None) as o:
+        _write(o, {"summary.json": "{}"})
+    assert (victim / "fig.png").read_text() == "precious"
+    assert (out / "sub").is_symlink()  # the user's link, kept
+
+
+def test_a_mount_point_out_is_filled_in_place(tmp_path, monkeypatch):
+    out = tmp_path / "vol"
+    with Output(out) as o:
+        _write(o, {"a.txt": "1"})
+    ino = os.stat(out).st_ino
+    real_ismount = os.path.ismount
+    monkeypatch.setattr(os.path, "ismount", lambda p: Path(p) == out or real_ismount(p))
+    with Output(out) as o:
+        assert o.path.parent == out  # the temporary folder lives inside it
+        _write(o, {"a.txt": "2", "b/c.txt": "3"})
+    assert os.stat(out).st_ino == ino  # never renamed (a mount point cannot be)
+    assert _tree(out) == {"a.txt": "2", "b/c.txt": "3"} and _leftovers(out) == []
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or sys.platform != "linux", reason="mounting needs root")
+def test_a_real_tmpfs_mount_point_as_out(tmp_path):
+    out = tmp_path / "vol"
+    out.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "tmpfs", str(out)]).returncode != 0:
+        pytest.skip("mount -t tmpfs is not permitted here")
+    try:
+        for k in range(2):
+            with Output(out) as o:
+                _write(o, {"a.txt": str(k)})
+        assert _tree(out) == {"a.txt": "1"} and os.path.ismount(out)
+    finally:
+        subprocess.run(["umount", str(out)], check=True)
+
+
+def test_out_dot_leaves_the_working_folder_in_place(tmp_path, monkeypatch):
+    out = tmp_path / "o"
+    with Output(out) as o:
+        _write(o, {"a.txt": "1"})
+    monkeypatch.chdir(out)
+    with Output(Path(".")) as o:
+        _write(o, {"a.txt": "2"})
+    assert Path.cwd() == out and Path("a.txt").read_text() == "2"  # not a removed folder
+
+
+def test_force_on_a_foreign_file_output_moves_it_aside(tmp_path):
+    page = tmp_path / "anim.html"
+    page.write_text("user page")
+    with Output(page, kind="file", force=True, notify=lambda line: None) as o:
+        o.path.write_text("singav page")
+    assert page.read_text() == "singav page"
+    assert [p.read_text() for p in tmp_path.glob("anim.html.bak-*")] == ["user page"]
+
+
+def test_cli_force_keeps_a_user_summary_and_says_where(tmp_path, scenario_file):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "summary.json").write_text("my own notes\n")
+    r = subprocess.run(_cli("compare", "--scenario", str(scenario_file), "--out", str(out),
+                            "--force", "--quiet", "--no-animation", *SOLVERS),
+                       capture_output=True, text=True, env=_env(), timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "your summary.json was moved aside to summary.json.bak-" in r.stderr
+    assert [p.read_text() for p in out.glob("summary.json.bak-*")] == ["my own notes\n"]
+    assert json.loads((out / "summary.json").read_text())["robot"] == "paper6r"

@@ -12,7 +12,6 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import tempfile
 from collections.abc import Mapping
 from numbers import Real
 from pathlib import Path
@@ -26,6 +25,7 @@ from singav.arms.arm import Arm
 from singav.arms.puma import PumaDH
 from singav.arms.urdf_gen import urdf_xml
 from singav.kinematics import DH
+from singav.utils.private_files import cache_dir, write_private
 
 _LENGTHS = ("a1", "a2", "a3", "d3", "d4", "d6")
 
@@ -86,7 +86,8 @@ def from_dh(dh: DH | Mapping[str, float], q_min: ArrayLike | None = None,
             the ``"default"`` damping then asks for them).
         name: robot name (the URDF's robot name too).
         urdf_out: where to write the generated URDF; default a file named by its content in
-            the system's temporary directory (``singav-from-dh/``), which viewers read.
+            the user's private cache folder (``~/.cache/singav/from-dh/``, mode 0700, checked
+            before each use: :mod:`singav.utils.private_files`), which viewers read.
 
     Returns:
         The arm; its family is :class:`~singav.arms.puma.PumaDH` and its Pinocchio model is
@@ -106,10 +107,8 @@ def from_dh(dh: DH | Mapping[str, float], q_min: ArrayLike | None = None,
     text = urdf_xml(name, table, tuple(lo), tuple(hi),
                     tuple(v if math.isfinite(v) else 0.0 for v in vel))
     if urdf_out is None:
-        folder = Path(tempfile.gettempdir()) / "singav-from-dh"
-        folder.mkdir(exist_ok=True)
         digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-        path = folder / f"{name}-{digest}.urdf"
+        path = write_private(cache_dir("from-dh"), f"{name}-{digest}.urdf", text.encode())
     else:
         if not isinstance(urdf_out, str | os.PathLike):
             raise ValueError(f"urdf_out must be a str or os.PathLike, got "
@@ -117,8 +116,8 @@ def from_dh(dh: DH | Mapping[str, float], q_min: ArrayLike | None = None,
         path = Path(urdf_out)
         if not path.parent.is_dir():
             raise ValueError(f"urdf_out: no directory {path.parent}")
-    if not path.is_file() or path.read_text() != text:
-        path.write_text(text)
+        if not path.is_file() or path.read_text() != text:
+            path.write_text(text)
     model = pin.buildModelFromXML(text)
     return Arm(name, model, "tool", path, family=PumaDH(table), q_min=lo, q_max=hi,
                qd_max=vel)

@@ -29,7 +29,8 @@ def add_force_argument(p: argparse.ArgumentParser) -> None:
     """``--force``: write into an output folder holding files singav did not write."""
     p.add_argument("--force", action="store_true",
                    help="write into an --out holding other files (they are kept; only "
-                   "singav's own files are replaced)")
+                   "singav's own unchanged files are replaced; a file of yours with the name "
+                   "of a new output is moved aside to NAME.bak-DATE and named)")
 
 
 def add_run_arguments(p: argparse.ArgumentParser, default_out: Path | None) -> None:
@@ -133,8 +134,8 @@ def print_report(s: dict[str, Any], out: Path, total: float) -> None:
 
 def run_scenario(scenario: Any, args: argparse.Namespace, out: Path, command: str) -> int:
     """Run ``scenario`` (a name or a Scenario), write its outputs into ``out`` atomically
-    (:class:`singav.cli._output.Output`) and print a compact summary and the files written."""
-    from singav.cli._output import Output, summary_line
+    (:class:`singav.utils.outdir.Output`) and print a compact summary and the files written."""
+    from singav.utils.outdir import Output, summary_line
 
     check_run_names(args)
     sc = resolve_scenario(scenario) if isinstance(scenario, str) else scenario

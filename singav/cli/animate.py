@@ -25,7 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the page; prints its path and size."""
-    from singav.cli._output import Output
+    from singav.utils.outdir import Output
 
     if args.out.suffix != ".html":
         raise ValueError(f"--out {args.out} must end in .html")

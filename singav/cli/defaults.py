@@ -21,8 +21,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the tables (and write the JSON)."""
-    from singav.cli._output import Output, summary_line
     from singav.experiments.defaults import report
+    from singav.utils.outdir import Output, summary_line
 
     if args.out is None:
         report(args.n, args.seed, None)

@@ -57,8 +57,8 @@ def combined_summary(out: Path, preset: str) -> dict:
 def run(args: argparse.Namespace) -> int:
     """Run ``paper`` into OUT and ``paper-nearmiss`` into OUT/paper-nearmiss, then write
     OUT/summary.json holding both; the whole folder appears at once when complete."""
-    from singav.cli._output import Output, summary_line
     from singav.experiments import runner
+    from singav.utils.outdir import Output, summary_line
 
     check_run_names(args)
     scs = [resolve_scenario(n) for n in SCENARIOS]

@@ -33,9 +33,9 @@ def run(args: argparse.Namespace) -> int:
     """Run the lines, write stats.json / stats.md and print the table."""
     from singav.arms.catalogue import robots
     from singav.baselines.registry import names as solver_names
-    from singav.cli._output import Output, summary_line
     from singav.experiments.statistics import markdown, random_line_stats, write
     from singav.params import presets
+    from singav.utils.outdir import Output, summary_line
 
     known("robot", args.robot, robots())
     known("solver(s)", args.solvers, solver_names())
