@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import threading
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import casadi as ca
@@ -207,6 +208,9 @@ class CasadiQP(PinocchioSolver):
         self._ubx = ca.DM(np.asarray(arm.qd_max, dtype=float))
         self._a = ca.DM.eye(6) if self.dt is not None else ca.DM(0, 6)
         self._fast = self._buffer(self._solver)
+        # the buffer, the CasADi function's memory and ``last`` are this solver's own: one
+        # call at a time (threads sharing the solver wait; each gets its own correct result)
+        self._mutex = threading.Lock()
 
     def _buffer(self, solver: ca.Function) -> tuple[Any, ...]:
         """Zero-copy call of ``solver`` (``Function.buffer``): numpy arrays bound once.
@@ -266,8 +270,13 @@ class CasadiQP(PinocchioSolver):
 
         Calls the conic through its buffer (:meth:`_buffer`), or with ``casadi.DM`` keyword
         arguments if :attr:`_solver` was replaced; then the checks of the class docstring.
-        Not thread-safe (one buffer per solver).
+        Thread-safe: calls from several threads on one solver are serialised by a lock (the
+        buffer and the plugin's memory are shared).
         """
+        with self._mutex:
+            return self._call_locked(H, g, lba, uba)
+
+    def _call_locked(self, H: Array, g: Array, lba: Array | None, uba: Array | None) -> Array:
         lo = -self.arm.qd_max if lba is None else np.maximum(-self.arm.qd_max, lba)
         hi = self.arm.qd_max if uba is None else np.minimum(self.arm.qd_max, uba)
         if np.any(lo > hi):
