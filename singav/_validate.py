@@ -20,6 +20,8 @@ Magnitude bounds (singav's own choice, not the paper's):
 from __future__ import annotations
 
 import math
+from decimal import Decimal
+from fractions import Fraction
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -53,8 +55,14 @@ def real_array(x: ArrayLike, name: str, shape: str) -> NDArray[np.float64]:
     if kind == "c":
         raise ValueError(f"{name} must be real, got complex values (dtype {raw.dtype})")
     if kind == "O":  # Python objects: convertible only if each is a real number
+        if any(isinstance(v, (complex, np.complexfloating, bool, np.bool_, str, bytes))
+               for v in raw.ravel().tolist()):
+            raise ValueError(f"{name} must be a real array of shape {shape}, got {raw!r}")
         try:
             return np.asarray(raw, dtype=np.float64)
+        except OverflowError:  # a Python int beyond float64
+            raise ValueError(f"{name} must be a real array of shape {shape} within float64 "
+                             "range; an integer is too large") from None
         except (TypeError, ValueError) as exc:
             raise ValueError(f"{name} must be a real array of shape {shape}: {exc}") from None
     if kind not in _REAL_KINDS:
@@ -157,17 +165,38 @@ def _bounded(a: NDArray[np.float64], bound: float, name: str, unit: str,
 
 
 def real_number(x: float, name: str) -> float:
-    """``x`` as a Python float; complex, boolean, string and non-numeric input is refused.
+    """``x`` as a Python float: the one numeric validator for scalars.
+
+    Accepts Python ints of any size, floats, ``fractions.Fraction``, ``decimal.Decimal`` and
+    numpy integer and floating scalars (and 0-d arrays of them); refuses complex, boolean,
+    string and other non-numeric input, and numbers beyond the float64 range (an int too large
+    for a float, a Decimal that would round to infinity).
 
     Raises:
-        ValueError: naming ``name`` unless ``x`` is a real (integer or floating) scalar.
+        ValueError: naming ``name`` unless ``x`` is a real scalar within float64's range.
     """
     if isinstance(x, (bool, np.bool_, complex, np.complexfloating, str, bytes)):
         raise ValueError(f"{name} must be a real number, got {x!r}")
+    if isinstance(x, np.ndarray) and (x.ndim != 0 or x.dtype.kind not in _REAL_KINDS):
+        raise ValueError(f"{name} must be a real number, got an array of shape {x.shape}")
     try:
-        return float(x)
+        v = float(x)
+    except OverflowError:
+        raise ValueError(f"{name} = {_short(x)} is beyond the float64 range") from None
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {x!r}") from None
+        raise ValueError(f"{name} must be a real number, got {_short(x)}") from None
+    if math.isinf(v) and isinstance(x, (int, np.integer, Fraction, Decimal)):
+        raise ValueError(f"{name} = {_short(x)} is beyond the float64 range")
+    return v
+
+
+def _short(x: object) -> str:
+    """``repr(x)``, cut to 60 characters (a huge integer has thousands of digits)."""
+    try:
+        r = repr(x)
+    except ValueError:  # Python refuses to print ints of more than 4300 digits
+        return f"<{type(x).__name__} with too many digits>"
+    return r if len(r) <= 60 else f"{r[:28]}...{r[-28:]} ({len(r)} characters)"
 
 
 def positive(x: float, name: str, *, allow_zero: bool = False) -> float:
