@@ -70,7 +70,7 @@ ORANGE = (0.95, 0.45, 0.1, 1.0)
 
 
 def urdf_text(joints: tuple = JOINTS, links: tuple = LINKS, flange: tuple = FLANGE,
-              name: str = NAME) -> str:
+              name: str = NAME, flange_rpy: tuple = (0.0, 0.0, 0.0)) -> str:
     """URDF text of an iiwa-like arm from the data table (defaults: the iiwa 14 R820).
 
     Args:
@@ -80,6 +80,7 @@ def urdf_text(joints: tuple = JOINTS, links: tuple = LINKS, flange: tuple = FLAN
             :data:`LINKS`.
         flange: the tool frame ``tool0`` in link 7's frame (m).
         name: the robot name.
+        flange_rpy: the tool frame's orientation in link 7's frame (rad).
 
     Returns:
         The URDF text (plain float literals, so the output is the same on every platform).
@@ -125,7 +126,7 @@ def urdf_text(joints: tuple = JOINTS, links: tuple = LINKS, flange: tuple = FLAN
         f'  <link name="{TOOL_FRAME}"/>',
         '  <joint name="iiwa_joint_tool0" type="fixed">',
         f'    <parent link="iiwa_link_{len(links) - 1}"/><child link="{TOOL_FRAME}"/>',
-        f'    <origin xyz="{_xyz(flange)}" rpy="0.0 0.0 0.0"/>',
+        f'    <origin xyz="{_xyz(flange)}" rpy="{_xyz(flange_rpy)}"/>',
         "  </joint>",
         "</robot>",
         "",

@@ -171,14 +171,22 @@ def reference_factor(D):
 
 
 @njit(cache=True, inline="always")
-def arm_angle_from(z4, D, s4):
-    """ψ (rad) from the frame-1 elbow axis z4, D = W - S and sin θ4 (eq. 3): with
-    ê = -σ4 (z4 × u), u·(r × ê) = σ4 z4·z0 and r·ê = σ4 (z4 × u)... reduces to
-    ψ = atan2(σ4 ρ z4_z, σ4 (z4_y D_x - z4_x D_y)). NaN where k_ref < :data:`PSI_TOL`."""
+def elbow_branch(c, s4):
+    """σ4 = sign(sin θ4) of eq. 3, with sin θ4 = 0 counted on the branch k_elbow = s4 sin θ4 ≥ 0
+    (the branch flag of :func:`branch_flags`, +1 at 0)."""
+    g = c[SIGNS + 3]
+    return g if g * s4 >= 0.0 else -g
+
+
+@njit(cache=True, inline="always")
+def arm_angle_from(z4, D, sig):
+    """ψ (rad) from the frame-1 elbow axis z4, D = W - S and the elbow branch σ4
+    (:func:`elbow_branch`; eq. 3): with ê = -σ4 (z4 × u), u·(r × ê) = σ4 z4·z0 and r·ê =
+    σ4 (z4_y u_x - z4_x u_y), so ψ = atan2(σ4 ρ z4_z, σ4 (z4_y D_x - z4_x D_y)). NaN where
+    k_ref < :data:`PSI_TOL`."""
     k, r2, _ = reference_factor(D)
     if not k >= PSI_TOL:
         return math.nan
-    sig = 1.0 if s4 >= 0.0 else -1.0
     return math.atan2(sig * math.sqrt(r2) * z4[2], sig * (z4[1] * D[0] - z4[0] * D[1]))
 
 
@@ -262,7 +270,7 @@ def arm_angle_c(q, c):
     """ψ(q) (rad, eq. 3); NaN where the reference factor |u × z0| < :data:`PSI_TOL`."""
     t = trig7(q, c)
     z3, z4, x4, z5, x5, z6, z7, D, e = frame1(t, c)
-    return arm_angle_from(z4, D, t[6])
+    return arm_angle_from(z4, D, elbow_branch(c, t[6]))
 
 
 @njit(cache=True)
@@ -302,15 +310,18 @@ def factors_into(q, c, out):
 
 @njit(cache=True, inline="always")
 def _zyz(R, sig):
-    """(a, b, g) with R = Rz(a) Ry(b) Rz(g), sign(sin b) = sig; at sin b = 0 a = 0."""
+    """(a, b, g) with R = Rz(a) Ry(b) Rz(g) and sign(sin b) = sig (eq. 7). a = atan2(σ R12,
+    σ R02) (a = 0 where |sin b| ≤ 1e-15, the Euler singularity: only a + g or a - g is
+    defined), b = atan2(σ sqrt(R02² + R12²), R22), then g from the rest, Ry(b)ᵀ Rz(a)ᵀ R =
+    Rz(g), so that the three reproduce R to rounding even where a is ill-conditioned."""
     h = math.sqrt(R[0][2] * R[0][2] + R[1][2] * R[1][2])
     b = math.atan2(sig * h, R[2][2])
-    if h == 0.0:
-        if R[2][2] > 0.0:  # Rz(a + g)
-            return 0.0, b, math.atan2(R[1][0], R[0][0])
-        return 0.0, b, math.atan2(R[0][1], R[1][1])  # Rz(a - g) Ry(π)
-    return (math.atan2(sig * R[1][2], sig * R[0][2]), b,
-            math.atan2(sig * R[2][1], -sig * R[2][0]))
+    a = math.atan2(sig * R[1][2], sig * R[0][2]) if h > 1e-15 else 0.0
+    sa, ca = math.sin(a), math.cos(a)
+    sb, cb = math.sin(b), math.cos(b)
+    a00 = ca * R[0][0] + sa * R[1][0]
+    a10 = -sa * R[0][0] + ca * R[1][0]
+    return a, b, math.atan2(a10, cb * a00 - sb * R[2][0])
 
 
 @njit(cache=True, inline="always")
@@ -396,8 +407,7 @@ def ik_into(R, p, psi, flags, c, q):
     eh = lin(cp, rh, sp, sh)
     nh = cross(u, eh)
     up = (dew * s4 / rho, 0.0, (dse + dew * c4) / rho)
-    sig = 1.0 if s4 >= 0.0 else -1.0
-    ep = (-sig * up[2], 0.0, sig * up[0])  # -σ4 (e_y × u')
+    ep = (-sg4 * up[2], 0.0, sg4 * up[0])  # -σ4 (e_y × u'), σ4 the flag's branch
     npv = cross(up, ep)
     R03 = _mm(_cols(u, eh, nh), _cols(up, ep, npv), False, True)  # F F'ᵀ
     th1, th2, th3 = _zyz(R03, sg2)
@@ -539,9 +549,12 @@ def ik(geom, R: ArrayLike, p: ArrayLike, psi: float,
 def configuration_with_factors(geom, q: ArrayLike, k_shoulder: float | None = None,
                                k_elbow: float | None = None,
                                k_wrist: float | None = None) -> Array:
-    """q with joints 2, 4, 6 moved so that the factors take the given values exactly where the
-    sine allows it (|k| ≤ 1): θ_j = asin(s_j k) on the branch of q's cos θ_j (θ_j = π - asin
-    when cos θ_j < 0), q_j = s_j (θ_j - o_j). None leaves a joint as it is.
+    """q with joints 2, 4, 6 moved so that the factors take the given values (|k| ≤ 1):
+    θ_j = asin(s_j k) on the branch of q's cos θ_j (θ_j = π - asin when cos θ_j < 0),
+    q_j = s_j (θ_j - o_j). On the branch through θ_j = 0 with o_j = 0: exact for |k| ≤ 1e-8
+    (asin and sin return their argument: k = 0 and k = 1e-300 are reached), within 1 ulp
+    otherwise; on the branch through π within 3.5e-16 (π is not a float). None leaves a joint
+    as it is.
 
     Raises:
         ValueError: a |k| > 1.

@@ -19,8 +19,9 @@ Extraction (docs/srs.md, eq. 4), at q = 0 with a_i the URDF's joint axes (positi
 z3 = (E - S)/d_se and z5 = (W - E)/d_ew fix s3 = sign(a3·z3), s5 = sign(a5·z5); the base frame
 R_b = [a2 × a1, a2, a1] (s1 = s2 = +1, o1 = 0); then o2, ..., o6 follow one joint at a time from
 R_0,i-1ᵀ (the next axis), each remaining free sign s4, s6, s7 chosen so that |o_i| ≤ π/2
-(o = 0 and s = (1, 1, 1, -1, 1, 1, 1) on the iiwa URDF); o7 = 0 and the tool frame (t, R_t) in
-the canonical link-7 frame.
+(o = 0 and s = (1, 1, 1, -1, 1, 1, 1) on the iiwa URDF); o7 = 0, offsets below
+:data:`OFFSET_ROUNDING` are set to 0, and the tool frame (t, R_t) is read in the canonical
+link-7 frame.
 """
 
 from __future__ import annotations
@@ -47,6 +48,10 @@ ANGLE_TOL = 1e-9
 DIST_TOL = 1e-9
 #: Random configurations at which the canonical model is compared with Pinocchio.
 N_VERIFY = 20
+#: Offsets |o_i| below this (rad) are taken as 0: they are the rounding of π/2 in a URDF's rpy
+#: (6e-17 rad on the iiwa), not zero poses, and would keep factor values below ~1e-16 (such as
+#: an exact sin θ2 = 0 at q2 = 0) from being reached through q.
+OFFSET_ROUNDING = 1e-15
 
 
 class SRSGeometry(NamedTuple):
@@ -321,6 +326,7 @@ def _extract(Z: Array, S: Array, E: Array, W: Array, R_tool: Array, p_tool: Arra
     s[6] = _sign(v[2])
     o[5] = math.atan2(s[6] * v[0], s[6] * v[2])
     R07 = R @ _ry(o[5])
+    o[np.abs(o) < OFFSET_ROUNDING] = 0.0
     Rt = _orthonormal(R07.T @ np.asarray(R_tool, dtype=float))
     t = R07.T @ (np.asarray(p_tool, dtype=float) - W)
     t[np.abs(t) < 1e-15] = 0.0  # an on-axis tool point: exactly, so that θ7 is not needed
