@@ -38,12 +38,14 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from singav import _validate
 from singav._trig import sincos
 
 Array = NDArray[np.float64]
 
-RB, SHOULDER, DSE, DEW, SIGNS, OFFS, TOOL_T, ON_AXIS, TOOL_R, INV_DD = 0, 9, 12, 13, 14, 21, 28, \
-    31, 32, 41
+# offsets into the constant array (module docstring)
+RB, SHOULDER, DSE, DEW, SIGNS, OFFS = 0, 9, 12, 13, 14, 21
+TOOL_T, ON_AXIS, TOOL_R, INV_DD = 28, 31, 32, 41
 #: Size of the geometry part of the constant array (module docstring).
 GEOM_SIZE = 42
 #: Below this reference factor |u × z0| (1) the arm angle is reported undefined (NaN; the
@@ -433,8 +435,6 @@ def _c(geom) -> Array:
 
 
 def _q(q: ArrayLike) -> Array:
-    from singav import _validate
-
     return np.ascontiguousarray(_validate.angles(q, "q", 7))
 
 
@@ -525,7 +525,6 @@ def ik(geom, R: ArrayLike, p: ArrayLike, psi: float,
         UnreachablePose: the wrist point out of reach. ValueError: bad input, or the wrist
             point on the reference axis (ψ undefined).
     """
-    from singav import _validate
     from singav.exceptions import UnreachablePose
 
     R = np.ascontiguousarray(_validate.matrix(R, (3, 3), "R"))

@@ -20,14 +20,15 @@ def measure(n_single: int = 20000, n_batch: int = 100_000, repeat: int = 7,
             seed: int = 0) -> dict[str, float]:
     """The timings of the module docstring, keys ``{srs,paper6r}_{call,kernel,row}_us``,
     ``{srs,paper6r}_batch_Mps`` and ``call_ratio`` (SRS over paper6r per solver call)."""
-    import singav
+    from singav.arms.catalogue import load
     from singav.arms.srs.iiwa_urdf import TOOL_FRAME, urdf_path
     from singav.arms.srs.pattern import srs_from_urdf
     from singav.arms.srs.separation import SRSSeparation
+    from singav.separation import SeparationSolver
 
     _, geom = srs_from_urdf(urdf_path(), TOOL_FRAME)
     srs = SRSSeparation(geom, "edr")
-    p6 = singav.SeparationSolver(singav.load("paper6r"), "edr")
+    p6 = SeparationSolver(load("paper6r"), "edr")  # singav.SeparationSolver, singav.load
     rng = np.random.default_rng(seed)
     q7, q6 = rng.uniform(-1.0, 1.0, 7), rng.uniform(-1.0, 1.0, 6)
     tw = rng.normal(size=6)
