@@ -42,6 +42,7 @@ range |θ4| ≤ θ4_max gives ρ_min = sqrt(d_se² + d_ew² + 2 d_se d_ew cos θ
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -49,10 +50,13 @@ from numpy.typing import ArrayLike, NDArray
 from singav import _validate
 from singav.arms.srs import kinematics as K
 
+if TYPE_CHECKING:
+    from singav.arms.srs.pattern import SRSGeometry
+
 Array = NDArray[np.float64]
 
 
-def error_directions(geom, q: ArrayLike) -> Array:
+def error_directions(geom: SRSGeometry, q: ArrayLike) -> Array:
     """The rows d_s, d_e, d_w, d_r (4, 7) of the module docstring at q, task [v; w; ψ̇] at the
     tool point in the URDF root.
 
@@ -78,7 +82,7 @@ def error_directions(geom, q: ArrayLike) -> Array:
     return out
 
 
-def rho_min_for(geom, theta4_max: float) -> float:
+def rho_min_for(geom: SRSGeometry, theta4_max: float) -> float:
     """The smallest |W - S| (m) over the configurations with |θ4| ≤ theta4_max (rad, ≤ π):
     sqrt(d_se² + d_ew² + 2 d_se d_ew cos θ4_max) (eq. 16: |W - S|² as a function of θ4)."""
     th = _validate.real_number(theta4_max, "theta4_max")
@@ -88,7 +92,7 @@ def rho_min_for(geom, theta4_max: float) -> float:
     return max(abs(a - b), math.sqrt(max(0.0, a * a + b * b + 2.0 * a * b * math.cos(th))))
 
 
-def rate_bound(geom, twist: ArrayLike, psi_dot: float, B: ArrayLike,
+def rate_bound(geom: SRSGeometry, twist: ArrayLike, psi_dot: float, B: ArrayLike,
                rho_min: float | None = None, rule_gain: float = 0.0) -> Array:
     """Per-joint bound (rad/s) on |q̇_i| of the separated inverse (module docstring, eq. 19).
 

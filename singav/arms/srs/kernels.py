@@ -28,8 +28,8 @@ rule), c[52] its region ε_ψ; c[53:62] the diagnostics of a single call [k_shou
 k_wrist, k_ref, λ_s, λ_e, λ_w, λ_ref, ψ̇ used] (the last nine).
 
 Statuses (as :mod:`singav._kernels`): 0 ok, 1 input not finite or beyond the accepted magnitude
-(|q_i| ≤ ANGLE_MAX, |twist_i|, |ψ̇| ≤ TWIST_MAX), 2 non-finite rates (the exact reciprocal at
-a factor |k| < SINGULAR_TOL), 3 (single call) an argument of the wrong shape. The single call
+(|q_i| ≤ ANGLE_MAX, |twist_i|, |ψ̇| ≤ TWIST_MAX), 2 non-finite rates (an undamped factor, exact
+or λ0 = 0, at |k| < SINGULAR_TOL), 3 (single call) an argument of the wrong shape. The single call
 and the batch run the same row formula (:func:`_core`) on the same sines and cosines, so they
 agree bit for bit.
 """
@@ -74,11 +74,14 @@ _NAN7 = (math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan)
 @njit(cache=True, inline="always", error_model="numpy")
 def _rho(kind, k, eps, lam0, diag, i, sign):
     """The reciprocal of a factor (eqs. 22-23 of :mod:`singav._formulas`); diag[i] = sign k
-    (the arm's own sign), diag[4 + i] = λ. inf for the exact reciprocal at |k| < SINGULAR_TOL."""
+    (the arm's own sign), diag[4 + i] = λ. inf (status 2) where the factor is undamped (the
+    exact reciprocal, or λ0 = 0) at |k| < SINGULAR_TOL: the rates would exceed 1e12 times the
+    command and carry no correct digit. (A damped factor with |k| < SINGULAR_TOL ≤ ε always
+    has λ > 0, so this changes nothing outside the regions.)"""
     lam = 0.0 if kind == EXACT else damping(k, eps, lam0)
     diag[i] = sign * k
     diag[4 + i] = lam
-    if kind == EXACT and abs(k) < SINGULAR_TOL:
+    if lam == 0.0 and abs(k) < SINGULAR_TOL:
         return math.inf
     return reciprocal(kind, k, lam)
 

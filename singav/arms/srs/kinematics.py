@@ -33,6 +33,7 @@ R_t (row-major), c[41] 1/(d_se d_ew) (1/m²). The separated inverse appends its 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
@@ -40,6 +41,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav._trig import sincos
+
+if TYPE_CHECKING:
+    from singav.arms.srs.pattern import SRSGeometry
 
 Array = NDArray[np.float64]
 
@@ -425,7 +429,7 @@ def ik_into(R, p, psi, flags, c, q):
 
 
 # ----------------------------------------------------------------------------- Python API
-def _c(geom) -> Array:
+def _c(geom: SRSGeometry | Array) -> Array:
     """The geometry array of an :class:`~singav.arms.srs.pattern.SRSGeometry` (or the array)."""
     c = getattr(geom, "constants", geom)
     if not (isinstance(c, np.ndarray) and c.dtype == np.float64 and c.ndim == 1
@@ -438,21 +442,21 @@ def _q(q: ArrayLike) -> Array:
     return np.ascontiguousarray(_validate.angles(q, "q", 7))
 
 
-def fk(geom, q: ArrayLike) -> tuple[Array, Array]:
+def fk(geom: SRSGeometry, q: ArrayLike) -> tuple[Array, Array]:
     """Tool frame (R (3, 3), p (3,) in m) in the URDF root at the seven angles q (rad)."""
     R, p = np.empty((3, 3)), np.empty(3)
     fk_into(_q(q), _c(geom), R, p)
     return R, p
 
 
-def points(geom, q: ArrayLike) -> Array:
+def points(geom: SRSGeometry, q: ArrayLike) -> Array:
     """Rows S, E, W and the tool point (4, 3) in the URDF root (m)."""
     P = np.empty((4, 3))
     points_into(_q(q), _c(geom), P)
     return P
 
 
-def jacobian(geom, q: ArrayLike) -> Array:
+def jacobian(geom: SRSGeometry, q: ArrayLike) -> Array:
     """Geometric Jacobian (6, 7) of the tool point, rows [v; w] (m/s, rad/s per rad/s), URDF
     root (Pinocchio's LOCAL_WORLD_ALIGNED)."""
     J = np.empty((6, 7))
@@ -460,20 +464,20 @@ def jacobian(geom, q: ArrayLike) -> Array:
     return J
 
 
-def factors(geom, q: ArrayLike) -> Array:
+def factors(geom: SRSGeometry, q: ArrayLike) -> Array:
     """[k_shoulder, k_elbow, k_wrist, k_ref] (1) at q (:func:`factors_from`)."""
     out = np.empty(4)
     factors_into(_q(q), _c(geom), out)
     return out
 
 
-def _undefined(geom, q: Array) -> ValueError:
+def _undefined(geom: SRSGeometry, q: Array) -> ValueError:
     k = factors(geom, q)[3]
     return ValueError(f"the arm angle is undefined at q = {q}: the wrist point lies on the "
                       f"reference axis (axis 1), |u × z0| = {k:.3g} < {PSI_TOL:g}")
 
 
-def arm_angle(geom, q: ArrayLike) -> float:
+def arm_angle(geom: SRSGeometry, q: ArrayLike) -> float:
     """The arm angle ψ (rad, in (-π, π]; docs/srs.md, eqs. 2-3).
 
     Raises:
@@ -487,7 +491,7 @@ def arm_angle(geom, q: ArrayLike) -> float:
     return float(psi)
 
 
-def arm_angle_jacobian(geom, q: ArrayLike) -> Array:
+def arm_angle_jacobian(geom: SRSGeometry, q: ArrayLike) -> Array:
     """Jψ (7,), dψ/dt = Jψ q̇ (rad/s per rad/s; :func:`arm_angle_jacobian_into`).
 
     Raises:
@@ -501,18 +505,18 @@ def arm_angle_jacobian(geom, q: ArrayLike) -> Array:
     return out
 
 
-def augmented_jacobian(geom, q: ArrayLike) -> Array:
+def augmented_jacobian(geom: SRSGeometry, q: ArrayLike) -> Array:
     """[J; Jψ] (7, 7): the tool twist and the arm-angle rate per joint rate."""
     return np.vstack([jacobian(geom, q), arm_angle_jacobian(geom, q)])
 
 
-def branch_flags(geom, q: ArrayLike) -> tuple[int, int, int]:
+def branch_flags(geom: SRSGeometry, q: ArrayLike) -> tuple[int, int, int]:
     """(shoulder, elbow, wrist) = signs of (k_shoulder, k_elbow, k_wrist) at q (+1 at 0)."""
     k = factors(geom, q)
     return tuple(-1 if x < 0.0 else 1 for x in k[:3])
 
 
-def ik(geom, R: ArrayLike, p: ArrayLike, psi: float,
+def ik(geom: SRSGeometry, R: ArrayLike, p: ArrayLike, psi: float,
        flags: tuple[int, int, int] = (1, 1, 1)) -> Array:
     """Closed-form IK: the seven angles (rad, in [-π, π)) with the tool at (R, p) (root frame),
     the arm angle ψ (rad) and the branch flags (signs of k_shoulder, k_elbow, k_wrist).
@@ -522,12 +526,15 @@ def ik(geom, R: ArrayLike, p: ArrayLike, psi: float,
     limits are not applied.
 
     Raises:
-        UnreachablePose: the wrist point out of reach. ValueError: bad input, or the wrist
-            point on the reference axis (ψ undefined).
+        UnreachablePose: the wrist point out of reach. ValueError: bad input (R not a
+            rotation, non-finite values, bad flags), or the wrist point on the reference axis
+            (ψ undefined).
     """
     from singav.exceptions import UnreachablePose
 
     R = np.ascontiguousarray(_validate.matrix(R, (3, 3), "R"))
+    if not (np.abs(R.T @ R - np.eye(3)).max() <= 1e-9 and np.linalg.det(R) > 0.0):
+        raise ValueError(f"R must be a rotation matrix (RᵀR = I within 1e-9, det R > 0), got {R}")
     p = np.ascontiguousarray(_validate.vector(p, 3, "p"))
     psi = _validate.real_number(psi, "psi")
     f = np.array([float(x) for x in flags])
@@ -545,8 +552,8 @@ def ik(geom, R: ArrayLike, p: ArrayLike, psi: float,
     return q
 
 
-def configuration_with_factors(geom, q: ArrayLike, k_shoulder: float | None = None,
-                               k_elbow: float | None = None,
+def configuration_with_factors(geom: SRSGeometry, q: ArrayLike,
+                               k_shoulder: float | None = None, k_elbow: float | None = None,
                                k_wrist: float | None = None) -> Array:
     """q with joints 2, 4, 6 moved so that the factors take the given values (|k| ≤ 1):
     θ_j = asin(s_j k) on the branch of q's cos θ_j (θ_j = π - asin when cos θ_j < 0),

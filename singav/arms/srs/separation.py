@@ -136,7 +136,8 @@ class SRSSeparation:
 
         Raises:
             ValueError: bad shapes or values, naming the argument (and the row of a batch).
-            SingularConfiguration: the exact reciprocal at a factor |k| < 1e-12.
+            SingularConfiguration: an undamped factor (the exact reciprocal, or λ0 = 0) at
+                |k| < 1e-12, named.
             SolverFailure: any other non-finite result (not expected within the bounds).
         """
         if (type(q) is _ndarray and type(twist) is _ndarray and type(psi_dot) is float
@@ -206,12 +207,15 @@ class SRSSeparation:
         self._psi(psi)
         if status == 3:  # pragma: no cover - the validated arrays have the right shapes
             raise ValueError("q must have shape (7,) and twist (6,)")
-        if self._kind == EXACT:
-            k = kinematics.factors(self.geometry, q)
-            if np.min(np.abs(k)) < SINGULAR_TOL:
-                raise SingularConfiguration(
-                    f"SRS separation: exact reciprocal at a singular configuration{where} q = "
-                    f"{q} (factors [shoulder, elbow, wrist, reference] = {k})")
+        k = kinematics.factors(self.geometry, q)
+        lam0 = self.damping.lam0
+        hit = [FACTORS[i] for i in range(4) if abs(k[i]) < SINGULAR_TOL
+               and (self._kind == EXACT or lam0[i] == 0.0)]
+        if hit:
+            raise SingularConfiguration(
+                f"SRS separation ({self.reciprocal}): undamped {' and '.join(hit)} factor at a "
+                f"singular configuration{where} q = {q} (factors [shoulder, elbow, wrist, "
+                f"reference] = {k})")
         raise SolverFailure(f"SRS separation ({self.reciprocal}): non-finite joint rates{where} "
                             f"at q = {q}, twist = {twist}, psi_dot = {psi} (status {status})")
 

@@ -211,6 +211,10 @@ def test_ik_refusals(iiwa):
         K.ik(g, R, np.array([0.3, 0.2, 0.9]), 0.0, (1, 0, 1))
     with pytest.raises(ValueError, match="finite"):
         K.ik(g, R, np.array([0.3, 0.2, 0.9]), math.nan)
+    with pytest.raises(ValueError, match="rotation matrix"):
+        K.ik(g, 1.01 * R, np.array([0.3, 0.2, 0.9]), 0.0)
+    with pytest.raises(ValueError, match="rotation matrix"):
+        K.ik(g, np.diag([1.0, 1.0, -1.0]), np.array([0.3, 0.2, 0.9]), 0.0)
 
 
 def test_configuration_with_factors_is_exact(iiwa):

@@ -80,6 +80,13 @@ def test_exact_at_a_singular_configuration_raises(iiwa):
     with pytest.raises(SingularConfiguration, match=r"\(row 1\)"):
         s.joint_velocity(Q, np.ones((2, 6)))
     assert np.all(np.isfinite(SRSSeparation(g, "edr").joint_velocity(q, np.ones(6), 0.0)))
+    # DR/EDR with λ0 = 0 on a factor leave it undamped: the same refusal, naming it
+    undamped_wrist = SRSDamping((0.1,) * 4, (0.05, 0.05, 0.0, 0.05))
+    for kind in ("dr", "edr"):
+        for k in (0.0, 1e-300, -1e-13):
+            qk = K.configuration_with_factors(g, np.full(7, 0.4), k_wrist=k)
+            with pytest.raises(SingularConfiguration, match="undamped wrist factor"):
+                SRSSeparation(g, kind, undamped_wrist).joint_velocity(qk, np.ones(6), 0.0)
 
 
 def test_solve_reports_factors_damping_eta(iiwa):
