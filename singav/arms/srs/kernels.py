@@ -178,7 +178,7 @@ def srs_rates(q, tw, psid, c, out):
     """
     if q.ndim != 1 or tw.ndim != 1 or out.ndim != 1:
         return 3
-    if q.shape[0] != 7 or tw.shape[0] != 6 or out.shape[0] != 7:
+    if q.shape[0] != 7 or tw.shape[0] != 6 or out.shape[0] != 7 or c.shape[0] != C_SIZE:
         return 3
     if not (_within(q, 7, ANGLE_MAX) and _within(tw, 6, TWIST_MAX) and abs(psid) <= TWIST_MAX):
         _put7(out, _NAN7)
@@ -195,10 +195,16 @@ def srs_rates_batch(Q, TW, PSI, c, OUT, DIAGS):
     Q (N, 7), TW (N, 6), PSI (N,), OUT (N, 7); DIAGS (N, 9) receives the diagnostics per row,
     or (1, 9) as scratch when they are not wanted. Per block of
     :data:`~singav._trig.BLOCK` rows the angles θ = s q + o and their sines and cosines come
-    first (:func:`singav._trig.block_sincos`; θ7 only for a tool point off axis 7).
+    first (:func:`singav._trig.block_sincos`; θ7 only for a tool point off axis 7). Status 3
+    (nothing computed) for arrays of other shapes.
     """
     status = 0
     n = Q.shape[0]
+    if (Q.ndim != 2 or TW.ndim != 2 or PSI.ndim != 1 or OUT.ndim != 2 or DIAGS.ndim != 2
+            or Q.shape[1] != 7 or TW.shape[0] != n or TW.shape[1] != 6 or PSI.shape[0] != n
+            or OUT.shape[0] != n or OUT.shape[1] != 7 or DIAGS.shape[1] != 9
+            or (DIAGS.shape[0] != n and DIAGS.shape[0] != 1) or c.shape[0] != C_SIZE):
+        return 3
     full = DIAGS.shape[0] == n
     nang = 6 if c[ON_AXIS] != 0.0 else 7
     TH = np.zeros((BLOCK, 7))

@@ -199,6 +199,11 @@ def test_batch_reports_the_first_failing_row_and_computes_the_others(arm):
     assert st == 2
     st, _, _ = _batch(c, Q[:0], TW[:0], P[:0])
     assert st == 0
+    out, diag = np.empty((10, 7)), np.empty((10, 9))
+    for args in ((Q, TW[:9], P, c, out, diag), (Q, TW, P[:9], c, out, diag),
+                 (Q, TW, P, c, out[:9], diag), (Q, TW, P, c, out, diag[:5]),
+                 (Q[:, :6], TW, P, c, out, diag), (Q, TW, P, c[:-1], out, diag)):
+        assert srs_rates_batch(*args) == 3
 
 
 def test_constants_are_validated(arm):
