@@ -23,8 +23,8 @@ from example_robot_data.robots_loader import getModelPath
 from PIL import Image
 
 import singav
+from singav.arms.files import urdf_dir
 from singav.arms.geometry import axes_and_points
-from singav.arms.puma.robots import urdf_dir
 from singav.arms.ur import check_ur_model, ur_factors
 
 

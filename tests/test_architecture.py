@@ -361,7 +361,7 @@ def test_the_harness_may_ask_the_family_interface(tmp_path):
     assert violations(root, FOLDERS) == []
 
 
-def test_the_real_tree_has_two_families_and_an_interface():
-    assert families_in(ROOT) == {"puma", "ur"}
+def test_the_real_tree_has_its_families_and_an_interface():
+    assert families_in(ROOT) == {"puma", "srs", "ur"}
     assert {"configuration_with_factors", "track_ik", "separated", "parameters",
             "closed_form"} <= family_interface(ROOT)

@@ -9,9 +9,10 @@ from pathlib import Path
 import pinocchio as pin
 
 from singav.arms.arm import Arm
+from singav.arms.files import urdf_dir
 from singav.arms.from_urdf import from_urdf
 from singav.arms.puma import PumaDH
-from singav.arms.puma.robots import DH_ROBOTS, robot_spec, urdf_dir
+from singav.arms.puma.robots import DH_ROBOTS, robot_spec
 
 
 def _load_dh(name: str) -> Arm:

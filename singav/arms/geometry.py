@@ -14,6 +14,10 @@ Array = NDArray[np.float64]
 
 ANGLE_TOL = 1e-6  # rad: |cos| of a right angle, |sin| of a parallel pair
 DIST_TOL = 1e-6  # m: distance of each wrist axis from the wrist centre
+#: Pinocchio joint models of one revolute degree of freedom (bounded or continuous, any axis).
+REVOLUTE_MODELS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
+                   "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
+                   "JointModelRevoluteUnboundedUnaligned")
 
 
 def pinocchio_configuration(model: pin.Model, joint_ids: tuple[int, ...], q: ArrayLike,

@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from singav.arms.chain import chain_from_model, verify_chain
+from singav.arms.files import urdf_dir
 from singav.arms.puma import (
     PAPER,
     chain_constants,
@@ -33,7 +34,6 @@ from singav.arms.puma import (
     separated_chain_puma,
     separated_chain_puma_batch,
 )
-from singav.arms.puma.robots import urdf_dir
 from singav.reciprocals import EDR
 
 

@@ -11,8 +11,8 @@ from helpers import ARM, write_urdf
 
 import singav
 from singav.arms import tracking
+from singav.arms.files import urdf_dir
 from singav.arms.puma import kinematics
-from singav.arms.puma.robots import urdf_dir
 from singav.arms.puma.tracking import track_closed_form
 from singav.baselines.registry import BASELINES
 from singav.exceptions import PatternError

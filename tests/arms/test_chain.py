@@ -27,6 +27,7 @@ from singav.arms.chain import (
     to_pinocchio,
     verify_chain,
 )
+from singav.arms.files import urdf_dir
 from singav.arms.puma._chain import (
     PUMA_CHAIN,
     chain_constants,
@@ -35,7 +36,6 @@ from singav.arms.puma._chain import (
 )
 from singav.arms.puma._kernels import DIRECTION, PAPER, dh_constants, separated_dh
 from singav.arms.puma.pattern import check_pattern
-from singav.arms.puma.robots import urdf_dir
 from singav.arms.urdf_check import serial_chain
 from singav.exceptions import PatternError
 from singav.reciprocals import DR, EDR, EXACT, SINGULAR_TOL

@@ -14,6 +14,7 @@ import pytest
 from helpers import ARM, rotated_puma_cases, write_urdf
 
 import singav
+from singav.arms.files import urdf_dir
 from singav.arms.puma._chain import (
     chain_constants,
     separated_chain_puma,
@@ -25,7 +26,6 @@ from singav.arms.puma._kernels import (
     separated_dh_mapped,
     separated_dh_mapped_batch,
 )
-from singav.arms.puma.robots import urdf_dir
 from singav.params import default_for, preset
 from singav.reciprocals import DR, EDR, EDR_PEAK, peak_reciprocal
 

@@ -10,7 +10,7 @@ import pytest
 from helpers import ARM, write_urdf
 
 from singav.arms.chain import chain_from_model, verify_chain
-from singav.arms.puma.robots import urdf_dir
+from singav.arms.files import urdf_dir
 from singav.arms.urdf_check import load_chain, serial_chain
 
 

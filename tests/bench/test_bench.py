@@ -20,7 +20,7 @@ from helpers import configuration_with_factors, singular_configuration
 
 import singav
 from singav import SeparationSolver
-from singav.arms.puma.robots import urdf_dir
+from singav.arms.files import urdf_dir
 from singav.bench.report import evaluate_targets
 from singav.bench.suite import bench_arms
 from singav.params import preset

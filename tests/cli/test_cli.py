@@ -202,7 +202,7 @@ def test_scenario_file_without_q0_starts_at_the_ik_solution_nearest_zero(tmp_pat
 
 
 def test_scenario_file_with_a_urdf_and_tool_frame(tmp_path):
-    from singav.arms.puma.robots import urdf_dir
+    from singav.arms.files import urdf_dir
 
     keys = _stored()
     del keys["robot"]

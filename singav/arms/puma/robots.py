@@ -7,7 +7,6 @@ import math
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,12 +57,3 @@ def robot_spec(name: str) -> RobotSpec:
     )
 
 
-def urdf_dir() -> Path:
-    """Directory of the shipped URDFs: the repository's ``urdf/`` (source checkout or editable
-    install) or the installed copy ``singav/_urdf``.
-    """
-    pkg = Path(__file__).resolve().parents[2]  # singav/
-    repo = pkg.parent / "urdf"
-    if (repo / "paper6r.urdf").exists():
-        return repo
-    return pkg / "_urdf"

@@ -14,6 +14,7 @@ import math
 
 from singav.arms.puma.kinematics import DH
 from singav.arms.puma.robots import robot_spec
+from singav.arms.urdf_text import cylinder, float_literal, xyz_literal
 
 #: Link colours (RGBA), one per body: base, links 1..6, tool.
 COLOURS = (
@@ -31,36 +32,7 @@ JOINT_RADIUS = 0.045  # joint cylinder radius, m
 JOINT_LENGTH = 0.11  # joint cylinder length, m
 DENSITY = 12.0  # kg per m of link (plausible magnitude)
 
-
-def _f(x: float) -> str:
-    """A plain float literal (no numpy repr, no -0.0), stable across platforms."""
-    v = float(x)
-    if abs(v) < 1e-14:  # cos(±π/2)·d and -0.0 become an exact 0
-        v = 0.0
-    return repr(v)
-
-
-def _xyz(v: tuple[float, float, float]) -> str:
-    return " ".join(_f(c) for c in v)
-
-
-def _cylinder(start, end, radius, colour_name) -> list[str]:
-    """Visual + collision cylinder from ``start`` to ``end`` (link frame), or [] if degenerate."""
-    d = [e - s for s, e in zip(start, end, strict=True)]
-    length = math.sqrt(sum(c * c for c in d))
-    if length < 1e-9:
-        return []
-    u = [c / length for c in d]
-    # rpy that maps z onto u: Rz(yaw) Ry(pitch) applied to z = (cos y sin p, sin y sin p, cos p)
-    pitch = math.acos(max(-1.0, min(1.0, u[2])))
-    yaw = math.atan2(u[1], u[0]) if abs(math.sin(pitch)) > 1e-12 else 0.0
-    mid = tuple((s + e) / 2 for s, e in zip(start, end, strict=True))
-    geom = f'<geometry><cylinder radius="{_f(radius)}" length="{_f(length)}"/></geometry>'
-    origin = f'<origin xyz="{_xyz(mid)}" rpy="0.0 {_f(pitch)} {_f(yaw)}"/>'
-    return [
-        f"    <visual>{origin}{geom}<material name=\"{colour_name}\"/></visual>",
-        f"    <collision>{origin}{geom}</collision>",
-    ]
+_f, _xyz, _cylinder = float_literal, xyz_literal, cylinder
 
 
 def _inertial(segments: list[tuple[tuple, tuple]]) -> str:

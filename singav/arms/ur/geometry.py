@@ -37,14 +37,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav.arms.geometry import ANGLE_TOL, DIST_TOL
+from singav.arms.geometry import ANGLE_TOL, DIST_TOL, REVOLUTE_MODELS
 from singav.exceptions import PatternError
 
 Array = NDArray[np.float64]
 
-_REVOLUTE = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
-             "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
-             "JointModelRevoluteUnboundedUnaligned")
 
 
 class URGeometry(NamedTuple):
@@ -246,7 +243,7 @@ def check_ur_model(model, tool_frame: str, angle_tol: float = ANGLE_TOL,
 
 def _check_revolute(model, j: int) -> None:
     jm = model.joints[j]
-    if jm.nv != 1 or jm.shortname() not in _REVOLUTE:
+    if jm.nv != 1 or jm.shortname() not in REVOLUTE_MODELS:
         raise PatternError(f"not a UR-pattern arm: joint {model.names[j]!r} "
                            f"({jm.shortname()}) is not a one-DOF revolute joint")
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 import singav
-from singav.arms.puma.robots import DH_ROBOTS, robot_spec, urdf_dir
+from singav.arms.files import urdf_dir
+from singav.arms.puma.robots import DH_ROBOTS, robot_spec
 from singav.cli import main as cli_main
 
 
