@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 
 #: (subcommand, module under singav.cli, one-line help).
@@ -81,8 +82,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM received (a scheduler or ``kill``): unwinds like Ctrl-C, so the output folder's
+    cleanup runs (the lock and the temporary folder are removed).
+    """
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the ``singav`` command line; returns the exit status."""
+    """Run the ``singav`` command line; returns the exit status.
+
+    Exit status: 0 done, 2 a mistake in the command line or the input (one line on stderr),
+    130 interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM); an interrupted or terminated
+    run leaves earlier outputs unchanged and removes its lock and temporary folder.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
@@ -90,6 +106,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     from singav.exceptions import SingavError
 
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return int(importlib.import_module(f"singav.cli.{args._module}").run(args) or 0)
     except (ValueError, SingavError, OSError) as exc:
@@ -97,12 +114,20 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"singav {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except MemoryError:
         if args.debug:
             raise
-        print(f"singav {args.command}: interrupted; earlier outputs are unchanged",
-              file=sys.stderr)
-        return 130
+        print(f"singav {args.command}: error: out of memory (a scenario or a study too large "
+              "for this machine; shorten it or run fewer solvers)", file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, Terminated) as exc:
+        if args.debug:
+            raise
+        what = "interrupted" if isinstance(exc, KeyboardInterrupt) else "terminated"
+        print(f"singav {args.command}: {what}; earlier outputs are unchanged", file=sys.stderr)
+        return 130 if isinstance(exc, KeyboardInterrupt) else 143
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

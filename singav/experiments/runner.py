@@ -7,9 +7,12 @@ summary, figures and tables of a run, :mod:`singav.experiments.stored_runs` its 
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import math
 import multiprocessing as mp
 import os
+import signal
 import sys
 import time
 from typing import Any, NamedTuple
@@ -30,6 +33,8 @@ Array = NDArray[np.float64]
 PAPER_TRIO = ("sep-exact", "sep-dr", "sep-edr")
 
 #: Closed-loop settings used for every solver (section 4.2, simulated).
+_PR_SET_PDEATHSIG = 1  # prctl option (Linux)
+
 LOOP = {"gain": (10.0, 10.0), "noise": (0.0, 0.0), "seed": 0, "limit": True,
         "diverge": (0.05, 0.5)}
 
@@ -110,6 +115,23 @@ def _do(task: tuple[str, str]):
     return closed_loop(solvers[name], sc.line(), sc.q0, dt=sc.dt, **loop_kw)
 
 
+def worker_signals(parent: int) -> None:
+    """Signals of a worker process: the parent alone answers Ctrl-C (SIGINT ignored here; the
+    parent ends the pool), SIGTERM ends the worker at once without a traceback (the default
+    action), and the worker gets SIGTERM when the parent dies (Linux ``PR_SET_PDEATHSIG``), so
+    ``kill -9`` of the parent leaves no worker behind.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+
+
 def _do_keyed(task: tuple[str, str]):
     return task, _do(task)
 
@@ -165,7 +187,7 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
                 bar.update()
     else:  # fork: the workers inherit the solvers, the path and the compiled kernels
         ctx = mp.get_context("fork")
-        with ctx.Pool(n_workers) as pool:
+        with ctx.Pool(n_workers, initializer=worker_signals, initargs=(os.getpid(),)) as pool:
             for task, r in pool.imap_unordered(_do_keyed, tasks):
                 results[task] = r
                 if bar:
