@@ -14,6 +14,7 @@ from singav import _validate, spatial
 from singav.arms import tracking
 from singav.arms.family import ArmFamily, newton_ik
 from singav.exceptions import PatternError, UnreachablePose
+from singav.utils.memory import check_allocation
 
 Array = NDArray[np.float64]
 
@@ -297,7 +298,9 @@ class Arm:
 
         Raises:
             ValueError: unless ``n`` is an integer ≥ 0 and ``rng`` is None, an integer seed ≥ 0
-                or a numpy ``Generator``, ``SeedSequence`` or ``BitGenerator``.
+                or a numpy ``Generator``, ``SeedSequence`` or ``BitGenerator``; or if the
+                (n, n_joints) result would not fit in memory
+                (:func:`singav.utils.memory.check_allocation`).
         """
         if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) or n < 0:
             raise ValueError(f"n must be an integer >= 0, got {n!r}")
@@ -306,6 +309,8 @@ class Arm:
                 or (isinstance(rng, (int, np.integer)) and not isinstance(rng, (bool, np.bool_))
                     and rng >= 0)):
             raise ValueError(f"rng must be None, a seed >= 0 or a numpy Generator, got {rng!r}")
+        check_allocation(8.0 * n * self.n_joints, f"random_configurations(n={n})",
+                         "ask for fewer configurations at a time")
         gen = np.random.default_rng(rng)
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)
         hi = np.where(np.isfinite(self.q_max), self.q_max, np.pi)

@@ -20,11 +20,13 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from singav.baselines.registry import names as registry_names
 from singav.baselines.registry import solvers as build_solvers
 from singav.experiments import metrics, plots, scenarios
 from singav.experiments.simulate import LoopRun, PathRun, along_path, closed_loop
 from singav.experiments.trajectory import events as path_events
 from singav.params import DampingParams, preset
+from singav.utils.memory import check_allocation
 
 Array = NDArray[np.float64]
 
@@ -132,6 +134,22 @@ def worker_signals(parent: int) -> None:
         os._exit(1)
 
 
+#: Estimated bytes per sample of a run: the reference path (poses, twists, configurations,
+#: Jacobians, factors) and, per solver and mode, its stored series and the metrics' copies.
+BYTES_PER_SAMPLE = 1000
+BYTES_PER_SAMPLE_AND_RUN = 300
+
+
+def check_run_memory(sc: scenarios.Scenario, n_solvers: int, n_modes: int = 2) -> None:
+    """Refuse, before anything is allocated, a run whose samples (tf / dt + 1) times solvers
+    and modes would not fit in memory (:func:`singav.utils.memory.check_allocation`).
+    """
+    n = sc.tf / sc.dt + 1
+    check_allocation(n * (BYTES_PER_SAMPLE + BYTES_PER_SAMPLE_AND_RUN * n_solvers * n_modes),
+                     f"scenario {sc.name!r}: tf / dt = {n:.3g} samples x {n_solvers} solvers",
+                     "shorten tf, coarsen dt or run fewer solvers (--solvers)")
+
+
 def _do_keyed(task: tuple[str, str]):
     return task, _do(task)
 
@@ -152,6 +170,8 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
     stages: dict[str, float] = {}
     t0 = time.perf_counter()
     sc = scenario if isinstance(scenario, scenarios.Scenario) else scenarios.get(scenario)
+    check_run_memory(sc, len(solver_names) if solver_names else len(registry_names()),
+                     len(modes))
     if not sc.available():
         raise ValueError(f"scenario {sc.name!r} needs robot {sc.robot!r}, which is not available")
     arm = sc.arm()

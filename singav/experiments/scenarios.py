@@ -31,7 +31,7 @@ import pinocchio as pin
 import tomllib
 from numpy.typing import ArrayLike, NDArray
 
-from singav import spatial
+from singav import _validate, spatial
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
 from singav.arms.from_urdf import from_urdf
@@ -165,18 +165,34 @@ def _vector6(path: Path, data: dict[str, Any], key: str) -> Array:
     v = data[key]
     ok = isinstance(v, list) and len(v) == 6 and all(
         isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
-    arr = np.array(v, float) if ok else np.zeros(0)
+    try:
+        arr = np.array([_validate.real_number(x, key) for x in v]) if ok else np.zeros(0)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
     if not ok or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{path}: {key!r} must be a list of 6 finite numbers, got {v!r}")
+        raise ValueError(f"{path}: {key!r} must be a list of 6 finite numbers, got "
+                         f"{_short(v)}")
     return arr
+
+
+def _short(v: object) -> str:
+    """``repr(v)`` cut to 80 characters (a hostile file may hold anything)."""
+    try:
+        r = repr(v)
+    except (ValueError, RecursionError):
+        return f"<{type(v).__name__}>"
+    return r if len(r) <= 80 else r[:77] + "..."
 
 
 def _positive(path: Path, data: dict[str, Any], key: str) -> float:
     v = data[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
-            math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{path}: {key!r} must be a finite number > 0 (s), got {v!r}")
-    return float(v)
+    try:
+        x = _validate.real_number(v, key) if isinstance(v, (int, float)) else math.nan
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    if isinstance(v, bool) or not (math.isfinite(x) and x > 0.0):
+        raise ValueError(f"{path}: {key!r} must be a finite number > 0 (s), got {_short(v)}")
+    return x
 
 
 def load_file(path: str | Path) -> Scenario:
@@ -209,17 +225,52 @@ def load_file(path: str | Path) -> Scenario:
     return sc._replace(q0=_file_q0(path, data, sc.arm(), line, robot))
 
 
+#: Largest scenario file read (bytes) and deepest nesting of brackets in it.
+MAX_FILE_BYTES = 1 << 20
+MAX_NESTING = 16
+
+
+def _nesting(raw: bytes) -> int:
+    """Deepest nesting of ``[``/``{`` outside strings (a bound before any parser recurses)."""
+    depth = deepest = 0
+    quote = None
+    escaped = False
+    for ch in raw.decode("utf-8", "replace"):
+        if quote:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == quote:
+                quote = None
+        elif ch in "\"'":
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth -= 1
+    return deepest
+
+
 def _read_table(path: Path) -> dict[str, Any]:
     """The keys of a scenario file, checked for what :func:`load_file` needs of them."""
     if path.suffix not in (".json", ".toml"):
         raise ValueError(f"scenario file {path} must end in .json or .toml")
     try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ValueError(f"scenario file {path} has {size} bytes, more than the "
+                             f"{MAX_FILE_BYTES} a scenario needs")
         raw = path.read_bytes()
     except OSError as exc:
         raise ValueError(f"scenario file {path} cannot be read: {exc.strerror or exc}") from None
+    if _nesting(raw) > MAX_NESTING:
+        raise ValueError(f"{path}: nested more than {MAX_NESTING} levels deep; a scenario file "
+                         "is a flat table of keys")
     try:
         data = tomllib.loads(raw.decode()) if path.suffix == ".toml" else json.loads(raw)
-    except (ValueError, UnicodeDecodeError) as exc:
+    except (ValueError, UnicodeDecodeError, RecursionError) as exc:
         raise ValueError(f"{path}: not valid {path.suffix[1:].upper()}: {exc}") from None
     if not isinstance(data, dict):
         raise ValueError(f"{path}: must hold a table of keys, got {type(data).__name__}")

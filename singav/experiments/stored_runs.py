@@ -8,6 +8,7 @@ stored run (``singav reproduce``).
 from __future__ import annotations
 
 import json
+import zipfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -17,6 +18,7 @@ from numpy.typing import NDArray
 from singav import reciprocals as R
 from singav.baselines.registry import solvers as build_solvers
 from singav.experiments import scenarios
+from singav.utils.memory import check_allocation
 
 if TYPE_CHECKING:
     from singav.experiments.runner import Results
@@ -27,6 +29,8 @@ Array = NDArray[np.float64]
 #: Per-run arrays in ``runs.npz``, stored as ``MODE/SOLVER/KEY`` (MODE: along_path,
 #: closed_loop); see :func:`write_runs`.
 RUN_KEYS = ("q", "qd", "factors", "damping", "lin_err", "ang_err", "failed")
+#: Most members a runs.npz may have (arrays of every run of every solver).
+MAX_MEMBERS = 10_000
 
 
 def _damping_of(summary: dict[str, Any], name: str, K: Array) -> Array:
@@ -113,29 +117,86 @@ def load_runs(path: str | Path) -> StoredRuns:
     """Load a ``runs.npz`` written by ``singav reproduce`` / ``singav compare``
     (:func:`write_runs`).
 
+    The file is checked before anything is loaded: a zip of ``.npy`` arrays whose
+    uncompressed size fits in memory (a crafted file cannot make it allocate more), read
+    without pickles; then its ``meta`` and every run's arrays (shapes (N,), (N, n)).
+
     Raises:
-        ValueError: if ``path`` is not such a file (no ``meta``, or a run's key missing).
+        ValueError: if ``path`` is not such a file, naming what is wrong.
     """
     path = Path(path)
+    where = f"path {str(path)!r}"
     if not path.is_file():
         raise ValueError(f"path must be an existing runs.npz file, got {str(path)!r}")
-    with np.load(path, allow_pickle=False) as z:
-        files = set(z.files)
-        if not {"t", "q_ref", "factors_ref", "meta"} <= files:
-            raise ValueError(f"path {str(path)!r} is not a runs.npz of singav (keys missing)")
-        meta = json.loads(str(z["meta"]))
-        runs: dict[str, dict[str, dict[str, np.ndarray]]] = {}
-        for mode in ("along_path", "closed_loop"):
-            shared = {"q": z["q_ref"], "factors": z["factors_ref"]} if mode == "along_path" \
-                else {}
-            for name in meta[mode]:
-                missing = [k for k in RUN_KEYS if k not in shared
-                           and f"{mode}/{name}/{k}" not in files]
-                if missing:
-                    raise ValueError(f"path {str(path)!r}: {mode}/{name} lacks {missing}")
-                runs.setdefault(mode, {})[name] = {
-                    k: shared[k] if k in shared else z[f"{mode}/{name}/{k}"] for k in RUN_KEYS}
-        return StoredRuns(z["t"], z["q_ref"], z["factors_ref"], meta, runs)
+    _check_archive(path, where)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            files = set(z.files)
+            if not {"t", "q_ref", "factors_ref", "meta"} <= files:
+                raise ValueError(f"{where} is not a runs.npz of singav (keys missing)")
+            meta = _meta(z["meta"], where)
+            t = _array(z, "t", where, ndim=1)
+            n = len(t)
+            q_ref = _array(z, "q_ref", where, rows=n)
+            f_ref = _array(z, "factors_ref", where, rows=n)
+            runs: dict[str, dict[str, dict[str, np.ndarray]]] = {}
+            for mode in ("along_path", "closed_loop"):
+                shared = {"q": q_ref, "factors": f_ref} if mode == "along_path" else {}
+                for name in meta[mode]:
+                    missing = [k for k in RUN_KEYS if k not in shared
+                               and f"{mode}/{name}/{k}" not in files]
+                    if missing:
+                        raise ValueError(f"{where}: {mode}/{name} lacks {missing}")
+                    runs.setdefault(mode, {})[name] = {
+                        k: shared[k] if k in shared else _array(z, f"{mode}/{name}/{k}", where,
+                                                                rows=n)
+                        for k in RUN_KEYS}
+            return StoredRuns(t, q_ref, f_ref, meta, runs)
+    except (OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{where} cannot be read as a runs.npz: {exc}") from None
+
+
+def _check_archive(path: Path, where: str) -> None:
+    """Refuse anything but a zip of ``.npy`` members whose uncompressed size fits in memory."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            members = zf.infolist()
+    except (OSError, zipfile.BadZipFile, EOFError, ValueError) as exc:
+        raise ValueError(f"{where} is not a runs.npz (not a zip archive: {exc})") from None
+    if len(members) > MAX_MEMBERS or any(not m.filename.endswith(".npy") for m in members):
+        raise ValueError(f"{where} is not a runs.npz (members other than .npy arrays)")
+    check_allocation(float(sum(m.file_size for m in members)),
+                     f"{where} (uncompressed {sum(m.file_size for m in members)} bytes)",
+                     "it is not a runs.npz singav wrote on this machine")
+
+
+def _meta(raw: np.ndarray, where: str) -> dict[str, Any]:
+    """The ``meta`` record: a JSON object with the lists of solver names per mode."""
+    try:
+        meta = json.loads(str(raw))
+    except (ValueError, RecursionError):
+        raise ValueError(f"{where}: its meta is not JSON") from None
+    ok = isinstance(meta, dict) and all(
+        isinstance(meta.get(mode), list) and all(isinstance(n, str) for n in meta[mode])
+        for mode in ("along_path", "closed_loop"))
+    if not ok:
+        raise ValueError(f"{where}: its meta lacks the solver lists of along_path and "
+                         "closed_loop")
+    return meta
+
+
+def _array(z: Any, key: str, where: str, *, ndim: int | None = None,
+           rows: int | None = None) -> np.ndarray:
+    """Array ``key`` of the archive: numeric (or boolean), 1-D or 2-D, with ``rows`` rows."""
+    try:
+        a = z[key]
+    except ValueError as exc:  # e.g. an object array (pickles are refused)
+        raise ValueError(f"{where}: {key} cannot be read: {exc}") from None
+    if a.dtype.kind not in "biuf" or a.ndim not in (1, 2) or (ndim and a.ndim != ndim) or (
+            rows is not None and a.shape[0] != rows):
+        raise ValueError(f"{where}: {key} has dtype {a.dtype} and shape {a.shape}, not a "
+                         "series of the run's samples")
+    return a
 
 
 def wrist_peaks(stored: StoredRuns, names=("sep-exact", "direct", "sep-dr", "sep-edr"),

@@ -12,7 +12,6 @@ gamma')`` (base frame; :func:`singav.spatial.euler_rate_matrix`).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -30,6 +29,11 @@ Array = NDArray[np.float64]
 
 #: Default sampling period of a sampled path (s): the paper's 1 kHz.
 DT = 1e-3
+#: Accepted durations (s) of tf, ts and the sampling step dt: shorter ones are no physical
+#: motion (the trapezoid's acceleration 1/((tf - ts) ts) would overflow), longer ones no run.
+TIME_RANGE = (1e-6, 1e7)
+#: Most samples of one sampled path (2000 s at 1 kHz).
+MAX_SAMPLES = 2_000_000
 
 
 # --------------------------------------------------------------------------- time scaling
@@ -41,10 +45,17 @@ class TimeScaling(NamedTuple):
     sdd: Array
 
 
+def _check_time(x: float, name: str) -> float:
+    """``x`` (s) as a float within :data:`TIME_RANGE`, else ``ValueError`` naming it."""
+    v = _validate.real_number(x, name)
+    lo, hi = TIME_RANGE
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be finite, within [{lo:g}, {hi:g}] s, got {x!r}")
+    return v
+
+
 def _check_timing(tf: float, ts: float) -> tuple[float, float]:
-    tf, ts = float(tf), float(ts)
-    if not (math.isfinite(tf) and math.isfinite(ts)):
-        raise ValueError(f"tf and ts must be finite, got tf={tf!r}, ts={ts!r}")
+    tf, ts = _check_time(tf, "tf"), _check_time(ts, "ts")
     if not (0.0 < 2.0 * ts <= tf):
         raise ValueError(f"need 0 < 2 ts <= tf, got tf={tf!r}, ts={ts!r}")
     return tf, ts
@@ -187,10 +198,11 @@ class StraightLine:
 
     def times(self, dt: float = DT) -> Array:
         """Sample times 0, dt, ..., tf; tf / dt must be an integer (to 1e-9)."""
-        dt = float(dt)
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt must be > 0, got {dt!r}")
+        dt = _check_time(dt, "dt")
         n = self.tf / dt
+        if n + 1 > MAX_SAMPLES:
+            raise ValueError(f"tf / dt = {n:.3g} samples, more than the {MAX_SAMPLES:g} of one "
+                             f"path; shorten tf or coarsen dt (tf={self.tf!r}, dt={dt!r})")
         if abs(n - round(n)) > 1e-9 * max(1.0, n):
             raise ValueError(f"tf / dt must be an integer, got tf={self.tf!r}, dt={dt!r}")
         return np.linspace(0.0, self.tf, int(round(n)) + 1)
