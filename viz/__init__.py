@@ -10,10 +10,11 @@ from typing import Any
 
 from singav._deprecation import renamed_attribute
 from singav.params import PAPER_EPS
+from singav.viz._meshes import check_meshes
 from singav.viz.export import animate, visual_model
 from singav.viz.live import LiveViewer, serve, start_server
 
-__all__ = ["LiveViewer", "animate", "serve", "start_server", "visual_model"]
+__all__ = ["LiveViewer", "animate", "check_meshes", "serve", "start_server", "visual_model"]
 
 
 def __getattr__(name: str) -> Any:

@@ -12,16 +12,20 @@ paths. :func:`resolve_mesh` looks for each one in, in order:
    ``package://example-robot-data/...``.
 
 :func:`load_visual_model` rewrites the URDF with every found mesh as an absolute path and every
-missing one replaced, with one warning naming it, by the link's collision geometry (when that is
-a primitive or a mesh that is found) or else by a cylinder along the link (from the link's frame
-to its first child joint; a box at the link's frame for a link without a child at a distance).
-Pinocchio then builds the geometry model from that text: a missing mesh never aborts the scene.
+missing one — or one that exists but cannot be read (:func:`mesh_problem`: a malformed STL or
+Collada file) — replaced, with one warning naming it and why, by the link's collision geometry
+(when that is a primitive or a mesh that is found and reads) or else by a cylinder along the
+link (from the link's frame to its first child joint; a box at the link's frame for a link
+without a child at a distance). Pinocchio then builds the geometry model from that text: a
+missing or broken mesh never aborts the scene. :func:`check_meshes` runs the same check early
+(the command line calls it before any simulation).
 The stand-ins are singav's own choice, not a URDF convention.
 """
 
 from __future__ import annotations
 
 import copy
+import functools
 import os
 import warnings
 import xml.etree.ElementTree as ET
@@ -113,6 +117,46 @@ def resolve_mesh(filename: str, urdf_path: str | Path) -> Path | None:
     return None
 
 
+@functools.lru_cache(maxsize=512)
+def _mesh_problem(path: str, mtime_ns: int) -> str | None:
+    """Why the mesh file cannot be read (the loader's own message), or None if it loads."""
+    try:
+        coal.MeshLoader().load(path, np.ones(3))
+    except (ValueError, RuntimeError) as exc:
+        lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+        reason = next((ln[len("message:"):].strip() for ln in lines
+                       if ln.startswith("message:")), lines[-1] if lines else "unreadable")
+        extra = [ln for ln in lines if not ln.startswith(("From file", "in function", "at line",
+                                                          "message:"))]
+        return "; ".join([reason, *extra])[:200]
+    return None
+
+
+def mesh_problem(path: str | Path) -> str | None:
+    """Why an existing mesh file cannot be read (e.g. a malformed STL or Collada file), or
+    ``None`` if it loads; such a mesh is treated like a missing one.
+    """
+    p = Path(path)
+    try:
+        mtime = p.stat().st_mtime_ns
+    except OSError as exc:
+        return exc.strerror or str(exc)
+    return _mesh_problem(str(p), mtime)
+
+
+def _readable(filename: str, urdf_path: Path) -> tuple[Path | None, str]:
+    """(the mesh file if it is found and loads, else None; why not: "not found" or the
+    loader's reason).
+    """
+    found = resolve_mesh(filename, urdf_path) if filename.strip() else None
+    if found is None:
+        return None, "not found"
+    problem = mesh_problem(found)
+    if problem is not None:
+        return None, f"cannot be read ({problem})"
+    return found, ""
+
+
 def _xyz(elem: ET.Element | None) -> np.ndarray:
     if elem is None:
         return np.zeros(3)
@@ -154,7 +198,7 @@ def _usable(geometry: ET.Element | None, urdf_path: Path) -> bool:
     mesh = geometry.find("mesh")
     if mesh is None:
         return True
-    found = resolve_mesh(mesh.get("filename", ""), urdf_path) if mesh.get("filename") else None
+    found, _ = _readable(mesh.get("filename", ""), urdf_path)
     if found is None:
         return False
     mesh.set("filename", str(found))
@@ -181,6 +225,7 @@ def resolved_urdf(urdf_path: str | Path) -> tuple[str, tuple[str, ...]]:
     if robot.tag != "robot":
         raise ValueError(f"urdf_path {str(path)!r}: root element is <{robot.tag}>, not <robot>")
     missing: list[str] = []
+    reasons: dict[str, str] = {}
     notes: dict[str, list[str]] = {}
     for link in robot.findall("link"):
         for visual in link.findall("visual"):
@@ -189,12 +234,13 @@ def resolved_urdf(urdf_path: str | Path) -> tuple[str, tuple[str, ...]]:
             if mesh is None:
                 continue
             filename = mesh.get("filename", "")
-            found = resolve_mesh(filename, path) if filename.strip() else None
+            found, why = _readable(filename, path)
             if found is not None:
                 mesh.set("filename", str(found))
                 continue
             if filename not in missing:
                 missing.append(filename)
+                reasons[filename] = why
             stand_in = None
             for col in link.findall("collision"):
                 g = copy.deepcopy(col.find("geometry"))
@@ -210,11 +256,20 @@ def resolved_urdf(urdf_path: str | Path) -> tuple[str, tuple[str, ...]]:
                 visual.insert(0, origin)
             visual.append(g)
             notes.setdefault(filename, []).append(f"link {link.get('name')!r}: {what}")
-    for filename, uses in notes.items():  # one warning per missing mesh
-        warnings.warn(f"mesh {filename!r} not found (URDF {str(path)!r} and its folders, "
-                      f"ROS_PACKAGE_PATH, example-robot-data); shown instead: "
-                      f"{'; '.join(uses)}", UserWarning, stacklevel=3)
+    for filename, uses in notes.items():  # one warning per missing or unreadable mesh
+        where = (f"not found (URDF {str(path)!r} and its folders, ROS_PACKAGE_PATH, "
+                 "example-robot-data)" if reasons[filename] == "not found"
+                 else reasons[filename])
+        warnings.warn(f"mesh {filename!r} {where}; shown instead: {'; '.join(uses)}",
+                      UserWarning, stacklevel=3)
     return ET.tostring(robot, encoding="unicode"), tuple(missing)
+
+
+def check_meshes(urdf_path: str | Path) -> tuple[str, ...]:
+    """The URDF's visual meshes that are missing or cannot be read (each warned about once, as
+    :func:`load_visual_model` will replace them); call it before a long run to see them first.
+    """
+    return resolved_urdf(urdf_path)[1]
 
 
 def load_visual_model(model: pin.Model, urdf_path: str | Path) -> VisualModel:

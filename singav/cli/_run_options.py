@@ -94,6 +94,17 @@ def _wrap(text: str) -> str:
     return textwrap.fill(text, WIDTH, subsequent_indent="  ", break_on_hyphens=False)
 
 
+def check_animation_meshes(sc: Any) -> None:
+    """Look at the scenario arm's meshes before any simulation: a missing or unreadable one is
+    warned about now (it gets a stand-in in the animation), not after the run.
+    """
+    try:
+        from singav import viz
+    except ImportError:  # viz is optional at run time; execute() says so
+        return
+    viz.check_meshes(sc.arm().urdf_path)
+
+
 def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
     """Run scenario ``sc`` for ``args.solvers`` and write its outputs (summary, tables, figures,
     runs.npz, animation) into ``folder``; the summary.
@@ -141,6 +152,8 @@ def run_scenario(scenario: Any, args: argparse.Namespace, out: Path, command: st
 
     check_run_names(args)
     sc = resolve_scenario(scenario) if isinstance(scenario, str) else scenario
+    if not args.no_animation:
+        check_animation_meshes(sc)
     t0 = time.perf_counter()
     with Output(out, force=args.force, command=command) as o:
         s = execute(sc, args, o.path)

@@ -41,12 +41,14 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
 def check_viz_options(args: argparse.Namespace) -> Any:
     """Check every option before any simulation (one line, exit status 2); the scenario."""
     from singav.baselines.registry import names as solver_names
-    from singav.cli._run_options import resolve_scenario
+    from singav.cli._run_options import check_animation_meshes, resolve_scenario
 
     known("solver(s)", args.solvers, solver_names())
     if args.warn_ratio <= 1.0:
         raise ValueError(f"--warn-ratio must be > 1, got {args.warn_ratio!r}")
-    return resolve_scenario(args.scenario)
+    sc = resolve_scenario(args.scenario)
+    check_animation_meshes(sc)
+    return sc
 
 
 def scenario_runs(args: argparse.Namespace, sc: Any = None) -> tuple[Any, Any, Any, Any]:

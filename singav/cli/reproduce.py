@@ -12,6 +12,7 @@ from pathlib import Path
 from singav.cli._run_options import (
     _wrap,
     add_run_arguments,
+    check_animation_meshes,
     check_run_names,
     execute,
     print_report,
@@ -65,6 +66,9 @@ def run(args: argparse.Namespace) -> int:
 
     check_run_names(args)
     scs = [resolve_scenario(n) for n in SCENARIOS]
+    if not args.no_animation:
+        for sc in scs:
+            check_animation_meshes(sc)
     reports = []
     with Output(args.out, force=args.force, command="reproduce") as o:
         for name, sc in zip(SCENARIOS, scs, strict=True):

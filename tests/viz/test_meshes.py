@@ -205,3 +205,54 @@ def test_animate_an_arm_with_a_missing_mesh(paper6r, tmp_path):
         html = viz.animate(arm, t, {"a": q}, fps=5)
     assert sum("link3.dae" in str(w.message) for w in rec) == 1
     assert html.lstrip().startswith("<!DOCTYPE html>")
+
+
+@pytest.mark.parametrize("content", ["garbage, not a mesh\n",
+                                     "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                                     "endloop\nendfacet\nendsolid\n"])
+def test_a_mesh_that_exists_but_cannot_be_read_is_treated_as_missing(tmp_path, content):
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "broken.stl").write_text(content)
+    urdf = write_urdf(tmp_path / "two.urdf", "meshes/broken.stl")
+    with pytest.warns(UserWarning, match=r"mesh 'meshes/broken.stl' cannot be read \(.*\); "
+                                         r"shown instead: link 'link1': a cylinder") as rec:
+        vm = load(urdf)
+    assert len(rec) == 1 and "From file" not in str(rec[0].message)  # no C++ text
+    assert vm.missing == ("meshes/broken.stl",)
+    assert isinstance(vm.geom_model.geometryObjects[0].geometry, coal.Cylinder)
+    with pytest.warns(UserWarning, match="cannot be read"):
+        assert viz.check_meshes(urdf) == ("meshes/broken.stl",)
+
+
+def test_compare_with_an_unreadable_mesh_warns_before_the_simulation_and_writes_a_page(
+        tmp_path):
+    """A URDF arm whose mesh file is malformed: the warning comes before the progress bar,
+    and the run writes its animation with a stand-in (it used to abort at the very end)."""
+    import subprocess
+    import sys
+    import xml.etree.ElementTree as ET
+
+    from singav.arms.files import urdf_dir
+    from singav.experiments import scenarios
+
+    robot = ET.fromstring((urdf_dir() / "puma560.urdf").read_text())
+    link = [ln for ln in robot.findall("link") if ln.find("visual") is not None][2]
+    geometry = link.find("visual").find("geometry")
+    for child in list(geometry):
+        geometry.remove(child)
+    ET.SubElement(geometry, "mesh", filename="broken.dae")
+    (tmp_path / "broken.dae").write_text("<COLLADA><broken")
+    urdf = tmp_path / "puma.urdf"
+    urdf.write_text(ET.tostring(robot, encoding="unicode"))
+    sc = scenarios.get("puma-wrist-elbow")
+    spec = tmp_path / "s.toml"
+    spec.write_text(f'urdf = "{urdf}"\ntool_frame = "tool"\nx0 = {sc.x0.tolist()}\n'
+                    f"xe = {sc.xe.tolist()}\ntf = 2.0\nts = 0.5\ndt = 0.001\n"
+                    f"q0 = {sc.q0.tolist()}\n")
+    r = subprocess.run([sys.executable, "-m", "singav.cli", "compare", "--scenario", str(spec),
+                        "--out", str(tmp_path / "out"), "--solvers", "sep-edr", "--workers",
+                        "1"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    warn_at = r.stderr.index("broken.dae' cannot be read")
+    assert warn_at < r.stderr.index("solvers x modes")  # before the simulation
+    assert (tmp_path / "out" / "animation.html").stat().st_size > 10_000
