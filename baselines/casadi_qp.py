@@ -93,11 +93,21 @@ def qp_matrices(J: ArrayLike, twist: ArrayLike, lambda_: float) -> tuple[Array, 
     """``(H, g)`` of ``½ q̇ᵀ H q̇ + gᵀ q̇`` equal to ``‖J q̇ - ẋ‖² + λ² ‖q̇‖²`` up to a constant.
 
     ``H = 2 (JᵀJ + λ² I)``, ``g = -2 Jᵀ ẋ``.
+
+    Raises:
+        ValueError: for a J or twist that is not finite, or so large that JᵀJ or Jᵀẋ
+            overflows (no arm's Jacobian comes near: its entries are lengths in m and 1).
     """
     J = _validate.matrix(J, (6, 6), "J")
     twist = check_twist(twist)
-    H = 2.0 * (J.T @ J + lambda_**2 * np.eye(6))
-    return H, -2.0 * (J.T @ twist)
+    with np.errstate(over="ignore", invalid="ignore"):
+        H = 2.0 * (J.T @ J + lambda_**2 * np.eye(6))
+        g = -2.0 * (J.T @ twist)
+    if not (np.all(np.isfinite(H)) and np.all(np.isfinite(g))):
+        raise ValueError(f"J (largest |entry| {np.max(np.abs(J)):.3g}) and twist (largest "
+                         f"|component| {np.max(np.abs(twist)):.3g}) overflow JᵀJ or Jᵀẋ: no "
+                         "QP can be formed")
+    return H, g
 
 
 class CasadiQP(PinocchioSolver):

@@ -28,6 +28,19 @@ def positive_int(text: str) -> int:
     return v
 
 
+#: Largest accepted seed: seeds are stored in summary.json and used by numpy's generators;
+#: 2**63 - 1 keeps them a signed 64-bit integer everywhere.
+SEED_MAX = 2**63 - 1
+
+
+def seed(text: str) -> int:
+    """A seed: an integer in [0, 2**63 - 1]."""
+    v = int(_number(text, int))
+    if not 0 <= v <= SEED_MAX:
+        raise argparse.ArgumentTypeError(f"a seed must be an integer in [0, 2**63 - 1], got {text}")
+    return v
+
+
 def positive_float(text: str) -> float:
     """A finite number > 0 (time steps in s, frame rates in 1/s, distances in m)."""
     v = float(_number(text, float))

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from singav.cli._checks import known, nonneg_float, positive_int
+from singav.cli._checks import known, nonneg_float, positive_int, seed
 
 #: Terminal width of the printed summary (the full table is in comparison.md).
 WIDTH = 100
@@ -48,7 +48,7 @@ def add_run_arguments(p: argparse.ArgumentParser, default_out: Path | None) -> N
     p.add_argument("--noise", type=nonneg_float, nargs=2, default=(0.0, 0.0),
                    metavar=("POS_M", "ORI_RAD"),
                    help="closed loop: std of the measured position (m) and orientation (rad)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the measurement noise")
     p.add_argument("--workers", type=positive_int, default=None,
                    help="processes (default: one per core)")
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from singav.cli._checks import positive_int
+from singav.cli._checks import positive_int, seed
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -14,7 +14,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="tiny repetition counts (smoke test; numbers only indicative)")
     p.add_argument("--calls", type=positive_int, default=None,
                    help="timed calls per solver (default: the solver's own bench_calls)")
-    p.add_argument("--seed", type=int, default=0, help="seed of configurations and twists")
+    p.add_argument("--seed", type=seed, default=0, help="seed of configurations and twists")
     p.add_argument("--no-jit", action="store_true",
                    help="skip the JIT measurement (two fresh subprocesses)")
     p.add_argument("--robot", action="append", default=[], metavar="NAME",

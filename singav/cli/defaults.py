@@ -7,14 +7,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from singav.cli._checks import positive_int
+from singav.cli._checks import positive_int, seed
 from singav.cli._run_options import add_force_argument
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav defaults``."""
     p.add_argument("--n", type=positive_int, default=12, help="near-miss lines per robot")
-    p.add_argument("--seed", type=int, default=0, help="seed of the lines")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the lines")
     p.add_argument("--out", type=Path, default=None,
                    help="write nearmiss.json into this folder (default: print only)")
     add_force_argument(p)

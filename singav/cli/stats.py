@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from singav.cli._checks import known, nonneg_float, positive_float, positive_int
+from singav.cli._checks import known, nonneg_float, positive_float, positive_int, seed
 from singav.cli._run_options import add_force_argument
 
 
@@ -15,7 +15,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="a robot of `singav robots` (DH arms: closed-form lines; others: lines "
                    "built with line_through, singav.experiments.random_lines)")
     p.add_argument("--n", type=positive_int, default=12, help="number of random lines")
-    p.add_argument("--seed", type=int, default=0, help="seed of the lines")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the lines")
     p.add_argument("--dt", type=positive_float, default=0.01,
                    help="sampling step along the lines (s)")
     p.add_argument("--solvers", nargs="+", default=None, metavar="NAME",

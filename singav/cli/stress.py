@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import argparse
 
+from singav.cli._checks import seed
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav stress``."""
     p.add_argument("--n", type=int, default=100000, help="samples per arm")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sampling")
+    p.add_argument("--seed", type=seed, default=0, help="seed of the sampling")
     p.add_argument("--robot", action="append", default=None,
                    help="only this robot (repeatable; default: every robot of singav robots)")
 

@@ -133,6 +133,8 @@ def finite_tree(x: Any) -> bool:
         return all(finite_tree(v) for v in x.values())
     if isinstance(x, (list, tuple)):
         return all(finite_tree(v) for v in x)
-    if isinstance(x, (float, int, np.floating, np.integer)) and not isinstance(x, bool):
+    if isinstance(x, (int, np.integer)):  # integers (of any size) are finite
+        return True
+    if isinstance(x, (float, np.floating)):
         return bool(np.isfinite(x))
     return True

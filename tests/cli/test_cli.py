@@ -256,3 +256,23 @@ def test_example_scenario_file_loads():
     ref = scenarios.get("puma-wrist-elbow")
     assert sc.name == "my-puma-line"
     np.testing.assert_allclose(sc.q0, ref.q0, atol=1e-15)
+
+
+@pytest.mark.parametrize("argv", [
+    ("compare", "--scenario", "shoulder", "--seed", str(2**64)),
+    ("stats", "--seed", "-1"),
+    ("qp-search", "--seed", str(2**63)),
+    ("bench", "--seed", "1e3"),
+])
+def test_a_seed_beyond_a_signed_64_bit_integer_is_refused_in_one_line(argv):
+    r = subprocess.run([sys.executable, "-m", "singav.cli", *argv], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert "seed" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_qp_search_runs_on_a_ur_arm():
+    r = subprocess.run([sys.executable, "-m", "singav.cli", "qp-search", "--robot", "ur5", "-n",
+                        "5"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "Traceback" not in r.stderr
