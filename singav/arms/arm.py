@@ -309,7 +309,7 @@ class Arm:
                 or (isinstance(rng, (int, np.integer)) and not isinstance(rng, (bool, np.bool_))
                     and rng >= 0)):
             raise ValueError(f"rng must be None, a seed >= 0 or a numpy Generator, got {rng!r}")
-        check_allocation(8.0 * n * self.n_joints, f"random_configurations(n={n})",
+        check_allocation(24.0 * n * self.n_joints, f"random_configurations(n={n})",
                          "ask for fewer configurations at a time")
         gen = np.random.default_rng(rng)
         lo = np.where(np.isfinite(self.q_min), self.q_min, -np.pi)

@@ -108,19 +108,22 @@ def load_manifest(folder: Path) -> Manifest:
     """
     try:
         data = json.loads((folder / MANIFEST).read_text())
-    except (OSError, ValueError, UnicodeDecodeError):
+    except (OSError, ValueError, UnicodeDecodeError, RecursionError):
         return _EMPTY
     if not isinstance(data, dict):
         return _EMPTY
     files, folders = data.get("files", []), data.get("folders", [])
+    if not isinstance(files, dict | list):  # not a manifest singav wrote: nothing is its own
+        return _EMPTY
     legacy = isinstance(files, list)
-    entries = list(files) if isinstance(files, dict | list) else []
+    entries = list(files)
     if not isinstance(folders, list):
         folders = []
     for entry in [*entries, *folders]:
-        if _plain_relative(entry) != entry:
+        if not isinstance(entry, str) or _plain_relative(entry) != entry:
+            shown = repr(entry) if len(repr(entry)) <= 80 else repr(entry)[:77] + "..."
             raise UnsafeManifest(
-                f"its manifest {folder / MANIFEST} lists {entry!r}, which is not a plain path "
+                f"its manifest {folder / MANIFEST} lists {shown}, which is not a plain path "
                 f"inside the folder; singav does not trust it (remove the manifest to keep "
                 f"every file there as yours)")
     if legacy:  # format 1: top-level names, no hashes
