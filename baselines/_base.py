@@ -180,8 +180,11 @@ class PinocchioSolver:
 
         Raises:
             ValueError: if ``J`` is not a finite 6x6 array or ``twist`` not a finite (6,) one.
+            singav.SingavError: a solver failure (e.g. non-finite rates from a J whose entries
+                are so large that the method's products overflow).
         """
-        return self._solve(_validate.matrix(J, (6, 6), "J"), check_twist(twist), None)
+        qd = self._solve(_validate.matrix(J, (6, 6), "J"), check_twist(twist), None)
+        return check_rates(qd, self.name)
 
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:  # pragma: no cover
         raise NotImplementedError

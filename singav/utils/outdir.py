@@ -115,7 +115,6 @@ def load_manifest(folder: Path) -> Manifest:
     files, folders = data.get("files", []), data.get("folders", [])
     if not isinstance(files, dict | list):  # not a manifest singav wrote: nothing is its own
         return _EMPTY
-    legacy = isinstance(files, list)
     entries = list(files)
     if not isinstance(folders, list):
         folders = []
@@ -126,7 +125,7 @@ def load_manifest(folder: Path) -> Manifest:
                 f"its manifest {folder / MANIFEST} lists {shown}, which is not a plain path "
                 f"inside the folder; singav does not trust it (remove the manifest to keep "
                 f"every file there as yours)")
-    if legacy:  # format 1: top-level names, no hashes
+    if isinstance(files, list):  # format 1: top-level names, no hashes
         return Manifest({f: (-1, "") for f in entries if "/" not in f}, frozenset(), True)
     out: dict[str, tuple[int, str]] = {}
     for name, meta in files.items():

@@ -148,3 +148,22 @@ def test_contract_extreme_valid_input_gives_finite_rates_or_singav_error(arm, na
                 if name == "qp":  # the velocity limits hold whatever the command
                     assert np.all(np.abs(qd) <= arm.qd_max)
     assert raised == (len(singular) * len(twists) if name == "direct" else 0)
+
+
+@pytest.mark.parametrize("backend", ["compiled", "reference"])
+@pytest.mark.parametrize("name", ["direct", "dls", "selective", "sdls", "jparse"])
+def test_solve_jacobian_never_returns_non_finite_rates(paper6r, name, backend):
+    """A finite J so large that the method's products overflow: a SingavError, not NaN."""
+    from singav import SingavError
+
+    s = singav.solvers(paper6r, [name])[name]
+    s.backend = backend
+    J = np.full((6, 6), 1e300)
+    J[np.diag_indices(6)] = 1e-300
+    for JJ in (J, np.full((6, 6), 1e154) + np.eye(6)):
+        try:
+            qd = s.solve_jacobian(JJ, np.full(6, 1e150))
+        except (SingavError, ValueError) as exc:
+            assert str(exc)
+        else:
+            assert np.all(np.isfinite(qd))
