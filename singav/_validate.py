@@ -191,11 +191,14 @@ def real_number(x: float, name: str) -> float:
 
 
 def _short(x: object) -> str:
-    """``repr(x)``, cut to 60 characters (a huge integer has thousands of digits)."""
+    """``repr(x)``, cut to 60 characters; an integer beyond float64 by its size."""
+    if isinstance(x, int) and x.bit_length() > 1024:
+        digits = int(x.bit_length() * math.log10(2)) + 1
+        return f"{'-' if x < 0 else ''}an integer of about {digits} digits"
     try:
         r = repr(x)
-    except ValueError:  # Python refuses to print ints of more than 4300 digits
-        return f"<{type(x).__name__} with too many digits>"
+    except ValueError:  # pragma: no cover - e.g. a huge integer inside another number type
+        return f"<{type(x).__name__}>"
     return r if len(r) <= 60 else f"{r[:28]}...{r[-28:]} ({len(r)} characters)"
 
 

@@ -88,6 +88,17 @@ def toml_value(v) -> str:
     return '""'
 
 
+def _dumps(obj: object) -> str:
+    """JSON text of ``obj``, huge integers included (the limit on int-to-text conversion is
+    lifted for this call only)."""
+    limit = sys.get_int_max_str_digits()
+    sys.set_int_max_str_digits(0)
+    try:
+        return json.dumps(obj)
+    finally:
+        sys.set_int_max_str_digits(limit)
+
+
 def write_scenario(folder: Path, table: dict, toml: bool) -> Path:
     if toml:
         path = folder / "fuzz.toml"
@@ -95,8 +106,7 @@ def write_scenario(folder: Path, table: dict, toml: bool) -> Path:
                                 if v is not None))
     else:
         path = folder / "fuzz.json"
-        sys.set_int_max_str_digits(0)
-        path.write_text(json.dumps(table))
+        path.write_text(_dumps(table))
     return path
 
 
@@ -172,8 +182,7 @@ def test_output_manifests(tmp_path_factory, m, force):
     (out / "sub").mkdir(parents=True)
     (out / "f.txt").write_text("f")
     (out / "sub" / "f.txt").write_text("g")
-    sys.set_int_max_str_digits(0)
-    (out / MANIFEST).write_text(json.dumps(m))
+    (out / MANIFEST).write_text(_dumps(m))
     before = sorted(str(p.relative_to(root)) for p in root.rglob("*"))
     o = Output(out, force=force, notify=lambda line: None)
     entered = refused_or_done(o.__enter__)

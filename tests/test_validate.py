@@ -22,7 +22,8 @@ def test_real_numbers_of_every_type_become_floats(x, expected):
 
 
 @pytest.mark.parametrize("x, match", [
-    (10**400, "beyond the float64 range"), (-(10**5000), "too many digits.*float64 range"),
+    (10**400, "integer of about 401 digits is beyond the float64 range"),
+    (-(10**5000), "= -an integer of about 5001 digits is beyond the float64 range"),
     (Fraction(10**400, 3), "beyond the float64 range"), (Decimal("1e400"), "beyond the float64"),
     (1 + 2j, "real number"), (True, "real number"), ("1.0", "real number"),
     (np.array([1.0, 2.0]), "array of shape"), (None, "real number"),

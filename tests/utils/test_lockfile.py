@@ -9,7 +9,6 @@ import shutil
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pytest
@@ -33,17 +32,20 @@ CONTENDER = textwrap.dedent("""
     import sys, time
     from pathlib import Path
     from singav.utils.lockfile import LockHeld, RunLock
-    path, start, hold = Path(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
-    while time.time() < start:
-        pass
+    path, hold = Path(sys.argv[1]), float(sys.argv[2])
     lock = RunLock(path, command="test")
+    print("ready", flush=True)
+    sys.stdin.readline()  # "go": every contender is started and waiting
     try:
         lock.acquire()
     except LockHeld:
         print("refused", flush=True)
         sys.exit(0)
     print("got", flush=True)
-    time.sleep(hold)
+    if hold < 0:
+        sys.stdin.readline()  # hold until the test says so
+    else:
+        time.sleep(hold)
     lock.release()
 """)
 
@@ -51,12 +53,20 @@ CONTENDER = textwrap.dedent("""
 def test_runs_that_start_together_get_exactly_one_lock(tmp_path):
     for trial in range(4):
         path = tmp_path / f".o{trial}.singav-lock"
-        start = time.time() + 1.5  # every contender is started and spinning by then
-        procs = [subprocess.Popen([sys.executable, "-c", CONTENDER, str(path), str(start), "1.0"],
-                                  stdout=subprocess.PIPE, text=True, env=_env())
-                 for _ in range(6)]
-        answers = sorted(p.communicate(timeout=60)[0].strip() for p in procs)
-        assert answers == ["got"] + ["refused"] * 5, answers
+        procs = [subprocess.Popen([sys.executable, "-c", CONTENDER, str(path), "-1"],
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                  env=_env()) for _ in range(6)]
+        try:
+            for p in procs:
+                assert p.stdout.readline().strip() == "ready"
+            for p in procs:  # release them together
+                p.stdin.write("go\n")
+                p.stdin.flush()
+            answers = sorted(p.stdout.readline().strip() for p in procs)
+            assert answers == ["got"] + ["refused"] * 5, answers
+        finally:
+            for p in procs:
+                p.communicate("done\n", timeout=60)
         assert not path.exists()  # released by its owner
 
 
@@ -90,8 +100,12 @@ def test_a_dead_runs_lock_on_this_machine_is_taken_over_with_one_line(tmp_path):
 
 def test_a_lock_killed_with_sigkill_is_free_for_the_next_run(tmp_path):
     path = tmp_path / ".o.singav-lock"
-    holder = subprocess.Popen([sys.executable, "-c", CONTENDER, str(path), "0", "60"],
-                              stdout=subprocess.PIPE, text=True, env=_env())
+    holder = subprocess.Popen([sys.executable, "-c", CONTENDER, str(path), "60"],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                              env=_env())
+    assert holder.stdout.readline().strip() == "ready"
+    holder.stdin.write("go\n")
+    holder.stdin.flush()
     assert holder.stdout.readline().strip() == "got"
     with pytest.raises(LockHeld):
         RunLock(path).acquire()
@@ -176,9 +190,12 @@ def test_a_run_in_another_pid_namespace_keeps_its_lock(tmp_path):
 def test_a_run_in_a_real_other_pid_namespace_keeps_its_lock(tmp_path):
     path = tmp_path / ".o.singav-lock"
     holder = subprocess.Popen(["unshare", "--pid", "--fork", sys.executable, "-c", CONTENDER,
-                               str(path), "0", "60"], stdout=subprocess.PIPE, text=True,
-                              env=_env())
+                               str(path), "60"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                              text=True, env=_env())
     try:
+        assert holder.stdout.readline().strip() == "ready"
+        holder.stdin.write("go\n")
+        holder.stdin.flush()
         assert holder.stdout.readline().strip() == "got"
         held = json.loads(path.read_text())
         assert held["pid_ns"] != host_identity()["pid_ns"]  # it really is another namespace
