@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load
 from singav.baselines.registry import solvers as build_solvers
-from singav.experiments import metrics, scenarios
+from singav.experiments import metrics, scenarios, wrist_loss
 from singav.experiments.random_lines import random_lines
 from singav.experiments.simulate import along_path
 from singav.experiments.trajectory import Trajectory, track_ik
@@ -196,7 +196,8 @@ def markdown(res: dict[str, Any]) -> str:
 
 
 def report(n: int = 12, seed: int = 0, out: Path | None = None) -> dict[str, Any]:
-    """``singav defaults``: run :func:`study` and the closed loop, print the tables (and write
+    """``singav defaults``: run :func:`study`, the closed loop and the wrist-loss sweep
+    (:func:`singav.experiments.wrist_loss.sweep`), print the tables (and write
     ``nearmiss.json`` into ``out``).
     """
     if n < 1:
@@ -209,6 +210,9 @@ def report(n: int = 12, seed: int = 0, out: Path | None = None) -> dict[str, Any
     print("| solver | " + " | ".join(keys) + " |\n|---|" + "---|" * len(keys))
     for sname, row in res["closed_loop"].items():
         print(f"| {sname} | " + " | ".join(f"{row[k]:.3g}" for k in keys) + " |")
+    res["wrist_loss"] = wrist_loss.sweep()
+    print("\n**orientation lost on the wrist near miss vs the bound of its peak wrist rate**\n")
+    print(wrist_loss.markdown(res["wrist_loss"]))
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         (out / "nearmiss.json").write_text(json.dumps(res, indent=1) + "\n")
