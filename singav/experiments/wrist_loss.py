@@ -64,7 +64,8 @@ def loss_bound(delta: float, v: float, q_max: float) -> float:
 
 def near_miss(K3: np.ndarray, t: np.ndarray, fit: tuple[float, float] = (0.05, 0.3)) -> NearMiss:
     """δ, v and t* of a sampled wrist factor k3(t): v fitted as the median of
-    √(k3² − δ²)/|t − t*| for fit[0] < |t − t*| < fit[1] s."""
+    √(k3² − δ²)/|t − t*| for fit[0] < |t − t*| < fit[1] s.
+    """
     i = int(np.argmin(np.abs(K3)))
     delta = float(abs(K3[i]))
     dt = t - t[i]
