@@ -1,10 +1,11 @@
 """Shared pieces of the baselines: the Pinocchio-backed solver base class and the SVD helpers.
 
-Every baseline maps a configuration ``q`` (rad, (6,)) and a desired tool twist ``[v; w]`` (m/s,
-rad/s; tool point, base frame, Pinocchio ``LOCAL_WORLD_ALIGNED``) to joint rates (rad/s, (6,)). The
-Jacobian ``J`` is the 6x6 Pinocchio tool-frame Jacobian (:meth:`singav.Arm.pin_jacobian`), rows
-``[v; w]``: its first three rows are in m/rad, the last three are dimensionless (rad/rad). Its
-singular values ``σ_1 ≥ … ≥ σ_6`` therefore carry no single unit; the baselines treat them as plain
+Every baseline maps a configuration ``q`` (rad, (n,) for an arm of n ≥ 6 joints) and a desired
+tool twist ``[v; w]`` (m/s, rad/s, (6,); tool point, base frame, Pinocchio
+``LOCAL_WORLD_ALIGNED``) to joint rates (rad/s, (n,)). The Jacobian ``J`` is the 6 x n Pinocchio
+tool-frame Jacobian (:meth:`singav.Arm.pin_jacobian`), rows ``[v; w]``: its first three rows are
+in m/rad, the last three are dimensionless (rad/rad). Its singular values
+``σ_1 ≥ … ≥ σ_6`` therefore carry no single unit; the baselines treat them as plain
 numbers of this SI Jacobian (as every cited method does for its own robot), so thresholds such as
 ``ε`` (``eps``) or ``λ_max`` are in the same mixed units — for a position-dominated singular
 direction σ is in m/rad, for an orientation one it is dimensionless.
@@ -19,6 +20,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
+from singav.baselines import nullspace
+from singav.baselines.nullspace import QD0
 from singav.exceptions import SolverFailure
 
 if TYPE_CHECKING:
@@ -27,17 +30,28 @@ if TYPE_CHECKING:
 Array = NDArray[np.float64]
 
 
+def jacobian_matrix(J: ArrayLike, name: str = "J") -> Array:
+    """``J`` as a finite float64 (6, n) array with n ≥ 6 joints, else ``ValueError`` naming
+    ``name``.
+    """
+    a = _validate.real_array(J, name, "(6, n) with n >= 6")
+    if a.ndim != 2 or a.shape[0] != 6 or a.shape[1] < 6:
+        raise ValueError(f"{name} must have shape (6, n) with n >= 6 joints, got {a.shape}")
+    return _validate.matrix(a, a.shape, name)
+
+
 def svd(J: ArrayLike) -> tuple[Array, Array, Array]:
-    """Full SVD ``J = U diag(s) Vᵀ`` of a finite 6x6 Jacobian, ``s`` sorted descending.
+    """Thin SVD ``J = U diag(s) Vt`` of a finite 6 x n Jacobian (n ≥ 6), ``s`` descending.
 
     Returns:
-        ``(U, s, Vt)`` with ``U``, ``Vt`` orthogonal 6x6 and ``s`` (6,) ≥ 0 (units of J).
+        ``(U, s, Vt)`` with ``U`` orthogonal 6x6, ``s`` (6,) ≥ 0 (units of J) and ``Vt``
+        (6, n) with orthonormal rows (``Vt`` is 6x6 orthogonal for n = 6).
 
     Raises:
-        ValueError: if ``J`` is not a finite 6x6 array.
+        ValueError: if ``J`` is not a finite (6, n ≥ 6) array.
     """
-    J = _validate.matrix(J, (6, 6), "J")
-    U, s, Vt = np.linalg.svd(J)
+    J = jacobian_matrix(J)
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
     return U, s, Vt
 
 
@@ -104,18 +118,18 @@ def check_arm(arm: object) -> Arm:
     return arm
 
 
-def check_rates(qd: ArrayLike, solver: str) -> Array:
-    """The solver's joint rates (rad/s) as a finite float64 (6,) array.
+def check_rates(qd: ArrayLike, solver: str, n: int = 6) -> Array:
+    """The solver's joint rates (rad/s) as a finite float64 (n,) array.
 
     The last guard of :meth:`PinocchioSolver.joint_velocity`: inputs are validated before
     (:data:`singav._validate.ANGLE_MAX`, :data:`singav._validate.TWIST_MAX`), so a non-finite
     result is a failure of the solver, not of the input.
 
     Raises:
-        SolverFailure: if ``qd`` is not a (6,) array of finite numbers.
+        SolverFailure: if ``qd`` is not a (n,) array of finite numbers.
     """
     out = qd if type(qd) is np.ndarray and qd.dtype == np.float64 else np.asarray(qd, float)
-    if out.shape != (6,) or not all(map(math.isfinite, out.tolist())):
+    if out.shape != (n,) or not all(map(math.isfinite, out.tolist())):
         raise SolverFailure(f"{solver} returned non-finite or malformed joint rates {out}")
     return out
 
@@ -124,8 +138,13 @@ class PinocchioSolver:
     """Base class of the baselines: validation, Pinocchio Jacobian, then :meth:`_solve`.
 
     Subclasses set :attr:`name` and :attr:`PARAMS` and implement ``_solve(J, twist, q) -> qd``;
-    ``J`` is :meth:`singav.Arm.pin_jacobian` at ``q`` (6x6, rows [v; w], m/rad and rad/rad) and
-    ``q`` is ``None`` when the caller gives the Jacobian itself (:meth:`solve_jacobian`).
+    ``J`` is :meth:`singav.Arm.pin_jacobian` at ``q`` (6 x n, rows [v; w], m/rad and rad/rad)
+    and ``q`` is ``None`` when the caller gives the Jacobian itself (:meth:`solve_jacobian`).
+
+    The null-space task (:attr:`NULL_SPACE`): a subclass that supports one takes ``qd0``, a
+    secondary joint velocity q̇_0 (rad/s, (n,)) or a function ``q ↦ q̇_0(q)``
+    (:mod:`singav.baselines.nullspace`), and adds its own null-space term of it to the rates
+    (:meth:`secondary` evaluates it at q); the others refuse a ``qd0`` by name.
 
     Attributes:
         arm: the :class:`singav.Arm` whose Pinocchio model gives the Jacobian.
@@ -136,52 +155,95 @@ class PinocchioSolver:
         bench_calls: timed calls per solver in ``singav bench`` (fewer for slow solvers).
         nominal_call_us: order of magnitude of one call (µs), used to start the slowest runs
             of an experiment first.
+        NULL_SPACE: whether the solver takes a null-space task ``qd0``.
+        qd0: the null-space task (a (n,) array, a function of q, or ``None``).
     """
 
     name: str = "pinocchio"
     PARAMS: ClassVar[tuple[str, ...]] = ()
+    NULL_SPACE: ClassVar[bool] = False
     STORED_NAMES: ClassVar[dict[str, str]] = {}
     bench_calls: ClassVar[int] = 3000
     nominal_call_us: ClassVar[float] = 30.0
 
-    def __init__(self, arm: Arm, *, name: str | None = None) -> None:
+    def __init__(self, arm: Arm, *, name: str | None = None, qd0: QD0 = None) -> None:
         self.arm = check_arm(arm)
         if name is not None:
             self.name = str(name)
+        self.n = self.arm.n_joints
+        if qd0 is not None and not self.NULL_SPACE:
+            raise ValueError(f"{self.name} ({type(self).__name__}) does not support a null-space "
+                             "task: qd0 must be None")
+        self.qd0 = nullspace.check_qd0(qd0, self.n)
 
     def describe(self) -> dict[str, Any]:
         """The solver's parameters by name (units in each class's docstring), under the keys
-        ``summary.json`` stores them with (:attr:`STORED_NAMES`).
+        ``summary.json`` stores them with (:attr:`STORED_NAMES`); the null-space task, if any,
+        as ``qd0`` (its description).
         """
-        return {self.STORED_NAMES.get(k, k): getattr(self, k) for k in self.PARAMS}
+        out = {self.STORED_NAMES.get(k, k): getattr(self, k) for k in self.PARAMS}
+        if self.qd0 is not None:
+            out["qd0"] = nullspace.describe_qd0(self.qd0)
+        return out
+
+    def secondary(self, q: Array | None) -> Array | None:
+        """The null-space task's joint velocity q̇_0 (rad/s, (n,)) at ``q`` (rad), or ``None``
+        without one.
+
+        Raises:
+            ValueError: if a function ``qd0`` needs ``q`` and none is given (a Jacobian given
+                alone), or returns anything but n finite numbers (naming ``qd0(q)``).
+        """
+        return nullspace.evaluate(self.qd0, q, self.n)
+
+    def with_null_space(self, qd: Array, J: Array, q: Array | None,
+                        reference: bool = False) -> Array:
+        """``qd + N q̇_0(q)`` with the exact null-space projector ``N = I - V Vᵀ`` of J
+        (:func:`singav.baselines.nullspace.project`; ``qd`` itself without a task), the SVD
+        from the compiled kernel or, with ``reference``, from numpy.
+        """
+        x0 = self.secondary(q)
+        if x0 is None:
+            return qd
+        if reference:
+            return qd + nullspace.project(np.linalg.svd(J, full_matrices=False)[2].T, x0)
+        return qd + nullspace.null_space_term(J, x0)
 
     def jacobian(self, q: ArrayLike) -> Array:
-        """Pinocchio tool Jacobian (6x6, rows [v; w], LOCAL_WORLD_ALIGNED) at ``q`` (rad)."""
+        """Pinocchio tool Jacobian (6 x n, rows [v; w], LOCAL_WORLD_ALIGNED) at ``q`` (rad)."""
         return self.arm.pin_jacobian(q)
 
     def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
-        """Joint rates (rad/s, (6,)) for the tool twist ``[v; w]`` (m/s, rad/s) at ``q`` (rad).
+        """Joint rates (rad/s, (n,)) for the tool twist ``[v; w]`` (m/s, rad/s) at ``q`` (rad).
 
         Every baseline returns finite rates or raises.
 
         Raises:
-            ValueError: if ``q`` or ``twist`` is not a real, finite (6,) array, or is beyond
+            ValueError: if ``q`` is not a real, finite (n,) array (n = ``arm.n_joints``) or
+                ``twist`` not a (6,) one, or either is beyond
                 the accepted magnitudes (``|q_i| ≤`` :data:`singav._validate.ANGLE_MAX` rad,
                 ``|twist_i| ≤`` :data:`singav._validate.TWIST_MAX`), naming the argument.
             singav.SingavError: a solver failure not caused by the input (e.g.
                 :class:`singav.SolverFailure`, :class:`singav.SingularConfiguration` of the
                 undamped inverse).
         """
-        q, twist = _validate.angles(q, "q"), check_twist(twist)
-        return check_rates(self._solve(self.jacobian(q), twist, q), self.name)
+        q, twist = _validate.angles(q, "q", self.n), check_twist(twist)
+        return check_rates(self._solve(self.jacobian(q), twist, q), self.name, self.n)
 
     def solve_jacobian(self, J: ArrayLike, twist: ArrayLike) -> Array:
-        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian.
+        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6 x n Jacobian.
 
         Raises:
-            ValueError: if ``J`` is not a finite 6x6 array or ``twist`` not a finite (6,) one.
+            ValueError: if ``J`` is not a finite (6, n) array of the arm's n joints or
+                ``twist`` not a finite (6,) one.
         """
-        return self._solve(_validate.matrix(J, (6, 6), "J"), check_twist(twist), None)
+        return self._solve(self.check_jacobian(J), check_twist(twist), None)
+
+    def check_jacobian(self, J: ArrayLike) -> Array:
+        """``J`` as a finite (6, n) float64 array for this arm's n joints, else ``ValueError``
+        naming the expected shape.
+        """
+        return _validate.matrix(J, (6, self.n), "J")
 
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:  # pragma: no cover
         raise NotImplementedError

@@ -17,8 +17,10 @@ from singav.baselines._base import (
     check_nonnegative,
     check_positive,
     check_twist,
+    jacobian_matrix,
 )
 from singav.baselines._boxqp import box_qp
+from singav.baselines.nullspace import QD0
 from singav.exceptions import SolverFailure
 
 if TYPE_CHECKING:
@@ -26,6 +28,8 @@ if TYPE_CHECKING:
 
 #: Default damping λ (units of J): small, so that the QP tracks like J⁻¹ away from singularities.
 LAMBDA = 1e-3
+#: Default weight w of the posture task (units of J; with ``qd0`` only).
+POSTURE_WEIGHT = 1e-2
 #: Largest accepted bound violation (rad/s) of a solution the plugin reports as successful.
 FEAS_TOL = 1e-6
 #: Default QP plugin (see :class:`CasadiQP` for the measurement behind the choice).
@@ -89,15 +93,23 @@ def daqp_tolerance(H: ArrayLike, primal_tol: float = DAQP_PRIMAL_TOL) -> Array:
     return primal_tol * np.sqrt((V * V) @ (1.0 / w))
 
 
-def qp_matrices(J: ArrayLike, twist: ArrayLike, lambda_: float) -> tuple[Array, Array]:
-    """``(H, g)`` of ``½ q̇ᵀ H q̇ + gᵀ q̇`` equal to ``‖J q̇ - ẋ‖² + λ² ‖q̇‖²`` up to a constant.
+def qp_matrices(J: ArrayLike, twist: ArrayLike, lambda_: float, qd0: Array | None = None,
+                posture_weight: float = 0.0) -> tuple[Array, Array]:
+    """``(H, g)`` of ``½ q̇ᵀ H q̇ + gᵀ q̇`` equal, up to a constant, to
+    ``‖J q̇ - ẋ‖² + λ² ‖q̇‖² + w² ‖q̇ - q̇_0‖²`` (the last term, the posture task, only with
+    ``qd0``; w = ``posture_weight``).
 
-    ``H = 2 (JᵀJ + λ² I)``, ``g = -2 Jᵀ ẋ``.
+    ``H = 2 (JᵀJ + (λ² + w²) I)``, ``g = -2 (Jᵀ ẋ + w² q̇_0)``.
     """
-    J = _validate.matrix(J, (6, 6), "J")
+    J = jacobian_matrix(J)
     twist = check_twist(twist)
-    H = 2.0 * (J.T @ J + lambda_**2 * np.eye(6))
-    return H, -2.0 * (J.T @ twist)
+    n = J.shape[1]
+    w2 = posture_weight**2 if qd0 is not None else 0.0
+    H = 2.0 * (J.T @ J + (lambda_**2 + w2) * np.eye(n))
+    g = -2.0 * (J.T @ twist)
+    if qd0 is not None:
+        g = g - 2.0 * w2 * qd0
+    return H, g
 
 
 class CasadiQP(PinocchioSolver):
@@ -107,9 +119,17 @@ class CasadiQP(PinocchioSolver):
     if ``dt`` is given, ``q_min ≤ q + q̇ dt ≤ q_max`` (linear constraint ``A = I``, bounds
     ``(q_min - q)/dt ≤ q̇ ≤ (q_max - q)/dt``). With inactive limits this is constant-λ DLS.
 
-    The solver is built once (``casadi.conic`` with fixed dense sparsity: H 6x6, A 6x6 identity
-    or empty without ``dt``) and called per step through a buffer (:meth:`_buffer`). Its status is
-    checked on every call (``stats()["success"]``); a failure or infeasibility raises
+    Posture task (redundant arms, ``qd0``): the cost gains ``w² ‖q̇ - q̇_0‖²`` (w =
+    ``posture_weight``, default 1e-2, units of J), so that with inactive limits
+    ``q̇ = (JᵀJ + (λ² + w²) I)⁻¹ (Jᵀ ẋ + w² q̇_0)``: in the null space of J the rates are
+    ``w²/(λ² + w²) N q̇_0`` (99 % of the task with the defaults), along the task directions the
+    posture term acts as a damping λ² + w² (1.01e-4 with the defaults: the QP's tracking changes
+    by that much). A soft secondary task (a weighted cost, as in QP-based IK), not a strict
+    projection.
+
+    The solver is built once (``casadi.conic`` with fixed dense sparsity: H n x n, A n x n
+    identity or empty without ``dt``) and called per step through a buffer (:meth:`_buffer`).
+    Its status is checked on every call (``stats()["success"]``); a failure or infeasibility raises
     :class:`singav.SolverFailure` — no stale or partial result is returned.
 
     Reference: the DLS objective of Nakamura & Hanafusa (1986) / Wampler (1986) with the bound
@@ -170,17 +190,23 @@ class CasadiQP(PinocchioSolver):
             plugin (then clipped); default 1e-6.
         fallback: solve with :func:`baselines._boxqp.box_qp` when the plugin fails (default
             True); False raises :class:`singav.SolverFailure` instead.
+        qd0: the posture task's joint velocity q̇_0 (rad/s, (n,)) or a function of q;
+            default none (no posture term).
+        posture_weight: w, the posture task's weight (units of J, ≥ 0); default 1e-2.
     """
 
     name = "qp"
     PARAMS = ("lambda_", "dt", "plugin", "feas_tol")
+    NULL_SPACE = True
     bench_calls = 2000
     nominal_call_us = 36.0
 
     def __init__(self, arm: Arm, *, lambda_: float = LAMBDA, dt: float | None = None,
                  plugin: str = PLUGIN, options: dict[str, Any] | None = None,
-                 feas_tol: float = FEAS_TOL, fallback: bool = True) -> None:
-        super().__init__(arm)
+                 feas_tol: float = FEAS_TOL, fallback: bool = True, qd0: QD0 = None,
+                 posture_weight: float = POSTURE_WEIGHT) -> None:
+        super().__init__(arm, qd0=qd0)
+        self.posture_weight = check_nonnegative(posture_weight, "posture_weight")
         self.feas_tol = check_positive(feas_tol, "feas_tol")
         if not isinstance(fallback, bool):
             raise ValueError(f"fallback must be True or False, got {fallback!r}")
@@ -201,16 +227,26 @@ class CasadiQP(PinocchioSolver):
         #: DAQP's primal tolerance (see :func:`daqp_tolerance`); None for other plugins.
         self._primal_tol = (float(opts.get("daqp", {}).get("primal_tol", DAQP_PRIMAL_TOL))
                             if plugin == "daqp" else None)
-        a_sp = ca.Sparsity.diag(6) if self.dt is not None else ca.Sparsity(0, 6)
-        self._solver = ca.conic("singav_qp", plugin, {"h": ca.Sparsity.dense(6, 6), "a": a_sp},
+        n = self.n
+        a_sp = ca.Sparsity.diag(n) if self.dt is not None else ca.Sparsity(0, n)
+        self._solver = ca.conic("singav_qp", plugin, {"h": ca.Sparsity.dense(n, n), "a": a_sp},
                                 opts)
         self._lbx = ca.DM(-np.asarray(arm.qd_max, dtype=float))
         self._ubx = ca.DM(np.asarray(arm.qd_max, dtype=float))
-        self._a = ca.DM.eye(6) if self.dt is not None else ca.DM(0, 6)
+        self._a = ca.DM.eye(n) if self.dt is not None else ca.DM(0, n)
         self._fast = self._buffer(self._solver)
         # the buffer, the CasADi function's memory and ``last`` are this solver's own: one
         # call at a time (threads sharing the solver wait; each gets its own correct result)
         self._mutex = threading.Lock()
+
+    def describe(self) -> dict[str, Any]:
+        """The parameters (:meth:`PinocchioSolver.describe`), with the posture task's weight
+        when there is one.
+        """
+        out = super().describe()
+        if self.qd0 is not None:
+            out["posture_weight"] = self.posture_weight
+        return out
 
     def _buffer(self, solver: ca.Function) -> tuple[Any, ...]:
         """Zero-copy call of ``solver`` (``Function.buffer``): numpy arrays bound once.
@@ -238,16 +274,19 @@ class CasadiQP(PinocchioSolver):
 
     def solve_jacobian(self, J: ArrayLike, twist: ArrayLike, q: ArrayLike | None = None,
                        ) -> Array:
-        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6x6 Jacobian.
+        """Joint rates (rad/s) for the twist (m/s, rad/s) with the given 6 x n Jacobian.
 
-        ``q`` (rad) is needed only when the solver has a ``dt`` (position limits).
+        ``q`` (rad) is needed only when the solver has a ``dt`` (position limits) or a posture
+        task that is a function of q.
         """
-        H, g = qp_matrices(J, twist, self.lambda_)
+        J = self.check_jacobian(J)
+        if q is not None:
+            q = _validate.vector(q, self.n, "q")
+        H, g = qp_matrices(J, twist, self.lambda_, self.secondary(q), self.posture_weight)
         if self.dt is None:
             return self._call(H, g, None, None)
         if q is None:
             raise ValueError("q is required when the QP has position limits (dt given)")
-        q = _validate.vector(q, 6, "q")
         lba = (self.arm.q_min - q) / self.dt
         uba = (self.arm.q_max - q) / self.dt
         return self._call(H, g, lba, uba)
@@ -256,7 +295,7 @@ class CasadiQP(PinocchioSolver):
         return self.solve_jacobian(J, twist, q)
 
     def conic(self, H: ca.DM, g: ca.DM) -> dict[str, ca.DM]:
-        """The bare plugin call on prebuilt ``casadi.DM`` arguments H (6x6), g (6,) with the
+        """The bare plugin call on prebuilt ``casadi.DM`` arguments H (n x n), g (n,) with the
         velocity bounds and no position bounds: no conversion, no check of the result.
 
         For timing the plugin alone (``singav qp-plugins``); :meth:`joint_velocity` is the
@@ -302,11 +341,11 @@ class CasadiQP(PinocchioSolver):
                                    ubx=self._ubx, lba=empty if lba is None else ca.DM(lba),
                                    uba=empty if uba is None else ca.DM(uba))
                 stats = self._solver.stats()
-                x = np.asarray(out["x"], dtype=np.float64).reshape(6)
+                x = np.asarray(out["x"], dtype=np.float64).reshape(self.n)
             ok = bool(stats.get("success", False))
             status = str(stats.get("return_status", "unknown status"))
         except RuntimeError as exc:  # casadi raises on ill-posed input
-            x, ok, status = np.full(6, np.nan), False, str(exc)
+            x, ok, status = np.full(self.n, np.nan), False, str(exc)
         finite = all(map(math.isfinite, x.tolist()))  # faster than numpy for 6 entries
         worst = max((lo - x).tolist() + (x - hi).tolist()) if finite else math.inf
         if ok and worst <= self.feas_tol:

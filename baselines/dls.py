@@ -20,6 +20,7 @@ from singav.baselines._base import (
     svd,
 )
 from singav.baselines._compiled import check_backend, kernel_for
+from singav.baselines.nullspace import QD0
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -41,7 +42,7 @@ def dls_rates(J: ArrayLike, twist: ArrayLike, lambda_max: float = LAMBDA_MAX,
     ``λ² = (1 - (σ_6/ε)²) λ_max²`` if ``σ_6 < ε`` else 0 (:func:`baselines._base.damping_schedule`).
 
     Args:
-        J: 6x6 Jacobian, rows [v; w] (m/rad, rad/rad).
+        J: 6 x n Jacobian, rows [v; w] (m/rad, rad/rad).
         twist: ``[v; w]`` (m/s, rad/s).
         lambda_max: maximum damping (units of J, ≥ 0).
         eps: singular-region width ε in σ_6 (units of J, > 0; ``inf`` = constant λ_max).
@@ -73,10 +74,15 @@ class DLS(PinocchioSolver):
 
     Constant-λ DLS is the special case ``eps = inf`` (:meth:`constant_lambda`).
 
+    On a redundant arm the null-space task ``qd0`` adds ``N q̇_0`` with the exact projector
+    ``N = I - V Vᵀ`` (:mod:`singav.baselines.nullspace`; J N = 0, so the secondary task never
+    disturbs the tool, also where the damping acts).
+
     Args:
         arm: the arm.
         lambda_max: maximum damping λ_max (units of J, ≥ 0); default 0.05.
         eps: singular-region width ε on σ_6 (units of J, > 0 or ``inf``); default 0.05.
+        qd0: the null-space task q̇_0 (rad/s, (n,)) or a function of q; default none.
         epsilon: the deprecated spelling of ``eps``.
         backend: ``"compiled"`` (default): the compiled kernel of
             :mod:`singav.baselines._compiled`; ``"reference"``: :func:`dls_rates`, the numpy code
@@ -86,11 +92,13 @@ class DLS(PinocchioSolver):
     name = "dls"
     PARAMS = ("lambda_max", "eps", "backend")
     STORED_NAMES = {"eps": "epsilon"}
+    NULL_SPACE = True
     nominal_call_us = 33.0
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, eps: float = EPS,
-                 epsilon: float | None = None, backend: str = "compiled") -> None:
-        super().__init__(arm)
+                 epsilon: float | None = None, backend: str = "compiled",
+                 qd0: QD0 = None) -> None:
+        super().__init__(arm, qd0=qd0)
         eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "DLS")
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
         self.eps = check_positive(eps, "eps", allow_inf=True)
@@ -115,5 +123,7 @@ class DLS(PinocchioSolver):
 
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
-            return dls_rates(J, twist, self.lambda_max, self.eps)
-        return kernel_for(self, "dls", (self.lambda_max, self.eps), self.name).solve(J, twist)
+            return self.with_null_space(dls_rates(J, twist, self.lambda_max, self.eps), J, q,
+                                        True)
+        qd = kernel_for(self, "dls", (self.lambda_max, self.eps), self.name).solve(J, twist)
+        return self.with_null_space(qd, J, q)

@@ -9,6 +9,7 @@ from numpy.typing import ArrayLike
 
 from singav.baselines._base import Array, PinocchioSolver, check_nonnegative, check_twist, svd
 from singav.baselines._compiled import check_backend, kernel_for
+from singav.baselines.nullspace import QD0
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -22,7 +23,7 @@ SINGULAR_DIRECTION_GAIN = 1.0
 def jparse_matrix(J: ArrayLike, gamma: float = GAMMA,
                   gain_position: float = SINGULAR_DIRECTION_GAIN,
                   gain_angular: float = SINGULAR_DIRECTION_GAIN) -> Array:
-    """The 6x6 J-PARSE inverse ``J_parse`` of a 6x6 Jacobian (rows [v; w]).
+    """The n x 6 J-PARSE inverse ``J_parse`` of a 6 x n Jacobian (rows [v; w]).
 
     With ``J = U Σ Vᵀ``, the non-singular set ``N = {i: σ_i > γ σ_1}`` and the singular set
     ``S = {i: σ_i ≤ γ σ_1}``:
@@ -36,7 +37,7 @@ def jparse_matrix(J: ArrayLike, gamma: float = GAMMA,
       ``= Σ_{i∈N} v_i u_iᵀ/σ_i + Σ_{i∈S} σ_i/(γ σ_1)² v_i u_iᵀ K``.
 
     Args:
-        J: 6x6 Jacobian (m/rad, rad/rad).
+        J: 6 x n Jacobian (m/rad, rad/rad).
         gamma: threshold on σ_i/σ_1, in (0, 1).
         gain_position: ``k_p``, the gain of the singular position directions (dimensionless,
             ≥ 0).
@@ -45,7 +46,7 @@ def jparse_matrix(J: ArrayLike, gamma: float = GAMMA,
     """
     U, s, Vt = svd(J)
     if s[0] == 0.0:
-        return np.zeros((6, 6))
+        return np.zeros((Vt.shape[1], 6))
     thr = gamma * s[0]
     nonsingular = s > thr
     s_safe = np.maximum(s, thr)  # σ̃_i; equals σ_i on N
@@ -84,6 +85,12 @@ class JParse(PinocchioSolver):
     error through it in closed loop; here closing the loop is the caller's business, as for every
     other baseline).
 
+    Null space (redundant arms, ``qd0``): the reference code returns with ``J_parse`` the
+    projector ``I - J_safety⁺ J_safety``, with which the secondary joint velocity is added,
+    ``q̇ = J_parse ẋ + (I - J_safety⁺ J_safety) q̇_0``; as J_safety has the right singular
+    vectors of J and no zero singular value, that projector is ``I - V Vᵀ``
+    (:func:`singav.baselines.nullspace.project`).
+
     Units: γ and the gains are dimensionless (γ compares σ_i to σ_1 of the same SI Jacobian).
 
     Args:
@@ -96,17 +103,19 @@ class JParse(PinocchioSolver):
             :mod:`singav.baselines._compiled`; ``"reference"``: :func:`jparse_matrix` times the
             twist, the numpy code the compiled kernel is checked against (:meth:`matrix` is
             always the numpy one).
+        qd0: the null-space task q̇_0 (rad/s, (n,)) or a function of q; default none.
     """
 
     name = "jparse"
     PARAMS = ("gamma", "gain_position", "gain_angular", "backend")
+    NULL_SPACE = True
     nominal_call_us = 40.0
 
     def __init__(self, arm: Arm, *, gamma: float = GAMMA,
                  singular_direction_gain: float = SINGULAR_DIRECTION_GAIN,
                  singular_direction_gain_angular: float | None = None,
-                 backend: str = "compiled") -> None:
-        super().__init__(arm)
+                 backend: str = "compiled", qd0: QD0 = None) -> None:
+        super().__init__(arm, qd0=qd0)
         try:
             g = float(gamma)
         except (TypeError, ValueError):
@@ -126,6 +135,7 @@ class JParse(PinocchioSolver):
 
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
-            return self.matrix(J) @ twist
+            return self.with_null_space(self.matrix(J) @ twist, J, q, True)
         params = (self.gamma, self.gain_position, self.gain_angular)
-        return kernel_for(self, "jparse", params, self.name).solve(J, twist)
+        qd = kernel_for(self, "jparse", params, self.name).solve(J, twist)
+        return self.with_null_space(qd, J, q)

@@ -29,7 +29,7 @@ def clamp_max_abs(w: ArrayLike, d: float) -> Array:
 
 
 def sdls_terms(J: ArrayLike) -> tuple[Array, Array, Array, Array, Array]:
-    """Per-singular-vector quantities of SDLS for a 6x6 Jacobian ``J`` (rows [v; w]).
+    """Per-singular-vector quantities of SDLS for a 6 x n Jacobian ``J`` (rows [v; w]).
 
     Returns:
         ``(U, s, Vt, N, M)`` where ``N_i = ‖u_i[:3]‖ + ‖u_i[3:]‖`` and
@@ -38,7 +38,7 @@ def sdls_terms(J: ArrayLike) -> tuple[Array, Array, Array, Array, Array]:
     """
     U, s, Vt = svd(J)
     J = np.asarray(J, dtype=np.float64)
-    rho = np.linalg.norm(J[:3], axis=0) + np.linalg.norm(J[3:], axis=0)  # (6,) per joint
+    rho = np.linalg.norm(J[:3], axis=0) + np.linalg.norm(J[3:], axis=0)  # (n,) per joint
     N = np.linalg.norm(U[:3], axis=0) + np.linalg.norm(U[3:], axis=0)  # (6,) per u_i
     live = s > RANK_TOL * s[0]
     M = np.full(6, np.inf)
@@ -56,7 +56,7 @@ def sdls_step(J: ArrayLike, e: ArrayLike, gamma_max: float = GAMMA_MAX) -> Array
     e = check_twist(e)
     U, s, Vt, N, M = sdls_terms(J)
     alpha = U.T @ e
-    total = np.zeros(6)
+    total = np.zeros(Vt.shape[1])
     for i in range(6):
         if not np.isfinite(M[i]):
             continue  # σ_i = 0 to rounding: SDLS sums only over σ_i ≠ 0
@@ -88,7 +88,8 @@ class SDLS(PinocchioSolver):
     a rate clamp of ``γ_max/dt`` (rad/s). Default ``dt = 1`` s treats ẋ itself as the step and
     the step as the rate (|q̇_j| ≤ π/4 rad/s overall); give the control period as ``dt`` to clamp
     per control step instead. Away from singularities and for small enough ẋ no clamp is active
-    and SDLS returns ``J⁻¹ ẋ``.
+    and SDLS returns ``J⁻¹ ẋ`` (on a redundant arm ``J⁺ ẋ``). Buss & Kim's method has no
+    null-space task: a ``qd0`` is refused.
 
     Args:
         arm: the arm.

@@ -21,6 +21,7 @@ from singav.baselines._base import (
 )
 from singav.baselines._compiled import check_backend, kernel_for
 from singav.baselines.dls import EPS, LAMBDA_MAX
+from singav.baselines.nullspace import QD0
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -49,7 +50,7 @@ def selective_rates(J: ArrayLike, twist: ArrayLike, lambda_max: float = LAMBDA_M
     """``Σ_{σ_i ≥ ε} v_i u_iᵀ ẋ/σ_i + Σ_{σ_i < ε} σ_i/(σ_i² + λ_i²) v_i u_iᵀ ẋ`` (rad/s).
 
     Args:
-        J: 6x6 Jacobian, rows [v; w] (m/rad, rad/rad).
+        J: 6 x n Jacobian, rows [v; w] (m/rad, rad/rad).
         twist: ``[v; w]`` (m/s, rad/s).
         lambda_max: maximum damping (units of J, ≥ 0).
         eps: threshold ε below which a singular value is damped (units of J, > 0).
@@ -85,6 +86,8 @@ class SelectiveDamping(PinocchioSolver):
         lambda_max: maximum damping (units of J, ≥ 0); default 0.05.
         eps: damping threshold ε on each σ_i (units of J, > 0, finite); default 0.05.
         variant: ``"per_value"`` (default) or ``"smallest"``.
+        qd0: the null-space task q̇_0 (rad/s, (n,)) or a function of q, added as ``N q̇_0``
+            with the exact projector (as :class:`~singav.baselines.DLS`); default none.
         epsilon: the deprecated spelling of ``eps``.
         backend: ``"compiled"`` (default): the compiled kernel of
             :mod:`singav.baselines._compiled`; ``"reference"``: :func:`selective_rates`, the
@@ -94,12 +97,13 @@ class SelectiveDamping(PinocchioSolver):
     name = "selective"
     PARAMS = ("lambda_max", "eps", "variant", "backend")
     STORED_NAMES = {"eps": "epsilon"}
+    NULL_SPACE = True
     nominal_call_us = 34.0
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, eps: float = EPS,
                  variant: str = "per_value", epsilon: float | None = None,
-                 backend: str = "compiled") -> None:
-        super().__init__(arm)
+                 backend: str = "compiled", qd0: QD0 = None) -> None:
+        super().__init__(arm, qd0=qd0)
         eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "SelectiveDamping")
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
         self.eps = check_positive(eps, "eps")
@@ -115,6 +119,8 @@ class SelectiveDamping(PinocchioSolver):
 
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
-            return selective_rates(J, twist, self.lambda_max, self.eps, self.variant)
+            qd = selective_rates(J, twist, self.lambda_max, self.eps, self.variant)
+            return self.with_null_space(qd, J, q, True)
         params = (self.lambda_max, self.eps, VARIANTS.index(self.variant))
-        return kernel_for(self, "selective", params, self.name).solve(J, twist)
+        qd = kernel_for(self, "selective", params, self.name).solve(J, twist)
+        return self.with_null_space(qd, J, q)

@@ -61,7 +61,7 @@ def servo_rates(J: ArrayLike, twist: ArrayLike, towards: bool, kappa_low: float 
     twist = check_twist(twist)
     scale = servo_scale(condition_number(s), towards, kappa_low, kappa_hard, leaving_multiplier)
     if scale == 0.0:
-        return np.zeros(6)
+        return np.zeros(Vt.shape[1])
     return scale * pinv_rates(U, s, Vt, twist)
 
 
@@ -86,7 +86,9 @@ class ServoScaling(PinocchioSolver):
        leaves faster than it came. At ``κ ≥ κ_hard`` the command is zero in either direction
        (MoveIt halts there; an arm driven past κ_hard stays halted).
 
-    Units: κ and all thresholds are dimensionless condition numbers of the SI Jacobian.
+    Units: κ and all thresholds are dimensionless condition numbers of the SI Jacobian. On a
+    redundant arm J⁺ is the minimum-norm pseudo-inverse; MoveIt Servo has no null-space task,
+    so a ``qd0`` is refused.
 
     Backends: ``"compiled"`` (default) takes ``J⁺ ẋ`` and κ from the compiled kernel of
     :mod:`singav.baselines._compiled` (one SVD); the direction probe, needed only for
@@ -132,7 +134,7 @@ class ServoScaling(PinocchioSolver):
         MoveIt's probe: step ``step_scale · u_6`` through ``J⁺``, compare κ, fix the sign of
         u_6, then test ``u_6 · twist > 0``. ``J`` defaults to the Pinocchio Jacobian at ``q``.
         """
-        q, twist = _validate.angles(q, "q"), check_twist(twist)
+        q, twist = _validate.angles(q, "q", self.n), check_twist(twist)
         J = self.jacobian(q) if J is None else J
         return self._towards(q, *svd(J), twist)
 
@@ -153,7 +155,7 @@ class ServoScaling(PinocchioSolver):
 
     def scale_factor(self, q: ArrayLike, twist: ArrayLike, J: ArrayLike | None = None) -> float:
         """The velocity scale (dimensionless, [0, 1]) applied at ``q`` (rad) for ``twist``."""
-        q, twist = _validate.angles(q, "q"), check_twist(twist)
+        q, twist = _validate.angles(q, "q", self.n), check_twist(twist)
         J = self.jacobian(q) if J is None else J
         return self._scale(q, *svd(J), twist)
 
@@ -162,7 +164,7 @@ class ServoScaling(PinocchioSolver):
         if self.backend == "reference":
             return servo_rates(J, twist, towards, self.kappa_low, self.kappa_hard,
                                self.leaving_multiplier)
-        J, twist = _validate.matrix(J, (6, 6), "J"), check_twist(twist)
+        J, twist = self.check_jacobian(J), check_twist(twist)
         return self._compiled_rates(J, twist, lambda: towards)
 
     def _compiled_rates(self, J: Array, twist: Array, towards: Callable[[], bool]) -> Array:
@@ -176,7 +178,7 @@ class ServoScaling(PinocchioSolver):
         scale = servo_scale(kappa, towards_, self.kappa_low, self.kappa_hard,
                             self.leaving_multiplier)
         if scale == 0.0:
-            return np.zeros(6)
+            return np.zeros(self.n)
         kernel.check(status, twist, qd)
         return scale * qd
 
@@ -188,5 +190,5 @@ class ServoScaling(PinocchioSolver):
         U, s, Vt = svd(J)
         scale = self._scale(q, U, s, Vt, twist)
         if scale == 0.0:
-            return np.zeros(6)
+            return np.zeros(self.n)
         return scale * pinv_rates(U, s, Vt, twist)

@@ -112,8 +112,9 @@ class SeparationSolver:
         if not isinstance(reciprocal, str) or reciprocal not in CODES:
             raise ValueError(f"reciprocal must be one of {list(CODES)}, got {reciprocal!r}")
         if arm.family is None:
-            raise PatternError(f"{arm.name}: no arm family serves this arm (family=None), so "
-                               "it has no separated inverse; the baselines run on it")
+            raise PatternError(f"{arm.name}: the separation is not applicable: no arm family "
+                               f"separates this arm ({arm.no_family_reason}), so it has no "
+                               "separated inverse; the baselines run on it")
         variants = arm.family.variants
         variant = variants[0] if variant is None else variant
         if not isinstance(variant, str) or variant not in variants:

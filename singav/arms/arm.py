@@ -41,6 +41,11 @@ class Arm:
             URDF gives none (the ``"default"`` damping then asks for them).
         urdf_path: the URDF the model was built from.
         model: Pinocchio model; ``data`` its data; ``tool_frame_id`` the tool frame's id.
+        no_family_reason: for an arm without a family, why none serves it (the conditions
+            each family found failing, e.g. ``"puma: 7 joints, the family serves 6"``);
+            ``None`` for an arm with a family.
+        locked: the URDF's joints off the arm's path locked in :attr:`model` (a gripper's
+            fingers, joints below the tool frame), name → value (rad or m).
     """
 
     def __init__(
@@ -56,6 +61,8 @@ class Arm:
         qd_max: ArrayLike | None = None,
         joint_ids: tuple[int, ...] | None = None,
         tool_frame_id: int | None = None,
+        no_family_reason: str | None = None,
+        locked: dict[str, float] | None = None,
     ) -> None:
         if family is not None and not isinstance(family, ArmFamily):
             raise ValueError(f"{name}: family must be an ArmFamily or None, got "
@@ -76,9 +83,16 @@ class Arm:
         n = self.n_joints = int(model.nv)
         if joint_ids is not None and len(joint_ids) != n:
             raise ValueError(f"{name}: {len(joint_ids)} joint ids for nv = {n} velocity DOF")
-        if family is not None and n != 6:
-            raise ValueError(f"{name}: the family {family.name} serves 6-joint arms, got "
-                             f"nv = {n} velocity DOF")
+        if family is not None and n != family.n_joints:
+            raise ValueError(f"{name}: the family {family.name} serves {family.n_joints}-joint "
+                             f"arms, got nv = {n} velocity DOF")
+        if no_family_reason is not None and not isinstance(no_family_reason, str):
+            raise ValueError(f"{name}: no_family_reason must be a str or None")
+        #: Why no family serves the arm (each family's failed condition), or None.
+        self.no_family_reason = (None if family is not None else no_family_reason
+                                 or "no family was asked (family=None)")
+        #: Joints of the URDF off the arm's path locked in :attr:`model`, name → value.
+        self.locked = dict(locked or {})
         self.joint_ids = joint_ids if joint_ids is not None else tuple(range(1, n + 1))
         self._iq = [model.joints[j].idx_q for j in self.joint_ids]
         self._nq = [model.joints[j].nq for j in self.joint_ids]
@@ -111,11 +125,17 @@ class Arm:
         fam = "None" if self.family is None else repr(self.family.name)
         return f"Arm({self.name!r}, family={fam}, urdf={self.urdf_path.name})"
 
+    @property
+    def baseline_only(self) -> bool:
+        """Whether no family serves the arm: every baseline runs on it, the separation not."""
+        return self.family is None
+
     def _family(self) -> ArmFamily:
         """The arm's family; :class:`~singav.PatternError` naming why if it has none."""
         if self.family is None:
-            raise PatternError(f"{self.name}: no arm family serves this arm (family=None): it "
-                               "has no singular factors and no separated inverse")
+            raise PatternError(f"{self.name}: no arm family separates this arm "
+                               f"({self.no_family_reason}): it has no singular factors and no "
+                               "separated inverse; the baselines run on it")
         return self.family
 
     # ------------------------------------------------------------------ deprecated

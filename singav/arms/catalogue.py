@@ -10,9 +10,10 @@ import pinocchio as pin
 
 from singav.arms.arm import Arm
 from singav.arms.files import urdf_dir
-from singav.arms.from_urdf import from_urdf
+from singav.arms.from_urdf import build_from_urdf, detect_family
 from singav.arms.puma import PumaDH
 from singav.arms.puma.robots import DH_ROBOTS, robot_spec
+from singav.arms.urdf_check import serial_chain
 
 
 def _load_dh(name: str) -> Arm:
@@ -30,13 +31,11 @@ JACO2_TOOL = "j2s6s200_end_effector"
 
 def jaco2_urdf_path() -> Path:
     """Path of example-robot-data's Kinova Jaco2 URDF (no download: it ships in the wheel)."""
-    from example_robot_data.robots_loader import getModelPath
-
-    return Path(getModelPath(JACO2_URDF)) / JACO2_URDF
+    return erd_path(JACO2_URDF)
 
 
 def _load_jaco2() -> Arm:
-    return from_urdf(jaco2_urdf_path(), JACO2_TOOL, name="jaco2")
+    return build_from_urdf(jaco2_urdf_path(), JACO2_TOOL, name="jaco2", announce=False)
 
 
 #: UR-pattern arms (singav's extension, docs/ur.md): example-robot-data's URDFs, tool ``tool0``.
@@ -52,38 +51,69 @@ Z1_TOOL = "gripperStator"
 Z1_FRAME = "tool"
 
 
-def ur_urdf_path(name: str) -> Path:
-    """Path of example-robot-data's URDF of ``name`` in :data:`UR_URDFS` or ``"z1"``."""
+def erd_path(sub: str) -> Path:
+    """Path of the file ``sub`` in example-robot-data's robots folder (ships in its wheel)."""
     from example_robot_data.robots_loader import getModelPath
 
-    sub = Z1_URDF if name == "z1" else UR_URDFS[name]
     return Path(getModelPath(sub)) / sub
 
 
+def ur_urdf_path(name: str) -> Path:
+    """Path of example-robot-data's URDF of ``name`` in :data:`UR_URDFS` or ``"z1"``."""
+    return erd_path(Z1_URDF if name == "z1" else UR_URDFS[name])
+
+
 def _load_ur(name: str) -> Arm:
-    return from_urdf(ur_urdf_path(name), UR_TOOL, name=name)
+    return build_from_urdf(ur_urdf_path(name), UR_TOOL, name=name, announce=False)
 
 
 def _load_z1() -> Arm:
-    """The Z1 arm: its seventh joint (the gripper, which does not carry the tool frame) is
-    locked at 0 rad, then the UR family serves the six arm joints.
+    """The Z1 arm: its gripper joint (which does not carry the tool frame) is locked at 0 rad
+    as every joint off an arm's path is (:mod:`singav.arms.locking`), then the UR family
+    serves the six arm joints; the tool frame ``tool`` is a copy of the body frame
+    ``gripperStator`` (the URDF also names a fixed joint so).
     """
-    from singav.arms.ur import URCoordinateFree  # noqa: I001
-
-    path = ur_urdf_path("z1")
-    full = pin.buildModelFromUrdf(str(path))
-    model = pin.buildReducedModel(full, [full.getJointId("jointGripper")], pin.neutral(full))
-    # the URDF names a body and a fixed joint "gripperStator" (same placement): one tool frame
-    f = model.frames[model.getFrameId(Z1_TOOL, pin.BODY)]
+    serial = serial_chain(ur_urdf_path("z1"), Z1_TOOL)
+    model = serial.model
+    f = model.frames[serial.tool_frame_id]
     model.addFrame(pin.Frame(Z1_FRAME, f.parentJoint, f.placement, pin.OP_FRAME))
-    return Arm("z1", model, Z1_FRAME, path,
-               family=URCoordinateFree.detect(model, (1, 2, 3, 4, 5, 6)))
+    return Arm("z1", model, Z1_FRAME, serial.path,
+               family=detect_family(model, serial.joint_ids), joint_ids=serial.joint_ids,
+               locked=serial.locked)
+
+
+#: Redundant and other arms no family separates (baseline-only), by name: (file, tool frame,
+#: source). Files of example-robot-data ship in its wheel; ``iiwa14`` is singav's own URDF
+#: (``urdf/iiwa14.urdf``, written from KUKA's published dimensions; cylinders stand in for
+#: the meshes). Grippers are locked as in every URDF (:mod:`singav.arms.locking`).
+BASELINE_ARMS: dict[str, tuple[str, str, str]] = {
+    "panda": ("panda_description/urdf/panda.urdf", "panda_hand_tcp",
+              "Franka Emika Panda, example-robot-data (fingers locked)"),
+    "xarm7": ("xarm_description/urdf/xarm7.urdf", "link_eef",
+              "UFactory xArm7, example-robot-data"),
+    "iiwa14": ("iiwa14.urdf", "tool0",
+               "KUKA LBR iiwa 14 R820, singav's URDF from KUKA's published dimensions"),
+    "bravo7": ("bravo7_description/urdf/bravo7_gripper.urdf", "grasping_poing",
+               "Reach Robotics Bravo 7 (6 arm joints; gripper jaws locked), example-robot-data"),
+}
+
+
+def baseline_arm_path(name: str) -> Path:
+    """The URDF of the arm ``name`` of :data:`BASELINE_ARMS`."""
+    sub = BASELINE_ARMS[name][0]
+    return urdf_dir() / sub if "/" not in sub else erd_path(sub)
+
+
+def _load_baseline(name: str) -> Arm:
+    return build_from_urdf(baseline_arm_path(name), BASELINE_ARMS[name][1], name=name,
+                           announce=False)
 
 
 _LOADERS: dict[str, Callable[[], Arm]] = {n: partial(_load_dh, n) for n in DH_ROBOTS}
 _LOADERS["jaco2"] = _load_jaco2
 _LOADERS.update({n: partial(_load_ur, n) for n in UR_URDFS})
 _LOADERS["z1"] = _load_z1
+_LOADERS.update({n: partial(_load_baseline, n) for n in BASELINE_ARMS})
 
 
 def robots() -> list[str]:

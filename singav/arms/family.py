@@ -94,6 +94,9 @@ class ArmFamily(ABC):
 
     #: Short family name, e.g. ``"puma-dh"``.
     name: ClassVar[str]
+    #: The number of joints of the arms the family serves (six for the PUMA and UR patterns;
+    #: a family of redundant arms sets its own).
+    n_joints: ClassVar[int] = 6
     #: ``variant`` values of :class:`~singav.SeparationSolver` this family implements.
     variants: ClassVar[tuple[str, ...]] = ("paper", "direction")
     #: Units of (k1, k2, k3).

@@ -1,27 +1,32 @@
-"""Refuse, at load, every URDF that is not a serial chain of six revolute joints to the tool.
+"""Refuse, at load, every URDF whose arm is not a serial chain of n ≥ 6 revolute joints.
 
-:func:`serial_chain` accepts exactly: a tree whose only moving joints are six revolute or
-continuous joints, each the child of the previous one, on the path from the root link to the
-tool frame, with the tool frame rigidly carried by the sixth (fixed joints anywhere). Every other
-URDF is refused with a ``ValueError`` that names the joint or frame and the condition, before any
-rate is computed: prismatic, planar or floating joints, mimic joints (read from the XML with
-:mod:`xml.etree`: Pinocchio ignores ``<mimic>`` and would treat the joint as free), fewer or
-more than six moving joints, a moving joint off the root-to-tool path (a branch), a tool frame
-that joint 6 does not carry.
+:func:`serial_chain` accepts: a tree whose moving joints on the path from the root link to the
+tool frame are n ≥ 6 revolute or continuous joints (fixed joints anywhere); every moving joint
+off that path — a gripper's fingers, prismatic or mimic or revolute, joints below the tool
+frame, a branch — is locked (:mod:`singav.arms.locking`: at 0 or at a given value, with one
+line saying which). Every other URDF is refused with a ``ValueError`` that names the first
+blocker on the path from the root link, before any rate is computed: a prismatic, planar or
+floating joint on the path, a mimic joint on it (read from the XML with :mod:`xml.etree`:
+Pinocchio ignores ``<mimic>`` and would treat the joint as free), fewer than six joints on it.
 """
 
 from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping
 from pathlib import Path
 from typing import NamedTuple
 
 import pinocchio as pin
 
 from singav.arms.chain import ChainCheck, ChainData, chain_from_model, verify_chain
+from singav.arms.locking import lock_joints
 
-#: URDF joint types accepted as one of the six joints, and the ones that do not move.
+#: The fewest joints an arm may have (a twist has six components).
+MIN_JOINTS = 6
+
+#: URDF joint types accepted as one of the arm's joints, and the ones that do not move.
 REVOLUTE = ("revolute", "continuous")
 FIXED = "fixed"
 _KNOWN = ("revolute", "continuous", "prismatic", "fixed", "planar", "floating")
@@ -33,12 +38,13 @@ class SerialChain(NamedTuple):
 
     Attributes:
         model: the Pinocchio model built from the file.
-        joint_ids: Pinocchio ids of joints 1..6, root to tool.
+        joint_ids: Pinocchio ids of the arm's joints 1..n, root to tool.
         joint_names: their URDF names.
         continuous: whether each joint is continuous (Pinocchio nq = 2: cos, sin).
         tool_frame_id: Pinocchio id of the tool frame. tool_frame: its name.
         root_link: the URDF root link (the base frame of every twist and pose).
         path: the URDF file.
+        locked: the joints off the path locked in ``model``, name → value (rad or m).
     """
 
     model: pin.Model
@@ -49,6 +55,7 @@ class SerialChain(NamedTuple):
     tool_frame: str
     root_link: str
     path: Path
+    locked: dict[str, float] = {}
 
 
 class _Joint(NamedTuple):
@@ -87,35 +94,12 @@ def _link_parents(joints: dict[str, _Joint]) -> dict[str, _Joint]:
     return {j.child: j for j in joints.values()}
 
 
-def _moving_index(joint: _Joint, carrier: dict[str, _Joint]) -> int:
-    """1-based position of ``joint`` among the moving joints from the root down to it."""
-    n, j = 1, carrier.get(joint.parent)
-    while j is not None:
-        n += j.type != FIXED
-        j = carrier.get(j.parent)
-    return n
-
-
 def _links_to_root(link: str, carrier: dict[str, _Joint]) -> list[str]:
     out = [link]
     while link in carrier:
         link = carrier[link].parent
         out.append(link)
     return out
-
-
-def _check_joint_types(path: Path, joints: dict[str, _Joint],
-                       carrier: dict[str, _Joint]) -> None:
-    for j in joints.values():
-        if j.type in ("planar", "floating"):
-            raise ValueError(f"{path.name}: joint {j.name!r} is {j.type}: only revolute or "
-                             "continuous joints (and fixed ones) are supported")
-        if j.type == "prismatic":
-            raise ValueError(f"{path.name}: prismatic joint {_moving_index(j, carrier)} "
-                             f"({j.name!r}): only revolute or continuous joints are supported")
-        if j.mimic is not None:
-            raise ValueError(f"{path.name}: joint {j.name!r} mimics joint {j.mimic!r}: mimic "
-                             "joints are not supported (all six angles must be free)")
 
 
 def _tool_link(frame: pin.Frame, joints: dict[str, _Joint], root_link: str) -> str:
@@ -138,19 +122,24 @@ def _frame_id(model: pin.Model, path: Path, tool_frame: str) -> int:
     raise ValueError(f"{path.name}: no frame named {tool_frame!r}; its links are {listed}{more}")
 
 
-def serial_chain(path: str | os.PathLike, tool_frame: str) -> SerialChain:
-    """Load a URDF and check it is a serial chain of six revolute joints to ``tool_frame``.
+def serial_chain(path: str | os.PathLike, tool_frame: str,
+                 locked: Mapping[str, float] | None = None) -> SerialChain:
+    """Load a URDF and check that its arm is a serial chain of n ≥ 6 revolute joints.
 
     Args:
         path: the URDF file.
         tool_frame: a link (or joint) name of the URDF; the tool point is its origin.
+        locked: values (rad for revolute joints, m for prismatic ones) at which to lock joints
+            off the path from the root link to the tool frame; the others are locked at 0
+            (:mod:`singav.arms.locking`). Every joint named must be such a joint.
 
     Returns:
-        The model with the six joints in chain order and the tool frame's id.
+        The model (with every joint off the path locked) with the arm's joints in chain order
+        and the tool frame's id; ``locked`` lists the joints locked, with their values.
 
     Raises:
-        ValueError: naming the joint, link or frame and the condition that fails (module
-            docstring).
+        ValueError: naming the joint, link or frame and the first condition that fails, from
+            the root link towards the tool (module docstring).
     """
     if not isinstance(path, str | os.PathLike):
         raise ValueError(f"path must be a str or os.PathLike, got {type(path).__name__}")
@@ -166,60 +155,40 @@ def serial_chain(path: str | os.PathLike, tool_frame: str) -> SerialChain:
     if len(roots) != 1:
         raise ValueError(f"{path.name}: expected one root link, found {roots}")
     root_link = roots[0]
-    _check_joint_types(path, joints, carrier)
     try:
-        model = pin.buildModelFromUrdf(str(path))
+        full = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as exc:
         raise ValueError(f"{path.name}: Pinocchio cannot build a model from it: {exc}") from None
-    fid = _frame_id(model, path, tool_frame)
-    frame = model.frames[fid]
-    carried_by = frame.parentJoint
-    on_path = []
-    j = carried_by
-    while j != 0:
-        on_path.append(j)
-        j = model.parents[j]
-    on_path.reverse()
-    off_path = [j for j in range(1, model.njoints) if j not in on_path]
-    below_tool = [j for j in off_path if carried_by in _ancestors(model, j)]
-    if carried_by == 0:
-        below_tool = off_path
-    branches = [j for j in off_path if j not in below_tool]
-    if branches:
-        name = model.names[branches[0]]
-        tool_path = set(_links_to_root(_tool_link(frame, joints, root_link), carrier))
-        at = next(link for link in _links_to_root(joints[name].parent, carrier)
-                  if link in tool_path)
-        raise ValueError(f"{path.name}: joint {name!r} is not on the path from the root link "
-                         f"{root_link!r} to the tool frame {tool_frame!r} (branch at link "
-                         f"{at!r}): not a serial chain")
-    if below_tool:
-        holder = (f"joint {len(on_path)} ({model.names[carried_by]!r})" if carried_by
-                  else f"the root link {root_link!r}")
-        last = "joint 6" if len(on_path) + len(below_tool) == 6 else "the last joint"
-        raise ValueError(
-            f"{path.name}: tool frame {tool_frame!r} is not below {last}: it is carried by "
-            f"{holder}, and joints {[model.names[j] for j in below_tool]} move beyond it")
-    names = [model.names[j] for j in on_path]
-    if len(names) != 6:
-        raise ValueError(f"{path.name}: expected 6 revolute or continuous joints from the root "
-                         f"link {root_link!r} to the tool frame {tool_frame!r}, found "
-                         f"{len(names)}: {names}")
-    for j in on_path:  # the XML said revolute or continuous; Pinocchio must agree
-        if model.joints[j].nv != 1 or joints[model.names[j]].type not in REVOLUTE:
+    tool_link = _tool_link(full.frames[_frame_id(full, path, tool_frame)], joints, root_link)
+    on_path = [carrier[link] for link in reversed(_links_to_root(tool_link, carrier)[:-1])]
+    moving = [j for j in on_path if j.type != FIXED]
+    where = f"the path from the root link {root_link!r} to the tool frame {tool_frame!r}"
+    for k, j in enumerate(moving, start=1):
+        if j.type not in REVOLUTE:
+            raise ValueError(f"{path.name}: joint {j.name!r} (moving joint {k} on {where}) is "
+                             f"{j.type}: only revolute or continuous joints are supported on "
+                             "the arm's path (joints off it are locked)")
+        if j.mimic is not None:
+            raise ValueError(f"{path.name}: joint {j.name!r} (moving joint {k} on {where}) "
+                             f"mimics joint {j.mimic!r}: mimic joints are not supported on the "
+                             "arm's path (all its angles must be free)")
+    off = [j.name for j in joints.values() if j.type != FIXED and j not in on_path]
+    model, values = lock_joints(full, path.name, off, [j.name for j in moving], locked)
+    names = [j.name for j in moving]
+    if len(names) < MIN_JOINTS:
+        unlocked = f" ({len(values)} joints off it locked)" if values else ""
+        raise ValueError(f"{path.name}: expected at least {MIN_JOINTS} revolute or continuous "
+                         f"joints on {where}, found {len(names)}: {names}{unlocked}")
+    ids = tuple(model.getJointId(n) for n in names)
+    for j in ids:  # the XML said revolute or continuous; Pinocchio must agree
+        if model.joints[j].nv != 1:
             raise ValueError(f"{path.name}: joint {model.names[j]!r} is not a one-DOF "
                              "revolute joint in Pinocchio's model")
-    return SerialChain(model, tuple(on_path), tuple(model.names[j] for j in on_path),
-                       tuple(model.joints[j].nq == 2 for j in on_path), fid, tool_frame,
-                       root_link, path)
-
-
-def _ancestors(model: pin.Model, j: int) -> set[int]:
-    out = set()
-    while j != 0:
-        j = model.parents[j]
-        out.add(j)
-    return out
+    if model.nv != len(ids):  # pragma: no cover - every other joint is locked above
+        raise ValueError(f"{path.name}: {model.nv} velocity DOF for {len(ids)} arm joints")
+    fid = _frame_id(model, path, tool_frame)
+    return SerialChain(model, ids, tuple(names), tuple(model.joints[j].nq == 2 for j in ids),
+                       fid, tool_frame, root_link, path, values)
 
 
 class LoadedChain(NamedTuple):
@@ -242,5 +211,8 @@ def load_chain(path: str | os.PathLike, tool_frame: str) -> LoadedChain:
             :func:`~singav.arms.chain.verify_chain`, naming the joint or frame and the condition.
     """
     serial = serial_chain(path, tool_frame)
+    if len(serial.joint_ids) != 6:
+        raise ValueError(f"{Path(path).name}: the compiled chain folds 6 joints, the arm has "
+                         f"{len(serial.joint_ids)}")
     chain = chain_from_model(serial.model, serial.joint_ids, serial.tool_frame_id)
     return LoadedChain(serial, chain, verify_chain(chain, serial.model))

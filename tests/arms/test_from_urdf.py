@@ -34,35 +34,31 @@ from singav.reciprocals import DR, EDR, EDR_PEAK, peak_reciprocal
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
 def test_refuses_a_prismatic_joint(tmp_path, n):
     path = write_urdf(tmp_path, types={f"j{n}": "prismatic"})
-    with pytest.raises(ValueError, match=rf"prismatic joint {n} \('j{n}'\)"):
+    with pytest.raises(ValueError, match=rf"joint 'j{n}' \(moving joint {n} .*\) is prismatic"):
         singav.from_urdf(path, "tool")
 
 
-def test_refuses_a_tool_frame_not_carried_by_joint_6():
-    with pytest.raises(ValueError, match=r"tool frame 'base_link' is not below joint 6"):
+def test_refuses_a_tool_frame_that_leaves_no_joint():
+    with pytest.raises(ValueError, match=r"tool frame 'base_link', found 0"):
         singav.from_urdf(urdf_dir() / "paper6r.urdf", "base_link")
 
 
-def test_refuses_a_branch(tmp_path):
+def test_refuses_a_branch_that_leaves_three_joints(tmp_path):
     path = write_urdf(tmp_path, parents={"j4": "base"})
-    with pytest.raises(ValueError, match=r"branch at link 'base'"):
+    with pytest.raises(ValueError, match=r"found 3: .* \(3 joints off it locked\)"):
         singav.from_urdf(path, "tool")
 
 
 def test_refuses_a_mimic_joint(tmp_path):
     path = write_urdf(tmp_path, mimic={"j5": "j4"})
-    with pytest.raises(ValueError, match=r"joint 'j5' mimics joint 'j4'"):
+    with pytest.raises(ValueError, match=r"joint 'j5' \(moving joint 5 .*\) mimics joint 'j4'"):
         singav.from_urdf(path, "tool")
 
 
-def test_refuses_fewer_and_more_than_six_joints(tmp_path):
-    with pytest.raises(ValueError, match=r"expected 6 revolute or continuous joints .* found 5"):
+def test_refuses_fewer_than_six_joints(tmp_path):
+    with pytest.raises(ValueError, match=r"expected at least 6 revolute or continuous joints .* "
+                                         r"found 5"):
         singav.from_urdf(write_urdf(tmp_path, types={"j3": "fixed"}), "tool")
-    extra = ('  <link name="l7"/><joint name="j7" type="revolute"><parent link="tool"/>'
-             '<child link="l7"/><axis xyz="0 0 1"/>'
-             '<limit lower="-1" upper="1" velocity="1" effort="1"/></joint>')
-    with pytest.raises(ValueError, match=r"found 7"):
-        singav.from_urdf(write_urdf(tmp_path, extra=extra), "l7")
 
 
 def test_refuses_a_missing_frame_and_file(tmp_path):
@@ -84,16 +80,29 @@ def test_refuses_wrong_argument_types(tmp_path, args, match):
         singav.from_urdf(12, "tool")
 
 
-def test_refuses_a_model_without_the_puma_pattern(tmp_path):
-    """Axis 3 turned about x: z2 ∥ z3 fails, named by the family."""
+def test_a_model_without_the_puma_pattern_is_baseline_only(tmp_path, caplog):
+    """Axis 3 turned about x: z2 ∥ z3 fails, named by the family: the arm loads baseline-only
+    (one line says why), the separation refuses it with the same reason, and
+    ``require_family=True`` refuses it at load.
+    """
     root = ET.parse(write_urdf(tmp_path)).getroot()
     for e in root.findall("joint"):
         if e.get("name") == "j3":
             e.find("axis").set("xyz", "1 0 0")
     path = tmp_path / "tilted.urdf"
     ET.ElementTree(root).write(path)
+    with caplog.at_level("WARNING", logger="singav.arms"):
+        arm = singav.from_urdf(path, "tool")
+    assert arm.family is None and arm.baseline_only
+    assert "z2 ∥ z3 fails" in arm.no_family_reason
+    lines = [r.getMessage() for r in caplog.records]
+    assert len(lines) == 1 and "baseline-only arm (6 joints)" in lines[0]
+    assert arm.no_family_reason in lines[0]
+    with pytest.raises(singav.PatternError, match=r"no arm family separates this arm \(puma: "
+                                                  r".*z2 ∥ z3 fails"):
+        singav.SeparationSolver(arm)
     with pytest.raises(singav.PatternError, match=r"puma: .*z2 ∥ z3 fails"):
-        singav.from_urdf(path, "tool")
+        singav.from_urdf(path, "tool", require_family=True)
 
 
 @pytest.mark.parametrize("bad", [[1.0] * 5, [1, 1, 1, 0, 1, 1], [1, 1, np.nan, 1, 1, 1]])

@@ -1,7 +1,8 @@
-"""singav.arms.urdf_check.serial_chain: what it accepts, and one test per refusal.
+"""singav.arms.urdf_check.serial_chain: what it accepts, what it locks, one test per refusal.
 
 Every URDF is written by the test: a six-joint arm (paper6r-like dimensions, axes z) whose
-joints can be retyped, re-parented, doubled or given a mimic tag.
+joints can be retyped, re-parented, doubled or given a mimic tag (grippers: tests/arms/
+test_locking.py).
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def test_load_chain_checks_and_verifies(tmp_path):
     loaded = load_chain(write_urdf(tmp_path), "tool")
     assert loaded.serial.joint_names[5] == "j6"
     assert loaded.check.n_configurations == 6 and loaded.check.jacobian < 1e-14
-    with pytest.raises(ValueError, match="prismatic joint 2"):
+    with pytest.raises(ValueError, match=r"joint 'j2' \(moving joint 2 .*\) is prismatic"):
         load_chain(write_urdf(tmp_path, types={"j2": "prismatic"}), "tool")
 
 
@@ -89,28 +90,32 @@ def test_refuses_xml_that_is_not_a_urdf(tmp_path):
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
 def test_refuses_a_prismatic_joint(tmp_path, n):
     path = write_urdf(tmp_path, types={f"j{n}": "prismatic"})
-    with pytest.raises(ValueError, match=rf"prismatic joint {n} \('j{n}'\): only revolute or "
-                                         "continuous joints are supported"):
+    with pytest.raises(ValueError, match=rf"joint 'j{n}' \(moving joint {n} on the path from the "
+                                         r"root link 'base' to the tool frame 'tool'\) is "
+                                         "prismatic: only revolute or continuous joints are "
+                                         "supported on the arm's path"):
         serial_chain(path, "tool")
 
 
 def test_refuses_a_planar_joint(tmp_path):
     path = write_urdf(tmp_path, types={"j2": "planar"})
-    with pytest.raises(ValueError, match="joint 'j2' is planar: only revolute or continuous"):
+    with pytest.raises(ValueError, match=r"joint 'j2' \(moving joint 2 .*\) is planar: only "
+                                         "revolute or continuous"):
         serial_chain(path, "tool")
 
 
 def test_refuses_a_floating_joint(tmp_path):
     path = write_urdf(tmp_path, types={"j1": "floating"})
-    with pytest.raises(ValueError, match="joint 'j1' is floating: only revolute or continuous"):
+    with pytest.raises(ValueError, match=r"joint 'j1' \(moving joint 1 .*\) is floating: only "
+                                         "revolute or continuous"):
         serial_chain(path, "tool")
 
 
 def test_refuses_a_mimic_joint(tmp_path):
     """Pinocchio ignores <mimic> (j6 would move freely): the XML is read for it."""
     path = write_urdf(tmp_path, mimic={"j6": "j4"})
-    with pytest.raises(ValueError, match="joint 'j6' mimics joint 'j4': mimic joints are not "
-                                         "supported"):
+    with pytest.raises(ValueError, match=r"joint 'j6' \(moving joint 6 .*\) mimics joint 'j4': "
+                                         "mimic joints are not supported on the arm's path"):
         serial_chain(path, "tool")
 
 
@@ -122,52 +127,50 @@ def test_refuses_an_unknown_joint_type(tmp_path):
 
 def test_refuses_fewer_than_six_joints(tmp_path):
     path = write_urdf(tmp_path, types={"j5": "fixed"})
-    with pytest.raises(ValueError, match=r"expected 6 revolute or continuous joints from the "
-                                         r"root link 'base' to the tool frame 'tool', found 5: "
-                                         r"\['j1', 'j2', 'j3', 'j4', 'j6'\]"):
+    with pytest.raises(ValueError, match=r"expected at least 6 revolute or continuous joints on "
+                                         r"the path from the root link 'base' to the tool frame "
+                                         r"'tool', found 5: \['j1', 'j2', 'j3', 'j4', 'j6'\]"):
         serial_chain(path, "tool")
 
 
-def test_refuses_more_than_six_joints(tmp_path):
+def test_accepts_more_than_six_joints(tmp_path):
     joints = [*ARM, ("j7", "l6", "l7", "0 0 0.05", "1.5707963267948966 0 0")]
     path = write_urdf(tmp_path, joints=joints,
                       extra='  <joint name="t7" type="fixed"><parent link="l7"/>'
                             '<child link="tip"/></joint>\n  <link name="tip"/>')
-    with pytest.raises(ValueError, match=r"expected 6 revolute .* to the tool frame 'tip', "
-                                         r"found 7"):
-        serial_chain(path, "tip")
+    sc = serial_chain(path, "tip")
+    assert sc.joint_names == ("j1", "j2", "j3", "j4", "j5", "j6", "j7") and sc.locked == {}
+    assert sc.model.nv == 7
 
 
-def test_refuses_a_branch(tmp_path):
-    """The wrist hung from the base: joints 1-3 are off the path from the root to the tool."""
+def test_locks_a_branch_hung_from_the_base(tmp_path):
+    """The wrist hung from the base: joints 1-3 are off the path, locked; three are left."""
     path = write_urdf(tmp_path, parents={"j4": "base"})
-    with pytest.raises(ValueError, match=r"joint 'j1' is not on the path from the root link "
-                                         r"'base' to the tool frame 'tool' \(branch at link "
-                                         r"'base'\)"):
+    with pytest.raises(ValueError, match=r"expected at least 6 .* found 3: \['j4', 'j5', 'j6'\] "
+                                         r"\(3 joints off it locked\)"):
         serial_chain(path, "tool")
 
 
-def test_refuses_a_side_branch_and_names_its_link(tmp_path):
-    """A seventh joint hung from link 3 beside the wrist: branch at link 'l3'."""
+def test_locks_a_side_branch(tmp_path):
+    """A seventh joint hung from link 3 beside the wrist is locked; the arm keeps six joints."""
     path = write_urdf(tmp_path, extra=(
         '  <link name="side"/><joint name="side_joint" type="revolute"><parent link="l3"/>'
         '<child link="side"/><axis xyz="1 0 0"/>'
         '<limit lower="-1" upper="1" velocity="1" effort="1"/></joint>'))
-    with pytest.raises(ValueError, match=r"joint 'side_joint' is not on the path .*"
-                                         r"\(branch at link 'l3'\)"):
-        serial_chain(path, "tool")
+    sc = serial_chain(path, "tool", locked={"side_joint": 0.5})
+    assert sc.joint_names == ("j1", "j2", "j3", "j4", "j5", "j6")
+    assert sc.locked == {"side_joint": 0.5} and sc.model.nv == 6
 
 
-def test_refuses_a_tool_frame_not_below_joint_6(tmp_path):
-    with pytest.raises(ValueError, match=r"tool frame 'l3' is not below joint 6: it is carried "
-                                         r"by joint 3 \('j3'\), and joints \['j4', 'j5', 'j6'\]"
-                                         r" move beyond it"):
+def test_a_tool_frame_above_the_last_joint_leaves_too_few(tmp_path):
+    with pytest.raises(ValueError, match=r"tool frame 'l3', found 3: \['j1', 'j2', 'j3'\] \(3 "
+                                         r"joints off it locked\)"):
         serial_chain(write_urdf(tmp_path), "l3")
 
 
 def test_refuses_the_base_as_tool_frame():
     """paper6r with the tool at its base link (the twist error was 100 %)."""
-    with pytest.raises(ValueError, match=r"tool frame 'base_link' is not below joint 6: it is "
-                                         r"carried by the root link 'base_link'"):
+    with pytest.raises(ValueError, match=r"tool frame 'base_link', found 0: \[\] \(6 joints "
+                                         r"off it locked\)"):
         serial_chain(urdf_dir() / "paper6r.urdf", "base_link")
 
