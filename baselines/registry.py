@@ -9,15 +9,21 @@ benchmark need no solver names of their own.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from typing import Any
 
 from singav.arms.arm import Arm
 from singav.baselines.casadi_qp import CasadiQP
 from singav.baselines.direct import DirectInverse
 from singav.baselines.dls import DLS
+from singav.baselines import pink_ik
 from singav.baselines.jparse import JParse
+from singav.baselines.manipulability import ManipulabilityGradient
+from singav.baselines.nullspace import QD0
+from singav.baselines.pink_ik import PinkIK
 from singav.baselines.sdls import SDLS
 from singav.baselines.selective import SelectiveDamping
 from singav.baselines.servo import ServoScaling
+from singav.baselines.task_priority import TaskPriority
 from singav.params import DampingParams
 from singav.separation import SeparationSolver
 from singav.solver import VelocitySolver
@@ -42,23 +48,42 @@ BASELINES: dict[str, Callable[[Arm], VelocitySolver]] = {
     "qp": CasadiQP,
     "jparse": JParse,
     "servo": ServoScaling,
+    "task-priority": TaskPriority,
+    "manip-grad": ManipulabilityGradient,
+    "pink": PinkIK,
 }
+#: The redundant-arm methods: built by default only for arms of more than six joints (on six
+#: joints they add nothing to the others: the null space is empty), and by name for any arm;
+#: ``pink`` only where it is installed (:func:`singav.baselines.pink_ik.available`).
+REDUNDANT = ("task-priority", "manip-grad", "pink")
 
 
-def solver_factories(params: str | DampingParams = "default") -> dict[str, SolverFactory]:
+def solver_factories(params: str | DampingParams = "default",
+                     qd0: QD0 = None) -> dict[str, SolverFactory]:
     """Every solver by registry name: the separation variants with the damping ``params`` (a
-    preset name or :class:`~singav.DampingParams`), then the baselines.
+    preset name or :class:`~singav.DampingParams`), then the baselines; with the null-space
+    task ``qd0`` (rad/s, (n,), or a function of q) for the solvers that take one, the others
+    refusing it by name (``ValueError``).
     """
     def separation(reciprocal: str, variant: str) -> SolverFactory:
         def build(arm: Arm) -> VelocitySolver:
+            if qd0 is not None:
+                raise ValueError(f"sep-{reciprocal} (SeparationSolver) does not support a "
+                                 "null-space task: qd0 must be None")
             own = (reciprocal == "exact" and arm.family is not None
                    and variant not in arm.family.variants)
             return SeparationSolver(arm, reciprocal=reciprocal, params=params,
                                     variant=None if own else variant)
         return build
 
+    def baseline(cls: Callable[..., VelocitySolver]) -> SolverFactory:
+        def build(arm: Arm) -> VelocitySolver:
+            kw: dict[str, Any] = {} if qd0 is None else {"qd0": qd0}
+            return cls(arm, **kw)
+        return build
+
     out = {name: separation(r, v) for name, (r, v) in SEPARATION.items()}
-    out.update(BASELINES)
+    out.update({name: baseline(cls) for name, cls in BASELINES.items()})
     return out
 
 
@@ -66,8 +91,11 @@ def offered(arm: Arm, name: str) -> bool:
     """Whether the arm's family offers the separation variant of registry entry ``name``
     (``arm.family.variants``; the exact reciprocal takes the family's own variant, as its
     rates do not depend on it); True for every baseline (they need only the Jacobian), and only
-    for them on an arm without a family.
+    for them on an arm without a family; the redundant-arm methods (:data:`REDUNDANT`) on arms
+    of more than six joints.
     """
+    if name in REDUNDANT:
+        return arm.n_joints > 6 and (name != "pink" or pink_ik.available())
     if name not in SEPARATION:
         return True
     if arm.family is None:
@@ -108,12 +136,14 @@ def _as_names(names_: str | Iterable[str] | None) -> list[str] | None:
 
 
 def solvers(arm: Arm, names: str | Iterable[str] | None = None,
-            params: str | DampingParams = "default") -> dict[str, VelocitySolver]:
+            params: str | DampingParams = "default", qd0: QD0 = None,
+            ) -> dict[str, VelocitySolver]:
     """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
     separation solvers use the damping ``params`` (default: the per-robot "default" preset;
     "paper" for the paper's own numbers). Without ``names``, only the separation variants the
     arm's family offers (:func:`offered`; UR arms: ``sep-exact``, ``sep-dr-dir``,
-    ``sep-edr-dir``).
+    ``sep-edr-dir``). ``qd0``: the null-space task of every solver built
+    (:func:`solver_factories`).
 
     Raises:
         ValueError: for an unknown solver name, listing the known ones, or an ``arm`` that is
@@ -121,7 +151,7 @@ def solvers(arm: Arm, names: str | Iterable[str] | None = None,
     """
     if not isinstance(arm, Arm):
         raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
-    fac = solver_factories(params)
+    fac = solver_factories(params, qd0)
     wanted = _as_names(names)
     if wanted is None:  # every solver the arm's family can build (its elbow variants)
         wanted = [n for n in fac if offered(arm, n)]
