@@ -31,17 +31,20 @@ def check_times(t: ArrayLike) -> Array:
     return t
 
 
-def check_runs(runs: Mapping[str, ArrayLike], n: int) -> dict[str, Array]:
-    """The runs as float arrays (n, 6) of finite joint angles (rad), keyed by non-empty names."""
+def check_runs(runs: Mapping[str, ArrayLike], n: int, n_joints: int = 6) -> dict[str, Array]:
+    """The runs as float arrays (n, n_joints) of finite joint angles (rad), keyed by non-empty
+    names.
+    """
     if not isinstance(runs, Mapping) or len(runs) == 0:
-        raise ValueError("runs must be a non-empty mapping {solver name: Q (N, 6)}")
+        raise ValueError(f"runs must be a non-empty mapping {{solver name: Q (N, {n_joints})}}")
     out: dict[str, Array] = {}
     for name, q in runs.items():
         if not isinstance(name, str) or not name.strip():
             raise ValueError(f"solver names must be non-empty strings, got {name!r}")
         q = np.asarray(q, dtype=float)
-        if q.shape != (n, 6):
-            raise ValueError(f"runs[{name!r}] must have shape ({n}, 6) like t, got {q.shape}")
+        if q.shape != (n, n_joints):
+            raise ValueError(f"runs[{name!r}] must have shape ({n}, {n_joints}) like t, got "
+                             f"{q.shape}")
         if not np.all(np.isfinite(q)):
             raise ValueError(f"runs[{name!r}] contains NaN or infinite joint angles")
         out[name] = q
@@ -60,11 +63,13 @@ def check_desired(desired: ArrayLike | None, n: int) -> Array | None:
     return d
 
 
-def check_eps(eps: ArrayLike) -> Array:
-    """The three region thresholds (m, m, 1), finite and > 0."""
+def check_eps(eps: ArrayLike, n: int = 3) -> Array:
+    """The region thresholds, finite and > 0: three (m, m, 1) for an arm with a family, one
+    (σ_6, units of J) for an arm without (``n``).
+    """
     e = np.asarray(eps, dtype=float)
-    if e.shape != (3,) or not np.all(np.isfinite(e)) or np.any(e <= 0.0):
-        raise ValueError(f"eps must be three finite values > 0, got {eps!r}")
+    if e.shape != (n,) or not np.all(np.isfinite(e)) or np.any(e <= 0.0):
+        raise ValueError(f"eps must be {n} finite values > 0, got {eps!r}")
     return e
 
 
@@ -122,7 +127,9 @@ class RunFrames:
 
 
 def arm_factors(arm, q: Array) -> Array | None:
-    """[k1, k2, k3] at ``q``, or ``None`` if the arm has no closed-form factors (no DH table)."""
+    """[k1, k2, k3] at ``q``, or ``None`` if the arm has no closed-form factors (no family)."""
+    if getattr(arm, "family", True) is None:
+        return None
     try:
         return np.asarray(arm.factors(q), dtype=float)
     except ValueError:

@@ -81,12 +81,17 @@ def compact_table(summary: dict[str, Any]) -> str:
 
     header = [c for c, _ in outputs.COLUMNS]
     idx = [header.index(full) for _, full in COMPACT]
-    rows = [[r[0]] + [r[i] for i in idx] for r in outputs.table_rows(summary, missing="")]
+    all_rows = outputs.table_rows(summary, missing="")
+    na = [r for r in all_rows if r[1].startswith("n/a")]  # not applicable to the arm
+    rows = [[r[0]] + [r[i] for i in idx] for r in all_rows if r not in na]
     head = ["solver"] + [c for c, _ in COMPACT]
     widths = [max(len(x) for x in col) for col in zip(head, *rows, strict=False)]
     lines = ["  ".join(x.rjust(w) if j else x.ljust(w) for j, (x, w) in
                        enumerate(zip(r, widths, strict=True))) for r in [head, *rows]]
-    return "\n".join(line.rstrip()[:WIDTH] for line in lines)
+    lines = [line.rstrip()[:WIDTH] for line in lines]
+    if na:
+        lines.append(_wrap(f"{', '.join(r[0] for r in na)}: {na[0][1]}"))
+    return "\n".join(lines)
 
 
 def _wrap(text: str) -> str:
@@ -121,12 +126,18 @@ def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
 def print_report(s: dict[str, Any], out: Path, total: float) -> None:
     """The terminal report of one scenario run written to ``out``."""
     ev = s["events"]
-    crossings = (", ".join(f"{x:.3f} s" for x in ev["wrist_crossings_s"]) or "none",
-                 ", ".join(f"{x:.3f} s" for x in ev["shoulder_crossings_s"]) or "none")
-    print(_wrap(f"{s['scenario']['name']} on {s['robot']} (damping {s['damping']['preset']}): "
-                f"min |k2| = {abs(ev['boundary_k2_m']):.2e} m at {ev['boundary_touch_s']:.3f} s;"
-                f" min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm; wrist crossings (θ5 = 0) at "
-                f"{crossings[0]}; shoulder crossings (k1 = 0) at {crossings[1]}"))
+    if "sigma6_min" in ev:  # an arm without a family: σ_6 is its measure
+        print(_wrap(f"{s['scenario']['name']} on {s['robot']} (baseline-only): min σ6 of J = "
+                    f"{ev['sigma6_min']:.2e} at {ev['sigma6_min_s']:.3f} s; near-singular "
+                    f"region σ6 <= {s['damping']['eps'][0]:g}"))
+    else:
+        crossings = (", ".join(f"{x:.3f} s" for x in ev["wrist_crossings_s"]) or "none",
+                     ", ".join(f"{x:.3f} s" for x in ev["shoulder_crossings_s"]) or "none")
+        print(_wrap(f"{s['scenario']['name']} on {s['robot']} (damping "
+                    f"{s['damping']['preset']}): min |k2| = {abs(ev['boundary_k2_m']):.2e} m at "
+                    f"{ev['boundary_touch_s']:.3f} s; min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm; "
+                    f"wrist crossings (θ5 = 0) at {crossings[0]}; shoulder crossings (k1 = 0) "
+                    f"at {crossings[1]}"))
     print(compact_table(s))
     print(f"(empty: not applicable; full table in {out / 'comparison.md'})")
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())

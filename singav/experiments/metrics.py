@@ -87,8 +87,8 @@ def rms_norm(rows: ArrayLike) -> float:
 
 
 def least_singular_directions(J: ArrayLike) -> tuple[Array, Array]:
-    """(u6, σ6): left singular vector of the smallest singular value of each J (N, 6, 6)."""
-    U, S, _ = np.linalg.svd(np.asarray(J, float))
+    """(u6, σ6): left singular vector of the smallest singular value of each J (N, 6, n)."""
+    U, S, _ = np.linalg.svd(np.asarray(J, float), full_matrices=False)
     return U[:, :, -1], S[:, -1]
 
 
@@ -110,13 +110,15 @@ def twist_error_split(J: ArrayLike, QD: ArrayLike, TWIST: ArrayLike,
             "angular": np.linalg.norm(e[:, 3:], axis=1)}
 
 
-def region_times(t: ArrayLike, K: ArrayLike, eps: ArrayLike) -> dict[str, float]:
-    """Time (s) spent with |k_i| ≤ ε_i in the shoulder, elbow and wrist regions."""
+def region_times(t: ArrayLike, K: ArrayLike, eps: ArrayLike,
+                 names: tuple[str, ...] = ("shoulder", "elbow", "wrist")) -> dict[str, float]:
+    """Time (s) spent with |k_i| ≤ ε_i in each region (the shoulder, elbow and wrist regions
+    of a family's factors; ``("singular",)`` for σ_6 of an arm without a family).
+    """
     t = np.asarray(t, float)
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     inside = np.abs(np.asarray(K, float)) <= np.asarray(eps, float)
-    return {f"time_in_{n}_s": _f(inside[:, i].sum() * dt)
-            for i, n in enumerate(("shoulder", "elbow", "wrist"))}
+    return {f"time_in_{n}_s": _f(inside[:, i].sum() * dt) for i, n in enumerate(names)}
 
 
 def timing_metrics(step_ns: ArrayLike) -> dict[str, float]:

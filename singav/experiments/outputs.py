@@ -20,6 +20,7 @@ from singav.arms.catalogue import load
 from singav.baselines.registry import paper_trio
 from singav.experiments import metrics, plots, scenarios
 from singav.experiments.runner import Results
+from singav.experiments.measures import SIGMA_EPS, separable
 from singav.experiments.stored_runs import write_runs
 from singav.params import PAPER_EPS, preset
 
@@ -44,6 +45,10 @@ COLUMNS = [
 ]
 
 
+#: The runs an animation of an arm without a family shows by default.
+BASELINE_ONLY_ANIMATED = ("dls", "task-priority", "jparse")
+
+
 def _cell(m: dict, key, missing: str = "—") -> str:
     v = m.get(key[0], {}).get(key[1])
     if v is None:
@@ -52,9 +57,15 @@ def _cell(m: dict, key, missing: str = "—") -> str:
 
 
 def table_rows(summary: dict[str, Any], missing: str = "—") -> list[list[str]]:
-    """The comparison table: one row per solver; ``missing`` for not applicable."""
+    """The comparison table: one row per solver; ``missing`` for a metric not applicable (a
+    region not entered, no failure). A solver not applicable to the arm (the separation on an
+    arm no family separates) says so in its first cell: ``n/a: no arm family separates ...``.
+    """
     rows = []
     for name, m in summary["methods"].items():
+        if "not_applicable" in m:
+            rows.append([name, m["not_applicable"]] + ["n/a"] * (len(COLUMNS) - 2))
+            continue
         rows.append([name] + [_cell(m, key, missing) for _, key in COLUMNS[1:]])
     return rows
 
@@ -73,6 +84,8 @@ def branch_switches(res: Results, eps=PAPER_EPS) -> dict[str, list[tuple[float, 
     """
     arm = _arm(res)
     out: dict[str, list[tuple[float, str]]] = {}
+    if not separable(arm):  # no factors, no branches of a closed form
+        return out
     for name, r in res.loop_runs.items():
         n = r.n_ok
         idx = np.arange(0, n, 10)
@@ -100,14 +113,20 @@ def write_figures(res: Results, out: Path) -> list[Path]:
     out = Path(out)
     s = res.summary
     arm = _arm(res)
-    params = res.params or preset(s["damping"]["preset"], arm)
-    eps = params.eps
     t, K = res.t, res.K_ref
     name = s["scenario"]["name"]
-    tag = f"scenario {name!r}, preset {params.name!r}"
-    written = [plots.fig2_error_coefficient(params, out / "fig2_error_coefficient.png"),
-               plots.fig3_singular_factors(t, K, params, out / "fig3_singular_factors.png",
-                                           s["events"])]
+    if separable(arm):
+        params = res.params or preset(s["damping"]["preset"], arm)
+        eps = params.eps
+        tag = f"scenario {name!r}, preset {params.name!r}"
+        written = [plots.fig2_error_coefficient(params, out / "fig2_error_coefficient.png"),
+                   plots.fig3_singular_factors(t, K, params, out / "fig3_singular_factors.png",
+                                               s["events"])]
+    else:  # baseline-only: σ_6 instead of the factors, no damped reciprocal
+        eps = (SIGMA_EPS,)
+        tag = f"scenario {name!r}, {arm.name}: baseline-only"
+        written = [plots.fig3_sigma_min(t, K[:, 0], SIGMA_EPS, out / "fig3_sigma_min.png",
+                                        f"σ6 of J along the path ({tag})")]
     trio = [n for n in paper_trio(arm) if n in res.path_runs]
     others = [n for n in res.path_runs if n not in trio]
     notes = branch_switches(res, eps)
@@ -157,9 +176,11 @@ def write_outputs(res: Results, out: Path) -> dict:
         w.writerows(table_rows(s, missing=""))  # empty cell: not applicable
     md = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     md += ["| " + " | ".join(r) + " |" for r in rows]
+    regions = ("" if "measure" not in s["damping"] else
+               f" (regions: σ6 ≤ {s['damping']['eps'][0]:g}, units of J)")
     (out / "comparison.md").write_text(
         f"Scenario `{s['scenario']['name']}` on `{s['robot']}`; damping preset "
-        f"`{s['damping']['preset']}`; closed loop at {1 / s['scenario']['dt']:.0f} Hz with "
+        f"`{s['damping']['preset']}`{regions}; closed loop at {1 / s['scenario']['dt']:.0f} Hz with "
         f"gains {s['closed_loop_settings']['gain']} 1/s, measurement noise "
         f"{s['closed_loop_settings']['noise']} (m, rad) and velocity limits. '—': not "
         f"applicable (region not entered, or no failure).\n\n"
@@ -195,11 +216,13 @@ def animation_inputs(res: Results, names=None):
     sc = res.scenario or scenarios.get(res.summary["scenario"]["name"])
     arm = sc.arm()
     runs = {}
-    for n in paper_trio(arm) if names is None else names:
+    if names is None:
+        names = paper_trio(arm) if separable(arm) else BASELINE_ONLY_ANIMATED
+    for n in names:
         if n in res.loop_runs:
             r = res.loop_runs[n]
             Q = r.Q.copy()
             if r.n_ok < len(Q):
                 Q[r.n_ok:] = Q[max(r.n_ok - 1, 0)]
             runs[n] = Q
-    return arm, res.t, runs, sc.line().at(res.t).position
+    return arm, res.t, runs, sc.trajectory().position

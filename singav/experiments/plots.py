@@ -31,8 +31,24 @@ from numpy.typing import ArrayLike  # noqa: E402
 from singav import reciprocals as R  # noqa: E402
 from singav.params import DampingParams  # noqa: E402
 
-REGION_COLOURS = {"shoulder": "#f4d03f", "elbow": "#f5b7b1", "wrist": "#aed6f1"}
+REGION_COLOURS = {"shoulder": "#f4d03f", "elbow": "#f5b7b1", "wrist": "#aed6f1",
+                  "singular": "#d7bde2"}
 REGIONS = ("shoulder", "elbow", "wrist")
+#: The one region of an arm without a family: σ_6 of its Jacobian below ε (units of J).
+SIGMA_REGIONS = ("singular",)
+
+
+def region_names(K: ArrayLike) -> tuple[str, ...]:
+    """The regions of the measures K (N, m): the family's three factors (shoulder, elbow,
+    wrist), or, for an arm without a family (m = 1), the near-singular region of σ_6.
+    """
+    return REGIONS if np.shape(K)[1] == 3 else SIGMA_REGIONS
+
+
+def _region_label(name: str, i: int) -> str:
+    if name == "singular":
+        return "near-singular region σ6 ≤ ε"
+    return f"{name} region |k{i + 1}| ≤ ε{i + 1}"
 
 
 class Style(NamedTuple):
@@ -56,6 +72,9 @@ _STYLES: dict[str, Style] = {
     "qp": Style("#7f7f7f", "-", "QP"),
     "jparse": Style("#000000", "--", "J-PARSE"),
     "servo": Style("#8fbbd9", "-.", "servo scaling"),
+    "task-priority": Style("#1b9e77", "-", "task priority (Chiaverini)"),
+    "manip-grad": Style("#d95f02", "--", "manipulability gradient (Yoshikawa)"),
+    "pink": Style("#e7298a", "-.", "pink (solve_ik)"),
 }
 _FALLBACK = ("#555555", "#aa3377", "#228833", "#4477aa")
 
@@ -100,7 +119,7 @@ def singular_windows(t: ArrayLike, K: ArrayLike, eps: Sequence[float],
     """
     t, K = np.asarray(t, float), np.asarray(K, float)
     out = []
-    for i, name in enumerate(REGIONS):
+    for i, name in enumerate(region_names(K)):
         for a, b in _intervals(t, np.abs(K[:, i]) <= eps[i]):
             sel = (t >= a) & (t <= b)
             tm = float(t[sel][np.argmin(np.abs(K[sel, i]))])
@@ -113,7 +132,7 @@ def singular_windows(t: ArrayLike, K: ArrayLike, eps: Sequence[float],
 def shade_regions(ax, t: ArrayLike, K: ArrayLike, eps: Sequence[float]) -> None:
     """Shade the times where |k_i| ≤ ε_i (one colour per region)."""
     t, K = np.asarray(t), np.asarray(K)
-    for i, name in enumerate(REGIONS):
+    for i, name in enumerate(region_names(K)):
         for a, b in _intervals(t, np.abs(K[:, i]) <= eps[i]):
             ax.axvspan(a, max(b, a + (t[1] - t[0])), color=REGION_COLOURS[name], alpha=0.6,
                        lw=0)
@@ -122,8 +141,8 @@ def shade_regions(ax, t: ArrayLike, K: ArrayLike, eps: Sequence[float]) -> None:
 def _region_handles(K, eps) -> list[Line2D]:
     K = np.asarray(K)
     return [matplotlib.patches.Patch(color=REGION_COLOURS[n], alpha=0.6,
-                                     label=f"{n} region |k{i + 1}| ≤ ε{i + 1}")
-            for i, n in enumerate(REGIONS) if (np.abs(K[:, i]) <= eps[i]).any()]
+                                     label=_region_label(n, i))
+            for i, n in enumerate(region_names(K)) if (np.abs(K[:, i]) <= eps[i]).any()]
 
 
 def _grid(n_rows: int, windows: Sequence[Window], row_h: float = 1.7, main_w: float = 7.5,
@@ -256,6 +275,30 @@ def fig3_singular_factors(t, K, params: DampingParams, path: Path, events=None) 
     return _save(fig, path)
 
 
+def fig3_sigma_min(t, sigma: ArrayLike, eps: float, path: Path, title: str) -> Path:
+    """Fig. 3 for an arm without a family: σ_6 of the Jacobian along the path (units of J),
+    with the near-singular region σ_6 ≤ ε and a zoom column per visit of it.
+    """
+    t = np.asarray(t)
+    K = np.asarray(sigma, float).reshape(-1, 1)
+    wins = singular_windows(t, K, (eps,))
+    fig, axes = _grid(1, wins, row_h=2.6)
+    handles = _region_handles(K, (eps,)) + _window_handles(wins)
+    for ax in axes.ravel():
+        shade_regions(ax, t, K, (eps,))
+        ax.grid(alpha=0.3)
+        handles += ax.plot(t, K[:, 0], color="#7570b3", label="σ6 of J (units of J)")
+    for c, w in enumerate(wins, start=1):
+        sel = (t >= w.t0) & (t <= w.t1)
+        axes[0, c].set_ylim(0.0, max(float(K[sel, 0].max()), eps) * 1.1)
+    axes[0, 0].set_ylabel("σ6")
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    _legend(fig, handles, ncol=3)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
 def _mark_failures(axes_row, name: str, failures: Mapping[str, Sequence[float]] | None,
                    y: Sequence[float], handles: list) -> None:
     for t_f in (failures or {}).get(name, [])[:20]:
@@ -279,12 +322,13 @@ def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, tit
     """
     t = np.asarray(t)
     wins = singular_windows(t, K, eps)
-    fig, axes = _grid(6, wins)
+    n_joints = int(np.shape(next(iter(runs.values())))[1]) if runs else 6
+    fig, axes = _grid(n_joints, wins)
     handles: list = _region_handles(K, eps) + _window_handles(wins)
     peak = max([float(np.nanmax(np.abs(np.asarray(QD)))) for QD in runs.values()
                 if np.isfinite(QD).any()] + [1e-3])
     floor = 0.02 * min(peak, clip if clip is not None else peak)
-    for j in range(6):
+    for j in range(n_joints):
         row = axes[j]
         for ax in row:
             shade_regions(ax, t, K, eps)
@@ -305,7 +349,7 @@ def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, tit
             _cut_peaks(row, t, runs, j, clip)
         if qd_max is not None:
             _velocity_limit(row, float(np.asarray(qd_max)[j]), handles)
-        row[0].set_ylabel(f"({'abcdef'[j]}) ω{j + 1} (rad/s)")
+        row[0].set_ylabel(f"({'abcdefghij'[j]}) ω{j + 1} (rad/s)")
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     if clip is not None:

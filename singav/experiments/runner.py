@@ -17,8 +17,16 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from singav.baselines.registry import SEPARATION
 from singav.baselines.registry import solvers as build_solvers
-from singav.experiments import metrics, plots, scenarios
+from singav.experiments import metrics, scenarios
+from singav.experiments.measures import (
+    SIGMA_EPS,
+    measures,
+    not_applicable,
+    region_names,
+    separable,
+)
 from singav.experiments.simulate import LoopRun, PathRun, along_path, closed_loop
 from singav.experiments.trajectory import events as path_events
 from singav.params import DampingParams, preset
@@ -43,12 +51,12 @@ class Results(NamedTuple):
     K_ref: Array
     path_runs: dict[str, PathRun]
     loop_runs: dict[str, LoopRun]
-    params: DampingParams | None = None  # the damping of the run (None: the paper preset)
+    params: DampingParams | None = None  # the damping of the run (None: no family)
     scenario: scenarios.Scenario | None = None  # the scenario run (None: stored, by name)
 
 
 def _path_metrics(run: PathRun, J: Array, u6: Array, TW: Array, K: Array, eps,
-                  ) -> dict[str, Any]:
+                  regions: tuple[str, ...]) -> dict[str, Any]:
     m: dict[str, Any] = {}
     if run.failed.any():
         m["failed_samples"] = int(run.failed.sum())
@@ -67,7 +75,7 @@ def _path_metrics(run: PathRun, J: Array, u6: Array, TW: Array, K: Array, eps,
     m["twist_err_singular_dir_rms"] = metrics.rms(split["singular"])
     m["twist_err_other_rms"] = metrics.rms(split["other"])
     inside = np.abs(K[ok]) <= np.asarray(eps)
-    for i, name in enumerate(plots.REGIONS):
+    for i, name in enumerate(regions):
         if inside[:, i].any():
             m[f"{name}_region_twist_err_lin_rms_mm_s"] = metrics.rms(lin[inside[:, i]]) * 1e3
             m[f"{name}_region_twist_err_ang_rms_deg_s"] = float(
@@ -86,14 +94,15 @@ def _loop_metrics(run: LoopRun, arm, eps) -> dict[str, Any]:
         return m
     m.update(metrics.rate_metrics(run.t[s], run.QD[s]))
     m.update(metrics.error_metrics(run.pos_err[s], run.ori_err[s]))
-    K = np.array([arm.factors(q) for q in run.Q[s][::10]])  # actual factors, every 10 ms
+    K = measures(arm, run.Q[s][::10])  # actual factors (or σ_6), every 10 ms
     inside = np.abs(K) <= np.asarray(eps)
     sub = slice(0, run.n_ok, 10)
-    for i, name in enumerate(plots.REGIONS):
+    regions = region_names(arm)
+    for i, name in enumerate(regions):
         if inside[:, i].any():
             e = metrics.error_metrics(run.pos_err[sub], run.ori_err[sub], inside[:, i])
             m.update({f"{name}_region_{k}": v for k, v in e.items()})
-    m.update(metrics.region_times(run.t[s][::10], K, eps))
+    m.update(metrics.region_times(run.t[s][::10], K, eps, regions))
     m["limited_fraction"] = float(run.limited[s].mean())
     m.update(metrics.timing_metrics(run.step_ns))
     return m
@@ -107,7 +116,7 @@ def _do(task: tuple[str, str]):
     name, mode = task
     if mode == "along_path":
         return along_path(solvers[name], traj, Q)
-    return closed_loop(solvers[name], sc.line(), sc.q0, dt=sc.dt, **loop_kw)
+    return closed_loop(solvers[name], sc.path(), sc.q0, dt=sc.dt, **loop_kw)
 
 
 def _do_keyed(task: tuple[str, str]):
@@ -134,13 +143,19 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
         raise ValueError(f"scenario {sc.name!r} needs robot {sc.robot!r}, which is not available")
     arm = sc.arm()
     traj, Q = sc.track(arm)
-    ev = path_events(arm, traj, Q)
     J = np.array([arm.jacobian(q) for q in Q])
     u6, sigma6 = metrics.least_singular_directions(J)
+    if separable(arm):
+        ev = path_events(arm, traj, Q)
+        K, damping = ev.factors, preset(params, arm)
+        eps = damping.eps
+    else:  # baseline-only: the measure is σ_6, the separation is not applicable
+        ev, K, damping, eps = None, sigma6[:, None], None, (SIGMA_EPS,)
     stages["reference_path_s"] = time.perf_counter() - t0
-    params = preset(params, arm)
-    eps = params.eps
-    solvers = build_solvers(arm, solver_names, params)
+    na = {} if separable(arm) else {n: not_applicable(arm) for n in SEPARATION
+                                     if solver_names is None or n in solver_names}
+    wanted = None if solver_names is None else [n for n in solver_names if n not in na]
+    solvers = build_solvers(arm, wanted, damping or params)
     loop_kw = {**LOOP, **(loop or {})}
     # slowest solvers first, closed loop before path, so that the pool ends together
     tasks = sorted(((n, mode) for n in solvers for mode in modes),
@@ -180,16 +195,16 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
     loop_runs: dict[str, LoopRun] = {n: results[(n, "closed_loop")] for n in solvers
                                      if (n, "closed_loop") in results}
     t1 = time.perf_counter()
-    methods: dict[str, dict[str, Any]] = {name: {} for name in solvers}
+    methods: dict[str, dict[str, Any]] = {name: {"not_applicable": why} for name, why in na.items()}
+    methods.update({name: {} for name in solvers})
     for name in path_runs:
         methods[name]["along_path"] = _path_metrics(path_runs[name], J, u6, traj.twist,
-                                                    ev.factors, eps)
+                                                    K, eps, region_names(arm))
     for name in loop_runs:
         methods[name]["closed_loop"] = _loop_metrics(loop_runs[name], arm, eps)
     for name, s in solvers.items():
         methods[name]["parameters"] = _describe(s)
     stages["metrics_s"] = time.perf_counter() - t1
-    wrist = [float(x) for x in ev.wrist_crossings]
     summary = {
         "robot": arm.name,
         "scenario": {"name": sc.name, "x0": [float(v) for v in sc.x0],
@@ -197,21 +212,37 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
                      "(Px, Py, Pz) m", "tf": sc.tf, "ts": sc.ts, "dt": sc.dt,
                      "provenance": sc.provenance},
         "q0": [float(v) for v in sc.q0],
-        "events": {"boundary_touch_s": ev.boundary_time, "boundary_k2_m": ev.boundary_k2,
-                   "wrist_cross_s": wrist[0] if wrist else -1.0, "wrist_crossings_s": wrist,
-                   "k1_min_m": ev.k1_min, "shoulder_crossings_s":
-                   [float(x) for x in ev.shoulder_crossings]},
-        "damping": {"preset": params.name, "eps": list(params.eps), "lam0": list(params.lam0)},
+        "events": _events(ev, traj.t, sigma6),
+        "damping": ({"preset": damping.name, "eps": list(damping.eps),
+                     "lam0": list(damping.lam0)} if damping is not None else
+                    {"preset": not_applicable(arm), "eps": [SIGMA_EPS],
+                     "measure": "sigma6 of J (units of J), region sigma6 <= eps"}),
         "closed_loop_settings": {k: (list(v) if isinstance(v, tuple) else v)
                                  for k, v in loop_kw.items()},
-        "region_times_s": metrics.region_times(traj.t, ev.factors, eps),
+        "region_times_s": metrics.region_times(traj.t, K, eps, region_names(arm)),
         "min_sigma6": float(sigma6.min()),
-        "min_manipulability": float(np.abs(np.linalg.det(J)).min()),
+        "min_manipulability": float(np.abs(np.linalg.det(J)).min() if J.shape[2] == 6 else
+                                    np.prod(np.linalg.svd(J, compute_uv=False), axis=1).min()),
         "methods": methods,
         "stages_s": stages,
         "workers": n_workers,
     }
-    return Results(summary, traj.t, Q, ev.factors, path_runs, loop_runs, params, sc)
+    return Results(summary, traj.t, Q, K, path_runs, loop_runs, damping, sc)
+
+
+def _events(ev, t: Array, sigma6: Array) -> dict[str, Any]:
+    """The events of the reference path: the family's factor crossings, or (an arm without a
+    family) the smallest σ_6 and when.
+    """
+    if ev is None:
+        i = int(np.argmin(sigma6))
+        return {"sigma6_min": float(sigma6[i]), "sigma6_min_s": float(t[i]),
+                "wrist_crossings_s": []}
+    wrist = [float(x) for x in ev.wrist_crossings]
+    return {"boundary_touch_s": ev.boundary_time, "boundary_k2_m": ev.boundary_k2,
+            "wrist_cross_s": wrist[0] if wrist else -1.0, "wrist_crossings_s": wrist,
+            "k1_min_m": ev.k1_min, "shoulder_crossings_s":
+            [float(x) for x in ev.shoulder_crossings]}
 
 
 def _describe(s) -> dict[str, Any]:

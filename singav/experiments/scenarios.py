@@ -36,6 +36,7 @@ from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
 from singav.arms.from_urdf import from_urdf
 from singav.exceptions import UnreachablePose
+from singav.experiments.teleop import stream_trajectory
 from singav.experiments.trajectory import (
     StraightLine,
     Trajectory,
@@ -66,6 +67,10 @@ class Scenario(NamedTuple):
             file (:func:`load_file`).
         expected: the properties the path was built to have.
         construction: how it was built (a file scenario: its source, URDF and tool frame).
+        stream: ``None`` for a straight line; for a teleoperation stream
+            (:mod:`singav.experiments.teleop`) its keyframes ``{"knots_s": [...], "twists":
+            [[v; w], ...]}``, integrated from the tool pose at q0 (x0 and xe are then the
+            stream's first and last poses).
     """
 
     name: str
@@ -80,14 +85,33 @@ class Scenario(NamedTuple):
     provenance: str
     expected: dict[str, Any]
     construction: dict[str, Any]
+    stream: dict[str, Any] | None = None
 
     def line(self) -> StraightLine:
-        """The pose line (evaluate it at any time with ``.at(t)``)."""
+        """The pose line (evaluate it at any time with ``.at(t)``).
+
+        Raises:
+            ValueError: for a teleoperation stream, which is no straight line (use
+                :meth:`path`).
+        """
+        if self.stream is not None:
+            raise ValueError(f"scenario {self.name!r} is a teleoperation stream, not a line: "
+                             "use path() or trajectory()")
         return StraightLine(self.x0, self.xe, self.tf, self.ts)
 
+    def path(self) -> StraightLine | Trajectory:
+        """What the closed loop follows: the line, or the sampled stream."""
+        return self.line() if self.stream is None else self.trajectory()
+
     def trajectory(self, dt: float | None = None) -> Trajectory:
-        """The path sampled every ``dt`` (default: the scenario's own dt)."""
-        return self.line().sample(self.dt if dt is None else dt)
+        """The path sampled every ``dt`` (default: the scenario's own dt; a stream only at its
+        own).
+        """
+        if self.stream is None:
+            return self.line().sample(self.dt if dt is None else dt)
+        if dt is not None and abs(dt - self.dt) > 1e-12:
+            raise ValueError(f"a stream is sampled at its own dt = {self.dt} s")
+        return _stream(self)
 
     def available(self) -> bool:
         """Whether singav can load the scenario's robot."""
@@ -113,7 +137,14 @@ def _from_entry(name: str, e: dict[str, Any]) -> Scenario:
     return Scenario(name, e["robot"], np.array(e["x0"], float), np.array(e["xe"], float),
                     float(e["tf"]), float(e["ts"]), float(e["dt"]), np.array(e["q0"], float),
                     e["description"], e["provenance"], dict(e.get("expected", {})),
-                    dict(e.get("construction", {})))
+                    dict(e.get("construction", {})), e.get("stream"))
+
+
+def _stream(sc: Scenario) -> Trajectory:
+    """The sampled pose path of a stream scenario, from the tool pose at its q0."""
+    assert sc.stream is not None
+    start = sc.arm().fk(sc.q0)
+    return stream_trajectory(start, sc.stream["knots_s"], sc.stream["twists"], sc.dt)
 
 
 def names() -> list[str]:

@@ -85,7 +85,7 @@ def along_path(solver: VelocitySolver, traj: Trajectory | StraightLine, Q: Array
     Raises:
         ValueError: if ``traj`` is neither, or ``Q`` does not match its samples.
     """
-    Q = _validate.batch(Q, 6, "Q")
+    Q = _validate.batch(Q, solver.arm.n_joints, "Q")
     if isinstance(traj, StraightLine):
         if len(Q) < 2:
             raise ValueError(f"Q must have at least 2 samples along a StraightLine, got {len(Q)}")
@@ -96,7 +96,7 @@ def along_path(solver: VelocitySolver, traj: Trajectory | StraightLine, Q: Array
     if len(Q) != len(traj):
         raise ValueError(f"Q has {len(Q)} samples, the trajectory {len(traj)}")
     n = len(Q)
-    QD = np.full((n, 6), np.nan)
+    QD = np.full((n, Q.shape[1]), np.nan)
     step = np.zeros(n)
     failed = np.zeros(n, dtype=bool)
     TW = np.ascontiguousarray(traj.twist)
@@ -214,15 +214,16 @@ def closed_loop(
             noise, naming the argument.
     """
     arm = solver.arm
-    q = _validate.vector(q0, 6, "q0").copy()
+    n_joints = arm.n_joints
+    q = _validate.vector(q0, n_joints, "q0").copy()
     if dt is not None:
         dt = _validate.positive(dt, "dt")
     kp, ko, sp, so, qd_max = _loop_settings(arm, gain, noise, qd_max)
     t, ref, callback, dt = _loop_clock(path, dt, tf)
     rng = np.random.default_rng(seed)
     n = len(t)
-    Q = np.full((n, 6), np.nan)
-    QD = np.full((n, 6), np.nan)
+    Q = np.full((n, n_joints), np.nan)
+    QD = np.full((n, n_joints), np.nan)
     ep = np.full(n, np.nan)
     eo = np.full(n, np.nan)
     lim = np.zeros(n, dtype=bool)
@@ -291,7 +292,7 @@ def _loop_settings(arm, gain: tuple[float, float], noise: tuple[float, float],
     if qd_max is None:
         limits = arm.qd_max
     else:
-        limits = _validate.vector(qd_max, 6, "qd_max")
+        limits = _validate.vector(qd_max, arm.n_joints, "qd_max")
         if not np.all(limits > 0):
             raise ValueError(f"qd_max must be > 0 for every joint, got {limits}")
     return kp, ko, sp, so, limits

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from singav import reciprocals as R
 from singav.baselines.registry import solvers as build_solvers
 from singav.experiments import scenarios
+from singav.experiments.measures import measures
 
 if TYPE_CHECKING:
     from singav.experiments.runner import Results
@@ -34,7 +35,8 @@ def _damping_of(summary: dict[str, Any], name: str, K: Array) -> Array:
     NaN for a solver without a separated damping (the baselines, the exact inverse).
     """
     d = summary["methods"].get(name, {}).get("parameters", {}).get("damping")
-    if not d or summary["methods"][name]["parameters"].get("reciprocal") == "exact":
+    if not d or summary["methods"][name]["parameters"].get("reciprocal") == "exact" \
+            or K.shape[1] != 3:
         return np.full(K.shape, np.nan)
     return np.column_stack([R.schedule(K[:, i], d["eps"][i], d["lam0"][i]) for i in range(3)])
 
@@ -43,7 +45,8 @@ def write_runs(res: Results, path: Path) -> Path:
     """Every run's time series as one compressed ``.npz`` (load it with :func:`load_runs`).
 
     Keys: ``t`` (N,) s; ``q_ref`` (N, 6) rad, the reference path's configurations;
-    ``factors_ref`` (N, 3) its singular factors k1, k2 (m), k3 (1); ``meta``, a JSON string
+    ``factors_ref`` (N, 3) its singular factors k1, k2 (m), k3 (1) (an arm without a family:
+    (N, 1), σ_6 of its Jacobian, :mod:`singav.experiments.measures`); ``meta``, a JSON string
     (scenario, robot, damping preset with ε and λ0, closed-loop settings, solver names); and
     per solver and mode ``MODE/SOLVER/KEY`` with MODE ``along_path`` or ``closed_loop``:
 
@@ -76,8 +79,8 @@ def write_runs(res: Results, path: Path) -> Path:
         _put(data, "along_path", name, None, r.QD, None,
              _damping_of(s, name, res.K_ref), lin, ang, r.failed)
     for name, r in res.loop_runs.items():
-        K = np.full((len(r.t), 3), np.nan)
-        K[:r.n_ok] = [arm.factors(q) for q in r.Q[:r.n_ok]]
+        K = np.full((len(r.t), res.K_ref.shape[1]), np.nan)
+        K[:r.n_ok] = measures(arm, r.Q[:r.n_ok])
         failed = np.zeros(len(r.t), bool)
         failed[r.n_ok:] = True
         _put(data, "closed_loop", name, r.Q, r.QD, K, _damping_of(s, name, K), r.pos_err,

@@ -2,7 +2,8 @@
 
 The paper's x0, xe are lost: each stored pose is **reconstructed** by the construction named in
 its entry (docs/scenarios.md), one module per robot family: :mod:`~.puma` (paper6r, puma560,
-jaco2) and :mod:`~.ur` (ur5, singav's own). :func:`reconstruct` rebuilds an entry from its
+jaco2), :mod:`~.ur` (ur5, singav's own) and :mod:`~.redundant` (panda, iiwa14: baseline-only
+arms, singav's own). :func:`reconstruct` rebuilds an entry from its
 construction and :func:`rebuild` writes the data file.
 """
 
@@ -13,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from singav.experiments.reconstruct import puma, ur
+from singav.experiments.reconstruct import puma, redundant, ur
 from singav.experiments.reconstruct.puma import (
     reconstruct_jaco2,
     reconstruct_paper_nearmiss,
@@ -29,7 +30,7 @@ from singav.experiments.reconstruct.ur import (
 from singav.experiments.scenarios import _table
 
 #: Every stored scenario with a construction: name → construction, per family.
-RECONSTRUCT = {**puma.SCENARIOS, **ur.SCENARIOS}
+RECONSTRUCT = {**puma.SCENARIOS, **ur.SCENARIOS, **redundant.SCENARIOS}
 
 
 def reconstruct(name: str) -> dict[str, Any]:
