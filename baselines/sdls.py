@@ -9,6 +9,7 @@ from numpy.typing import ArrayLike
 
 from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
 from singav.baselines._compiled import check_backend, kernel_for
+from singav.baselines.nullspace import QD0
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -105,8 +106,8 @@ class SDLS(PinocchioSolver):
     nominal_call_us = 80.0
 
     def __init__(self, arm: Arm, *, gamma_max: float = GAMMA_MAX, dt: float = DT,
-                 backend: str = "compiled") -> None:
-        super().__init__(arm)
+                 backend: str = "compiled", qd0: QD0 = None) -> None:
+        super().__init__(arm, qd0=qd0)  # refuses a null-space task by name
         self.gamma_max = check_positive(gamma_max, "gamma_max")
         self.dt = check_positive(dt, "dt")
         self.backend = check_backend(backend)

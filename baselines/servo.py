@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike
 from singav import _validate
 from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
 from singav.baselines._compiled import check_backend, kernel_for
+from singav.baselines.nullspace import QD0
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -113,8 +114,9 @@ class ServoScaling(PinocchioSolver):
 
     def __init__(self, arm: Arm, *, kappa_low: float = KAPPA_LOW,
                  kappa_hard: float = KAPPA_HARD, leaving_multiplier: float = LEAVING_MULTIPLIER,
-                 step_scale: float = STEP_SCALE, backend: str = "compiled") -> None:
-        super().__init__(arm)
+                 step_scale: float = STEP_SCALE, backend: str = "compiled",
+                 qd0: QD0 = None) -> None:
+        super().__init__(arm, qd0=qd0)  # refuses a null-space task by name
         self.kappa_low = check_positive(kappa_low, "kappa_low")
         self.kappa_hard = check_positive(kappa_hard, "kappa_hard")
         if self.kappa_low < 1.0:

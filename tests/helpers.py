@@ -418,3 +418,24 @@ def png_pixels(data: bytes) -> np.ndarray:
     from PIL import Image
 
     return np.asarray(Image.open(io.BytesIO(data)).convert("RGB")).astype(int)
+
+
+#: A seventh joint after the six of :data:`ARM`, and a tool link ``tip`` on link 7.
+J7 = ("j7", "l6", "l7", "0 0 0.05", "1.5707963267948966 0 0")
+TIP = ('  <joint name="t7" type="fixed"><parent link="l7"/><child link="tip"/>'
+       '<origin xyz="0 0.03 0.08" rpy="0 0 0"/></joint>\n  <link name="tip"/>')
+
+
+def write_urdf7(tmp_path: Path) -> Path:
+    """A seven-joint arm: :data:`ARM`, then ``j7``; its tool frame is ``tip``."""
+    return write_urdf(tmp_path, joints=[*ARM, J7], extra=TIP)
+
+
+def finger(name: str, parent: str, kind: str = "prismatic", mimic: str | None = None,
+           axis: str = "0 1 0") -> str:
+    """URDF text of a gripper finger joint ``name`` (and its link) hung from ``parent``."""
+    tag = f'<mimic joint="{mimic}" multiplier="1" offset="0"/>' if mimic else ""
+    return (f'  <link name="{name}_link"/><joint name="{name}" type="{kind}"><parent '
+            f'link="{parent}"/><child link="{name}_link"/><origin xyz="0 0 0.05" rpy="0 0 0"/>'
+            f'<axis xyz="{axis}"/><limit lower="0" upper="0.04" velocity="0.2" effort="5"/>'
+            f'{tag}</joint>')

@@ -41,4 +41,26 @@ def test_cli_help_and_robots(capsys):
     assert e.value.code == 0
     assert main(["robots"]) == 0
     out = capsys.readouterr().out
-    assert "paper6r" in out and "k2 =" in out
+    assert "paper6r" in out and "k2 =" not in out
+    assert all(len(line) <= 100 for line in out.splitlines())
+    assert main(["robots", "--details"]) == 0
+    assert "k2 =" in capsys.readouterr().out
+
+
+def test_robots_lists_dof_family_and_the_reason():
+    """Every catalogue arm: its DOF, its family or "baseline only" with the reason."""
+    from singav.cli.robots import listing
+
+    arms = [singav.load(n) for n in singav.robots()]
+    lines = listing(arms)
+    text = "\n".join(lines)
+    assert all(len(line) <= 100 for line in lines)
+    for arm in arms:
+        row = next(line for line in lines if line.startswith(f"{arm.name} "))
+        assert f" {arm.n_joints} " in row
+        assert (arm.family.name if arm.family else "baseline only") in row
+    assert "reason: puma: serves 6-joint arms, this one has 7" in text
+    assert {"panda", "xarm7", "iiwa14", "bravo7"} <= set(singav.robots())
+    panda = singav.load("panda")
+    assert panda.n_joints == 7 and panda.baseline_only
+    assert panda.locked == {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
