@@ -10,11 +10,11 @@ parameters.
 
 from __future__ import annotations
 
+from singav.baselines import nullspace
 from singav.baselines._base import PinocchioSolver
 from singav.baselines.casadi_qp import CasadiQP
 from singav.baselines.direct import DirectInverse
 from singav.baselines.dls import DLS
-from singav.baselines import nullspace
 from singav.baselines.jparse import JParse
 from singav.baselines.manipulability import ManipulabilityGradient
 from singav.baselines.pink_ik import PinkIK

@@ -127,7 +127,7 @@ class PinkIK(PinocchioSolver):
         self._limits = [VelocityLimit(arm.model, limit)]
 
     def tasks(self, q: Array, twist: Array) -> tuple[Any, Any, Any]:
-        """pink's configuration at q (rad) and the two tasks with their targets for the twist."""
+        """Pink's configuration at q (rad) and the two tasks with their targets for the twist."""
         q_pin = self.arm.to_pinocchio(q)
         conf = self._pink.Configuration(self.arm.model, self._data, q_pin, copy_data=False)
         T = conf.get_transform_frame_to_world(self.arm.tool_frame)

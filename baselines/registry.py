@@ -12,10 +12,10 @@ from collections.abc import Callable, Iterable
 from typing import Any
 
 from singav.arms.arm import Arm
+from singav.baselines import pink_ik
 from singav.baselines.casadi_qp import CasadiQP
 from singav.baselines.direct import DirectInverse
 from singav.baselines.dls import DLS
-from singav.baselines import pink_ik
 from singav.baselines.jparse import JParse
 from singav.baselines.manipulability import ManipulabilityGradient
 from singav.baselines.nullspace import QD0

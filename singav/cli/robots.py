@@ -1,4 +1,4 @@
-"""``singav robots``: the known arms — joints, family or baseline-only and why; details on demand."""
+"""``singav robots``: the known arms, their joints, family or baseline-only and why; details."""
 
 from __future__ import annotations
 

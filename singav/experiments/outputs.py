@@ -19,8 +19,8 @@ import numpy as np
 from singav.arms.catalogue import load
 from singav.baselines.registry import paper_trio
 from singav.experiments import metrics, plots, scenarios
-from singav.experiments.runner import Results
 from singav.experiments.measures import SIGMA_EPS, separable
+from singav.experiments.runner import Results
 from singav.experiments.stored_runs import write_runs
 from singav.params import PAPER_EPS, preset
 
@@ -180,8 +180,8 @@ def write_outputs(res: Results, out: Path) -> dict:
                f" (regions: σ6 ≤ {s['damping']['eps'][0]:g}, units of J)")
     (out / "comparison.md").write_text(
         f"Scenario `{s['scenario']['name']}` on `{s['robot']}`; damping preset "
-        f"`{s['damping']['preset']}`{regions}; closed loop at {1 / s['scenario']['dt']:.0f} Hz with "
-        f"gains {s['closed_loop_settings']['gain']} 1/s, measurement noise "
+        f"`{s['damping']['preset']}`{regions}; closed loop at {1 / s['scenario']['dt']:.0f} Hz "
+        f"with gains {s['closed_loop_settings']['gain']} 1/s, measurement noise "
         f"{s['closed_loop_settings']['noise']} (m, rad) and velocity limits. '—': not "
         f"applicable (region not entered, or no failure).\n\n"
         + "\n".join(md) + "\n")
