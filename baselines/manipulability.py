@@ -4,7 +4,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from singav.baselines._base import Array, PinocchioSolver, check_nonnegative, check_positive
+from singav.baselines._base import (
+    Array,
+    PinocchioSolver,
+    check_arm,
+    check_nonnegative,
+    check_positive,
+)
 from singav.baselines._compiled import svd
 from singav.baselines.direct import RCOND
 from singav.baselines.nullspace import QD0, manipulability_task, project
@@ -48,6 +54,7 @@ class ManipulabilityGradient(PinocchioSolver):
 
     def __init__(self, arm: Arm, *, gain: float = GAIN, rcond: float = RCOND,
                  qd0: QD0 = None) -> None:
+        check_arm(arm)  # before the default task reads it
         super().__init__(arm, qd0=manipulability_task(arm, gain) if qd0 is None else qd0)
         self.gain = check_nonnegative(gain, "gain")
         self.rcond = check_positive(rcond, "rcond")

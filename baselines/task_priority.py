@@ -9,6 +9,7 @@ import numpy as np
 from singav.baselines._base import (
     Array,
     PinocchioSolver,
+    check_arm,
     check_nonnegative,
     check_positive,
     damped_gains,
@@ -69,6 +70,7 @@ class TaskPriority(PinocchioSolver):
 
     def __init__(self, arm: Arm, *, lambda_max: float = LAMBDA_MAX, eps: float = EPS,
                  projector: str = "damped", qd0: QD0 = None) -> None:
+        check_arm(arm)  # before the default task reads it
         super().__init__(arm, qd0=posture(arm, POSTURE_GAIN) if qd0 is None else qd0)
         self.lambda_max = check_nonnegative(lambda_max, "lambda_max")
         self.eps = check_positive(eps, "eps")

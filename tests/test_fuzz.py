@@ -79,7 +79,7 @@ def near_singular(draw, arm: singav.Arm) -> np.ndarray:
     """A configuration on or near singular surfaces (DH arms: exact factor values)."""
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     q = arm.random_configurations(1, rng)[0]
-    if not arm.family.closed_form:
+    if arm.family is None or not arm.family.closed_form:
         return q
     tiny = st.sampled_from([0.0, -0.0, 5e-324, 1e-300, 1e-15, 1e-9, 1e-6, 1e-4, 1e-2])
     ks = {k: draw(tiny) for k in draw(st.sets(st.sampled_from(["k1", "k2", "k3"])))}
@@ -88,7 +88,8 @@ def near_singular(draw, arm: singav.Arm) -> np.ndarray:
 
 
 def configuration(arm):
-    return st.one_of(near_singular(arm), near_singular(arm), vec6, junk)
+    vec_n = hnp.arrays(np.float64, arm.n_joints, elements=anyfloat)
+    return st.one_of(near_singular(arm), near_singular(arm), vec6, vec_n, junk)
 
 
 #: twists a user might command: ordinary, tiny (denormal) and up to TWIST_MAX
@@ -171,9 +172,12 @@ def test_arm_methods_any_input(arms, data):
     ok_j, J = outcome(arm.jacobian, q)
     assert ok_j == ok, "fk and jacobian must accept the same q"
     if ok_j:
-        finite(J, (6, 6))
+        finite(J, (6, arm.n_joints))
     ok_k, k = outcome(arm.factors, q)
-    assert ok_k == ok, "fk and factors must accept the same q"
+    if arm.family is None:  # a baseline-only arm has no factors, and says why
+        assert not ok_k and isinstance(k, singav.PatternError)
+    else:
+        assert ok_k == ok, "fk and factors must accept the same q"
     if ok_k:
         finite(k, (3,))
     ok_p, qp = outcome(arm.to_pinocchio, q)
@@ -185,7 +189,8 @@ def test_arm_methods_any_input(arms, data):
     if ok:  # IK of a reachable pose: every solution finite and reaching it
         ok_ik, sols = outcome(arm.ik, pose)
         if ok_ik:
-            assert sols.ndim == 2 and sols.shape[1] == 6 and np.all(np.isfinite(sols))
+            assert sols.ndim == 2 and sols.shape[1] == arm.n_joints
+            assert np.all(np.isfinite(sols))
             for s in sols:
                 err = pin.log6(arm.fk(s).actInv(pose)).vector
                 assert np.linalg.norm(err) < 1e-6, err
@@ -232,13 +237,13 @@ def check_solver_call(arm, name, solver, q, tw):
         for qi, ti, qdi in zip(np.asarray(q, float), np.asarray(tw, float), qd, strict=True):
             assert np.array_equal(qdi, solver.joint_velocity(qi, ti))
         return
-    finite(qd, (6,))
+    finite(qd, (arm.n_joints,))
     q = np.asarray(q, dtype=float)
     tw = np.asarray(tw, dtype=float)
     if name in EXACT_SOLVERS:
         J = arm.pin_jacobian(q)
         if np.linalg.cond(J) < 1e6:
-            ref = np.linalg.solve(J, tw)
+            ref = np.linalg.pinv(J, rcond=0.0) @ tw
             scale = np.linalg.norm(ref) + np.linalg.norm(tw)
             assert np.linalg.norm(qd - ref) <= 1e-8 * scale + 1e-300
     if name in DAMPED_SEPARATION:

@@ -2,7 +2,8 @@
 
 Run: ``singav stress --n 100000``.
 
-For every arm of :func:`singav.robots` it draws ``n`` configurations on or near the singular
+For every arm of :func:`singav.robots` that a family serves (the others have no damped
+separation) it draws ``n`` configurations on or near the singular
 surfaces k1 = 0, k2 = 0, k3 = 0 (eq. 14) and on their intersections (the seven non-empty sets
 of factors), with each placed factor at a distance δ from zero (random sign) cycling through
 exact zero, denormals (5e-324, 1e-310), 1e-300 … 1e-2 and the edges of the singular regions
@@ -234,6 +235,8 @@ def stress(n: int, seed: int = 0, robots: list[str] | None = None,
     rows: list[StressRow] = []
     for arm_name in (singav.robots() if robots is None else robots):
         arm = singav.load(arm_name)
+        if arm.family is None:  # baseline-only: no damped separation to stress
+            continue
         solvers = damped_solvers(arm)
         eps = next(iter(solvers.values())).params.eps
         rng = np.random.default_rng(seed)

@@ -79,7 +79,7 @@ def compact_table(summary: dict[str, Any]) -> str:
     """The terminal summary of a run: a few columns of comparison.md, <= :data:`WIDTH` wide."""
     from singav.experiments import outputs
 
-    header = [c for c, _ in outputs.COLUMNS]
+    header = [c for c, _ in outputs.columns(summary)]
     idx = [header.index(full) for _, full in COMPACT]
     all_rows = outputs.table_rows(summary, missing="")
     na = [r for r in all_rows if r[1].startswith("n/a")]  # not applicable to the arm

@@ -49,6 +49,24 @@ COLUMNS = [
 BASELINE_ONLY_ANIMATED = ("dls", "task-priority", "jparse")
 
 
+#: The columns of a run on an arm without a family: its one region, σ6 ≤ ε, instead of the
+#: family's three.
+SIGMA_COLUMNS = [c for c in COLUMNS if "-region" not in c[0]]
+SIGMA_COLUMNS[3:3] = [
+    ("path: near-singular (σ6 ≤ ε) lin. err RMS (mm/s)",
+     ("along_path", "singular_region_twist_err_lin_rms_mm_s")),
+    ("path: near-singular (σ6 ≤ ε) ang. err RMS (deg/s)",
+     ("along_path", "singular_region_twist_err_ang_rms_deg_s")),
+]
+
+
+def columns(summary: dict[str, Any]) -> list:
+    """The table columns of a run: :data:`COLUMNS`, or :data:`SIGMA_COLUMNS` for an arm without
+    a family (its summary's events give σ6).
+    """
+    return SIGMA_COLUMNS if "sigma6_min" in summary["events"] else COLUMNS
+
+
 def _cell(m: dict, key, missing: str = "—") -> str:
     v = m.get(key[0], {}).get(key[1])
     if v is None:
@@ -62,11 +80,12 @@ def table_rows(summary: dict[str, Any], missing: str = "—") -> list[list[str]]
     arm no family separates) says so in its first cell: ``n/a: no arm family separates ...``.
     """
     rows = []
+    cols = columns(summary)
     for name, m in summary["methods"].items():
         if "not_applicable" in m:
-            rows.append([name, m["not_applicable"]] + ["n/a"] * (len(COLUMNS) - 2))
+            rows.append([name, m["not_applicable"]] + ["n/a"] * (len(cols) - 2))
             continue
-        rows.append([name] + [_cell(m, key, missing) for _, key in COLUMNS[1:]])
+        rows.append([name] + [_cell(m, key, missing) for _, key in cols[1:]])
     return rows
 
 
@@ -168,7 +187,7 @@ def write_outputs(res: Results, out: Path) -> dict:
     s = res.summary
     write_figures(res, out)
     s["stages_s"]["figures_s"] = time.perf_counter() - t1
-    header = [c for c, _ in COLUMNS]
+    header = [c for c, _ in columns(s)]
     rows = table_rows(s)
     with open(out / "comparison.csv", "w", newline="") as f:
         w = csv.writer(f)
@@ -176,11 +195,11 @@ def write_outputs(res: Results, out: Path) -> dict:
         w.writerows(table_rows(s, missing=""))  # empty cell: not applicable
     md = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     md += ["| " + " | ".join(r) + " |" for r in rows]
-    regions = ("" if "measure" not in s["damping"] else
-               f" (regions: σ6 ≤ {s['damping']['eps'][0]:g}, units of J)")
+    damping = (f"damping preset `{s['damping']['preset']}`" if "measure" not in s["damping"]
+               else f"baseline-only arm, {s['damping']['preset']}; singular region σ6 ≤ "
+               f"{s['damping']['eps'][0]:g} (units of J)")
     (out / "comparison.md").write_text(
-        f"Scenario `{s['scenario']['name']}` on `{s['robot']}`; damping preset "
-        f"`{s['damping']['preset']}`{regions}; closed loop at {1 / s['scenario']['dt']:.0f} Hz "
+        f"Scenario `{s['scenario']['name']}` on `{s['robot']}`; {damping}; closed loop at {1 / s['scenario']['dt']:.0f} Hz "
         f"with gains {s['closed_loop_settings']['gain']} 1/s, measurement noise "
         f"{s['closed_loop_settings']['noise']} (m, rad) and velocity limits. '—': not "
         f"applicable (region not entered, or no failure).\n\n"

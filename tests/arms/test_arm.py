@@ -14,7 +14,7 @@ from singav.arms import tracking
 from singav.arms.files import urdf_dir
 from singav.arms.puma import kinematics
 from singav.arms.puma.tracking import track_closed_form
-from singav.baselines.registry import BASELINES
+from singav.baselines.registry import BASELINES, REDUNDANT
 from singav.exceptions import PatternError
 from singav.experiments import closed_loop, scenarios, straight_line, track_ik
 from singav.experiments.trajectory import pose_coordinates
@@ -45,7 +45,7 @@ def test_an_arm_without_a_family_runs_every_baseline(bare):
     """The registry builds only the baselines for it; each gives finite rates, the direct
     inverse J⁻¹ẋ to 1e-12 relative at a regular configuration."""
     built = singav.solvers(bare)
-    assert list(built) == list(BASELINES)
+    assert list(built) == [n for n in BASELINES if n not in REDUNDANT]  # six joints
     q = np.array([0.3, -0.8, 0.6, 0.4, 0.7, -0.2])
     twist = np.array([0.05, -0.02, 0.03, 0.1, 0.0, -0.1])
     ref = np.linalg.solve(bare.pin_jacobian(q), twist)
@@ -69,11 +69,12 @@ def test_an_arm_without_a_family_runs_a_closed_loop(bare):
 
 def test_what_needs_a_family_says_why(bare):
     q = np.zeros(6)
-    with pytest.raises(PatternError, match="no arm family serves this arm"):
+    with pytest.raises(PatternError, match="no arm family separates this arm"):
         bare.factors(q)
-    with pytest.raises(PatternError, match="no arm family serves this arm"):
+    with pytest.raises(PatternError, match="no arm family separates this arm"):
         bare.configuration_with_factors(q, k3=0.0)
-    with pytest.raises(PatternError, match="no arm family serves this arm"):
+    with pytest.raises(PatternError, match="the separation is not applicable: no arm family "
+                                           "separates this arm"):
         singav.SeparationSolver(bare, "edr")
     with pytest.raises(PatternError, match="no arm family"):
         singav.solvers(bare, ["sep-edr"])

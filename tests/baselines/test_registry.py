@@ -12,7 +12,10 @@ import singav
 from singav import baselines
 from singav._validate import ANGLE_MAX, TWIST_MAX
 
-NAMES = ("direct", "dls", "selective", "sdls", "qp", "jparse", "servo")
+#: The undamped inverses (J⁻¹ or J⁺), refused at the exact singularities.
+UNDAMPED = ("direct", "manip-grad")
+NAMES = ("direct", "dls", "selective", "sdls", "qp", "jparse", "servo", "task-priority",
+         "manip-grad", "pink")
 
 
 def test_registry_names():
@@ -126,7 +129,10 @@ def test_contract_arm_must_be_an_arm(name, bad_arm):
 def test_contract_extreme_valid_input_gives_finite_rates_or_singav_error(arm, name):
     """Twists up to ±TWIST_MAX and down to 1e-300, angles up to ANGLE_MAX, at regular and
     exactly singular configurations: finite rates without a numpy warning, or a SingavError
-    (only the undamped inverse may raise, and only at the exact singularities)."""
+    (only the undamped inverses may raise, and only at the exact singularities; pink, whose
+    frame task's target is the pose one step of the twist ahead, reports a twist near
+    TWIST_MAX, whose target pose is not finite, and a q outside the URDF's position limits,
+    which it refuses, as a SolverFailure)."""
     s = baselines.ALL[name](arm)
     rng = np.random.default_rng(21)
     regular = [arm.random_configurations(1, rng)[0], np.full(6, ANGLE_MAX)]
@@ -140,11 +146,15 @@ def test_contract_extreme_valid_input_gives_finite_rates_or_singav_error(arm, na
             for tw in twists:
                 try:
                     qd = s.joint_velocity(q, tw)
+                except singav.SolverFailure:  # pink: its target, or its position limits
+                    assert name == "pink" and (np.max(np.abs(tw)) > 1e100
+                                               or not arm.within_limits(q))
+                    continue
                 except singav.SingavError:
-                    assert name == "direct" and i >= len(regular)
+                    assert name in UNDAMPED and i >= len(regular)
                     raised += 1
                     continue
                 assert qd.shape == (6,) and np.all(np.isfinite(qd))
                 if name == "qp":  # the velocity limits hold whatever the command
                     assert np.all(np.abs(qd) <= arm.qd_max)
-    assert raised == (len(singular) * len(twists) if name == "direct" else 0)
+    assert raised == (len(singular) * len(twists) if name in UNDAMPED else 0)

@@ -195,7 +195,9 @@ def test_bench_json_smoke(tmp_path):
     assert r.returncode == 0, r.stderr
     data = json.loads(r.stdout)
     _finite_numbers(data)
-    names = set(singav.solver_factories())
+    from singav.baselines.registry import REDUNDANT
+
+    names = set(singav.solver_factories()) - set(REDUNDANT)  # six-joint arms
     arms = ["paper6r", "puma560", "jaco2", "ur5", "urdf:myarm"]
     assert list(data["single"]) == arms and list(data["batch"]) == arms
     assert {a: x["kernel"] for a, x in data["arms"].items()} == {
@@ -264,7 +266,7 @@ def test_bench_arms_options():
         bench_arms(tool="tool")
     with pytest.raises(ValueError, match="not a str"):
         bench_arms("puma560")
-    with pytest.raises(ValueError, match="tool frame 'base_link' is not below joint 6"):
+    with pytest.raises(ValueError, match="tool frame 'base_link', found 0"):
         bench_arms(urdf=urdf_dir() / "paper6r.urdf", tool="base_link")
 
 

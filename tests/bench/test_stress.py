@@ -16,8 +16,9 @@ def test_quick_run_reports_every_arm_and_damped_solver(capsys):
     out = capsys.readouterr().out
     rows = [line.split() for line in out.splitlines()
             if line.split() and line.split()[0] in singav.robots() and len(line.split()) == 8]
-    assert {r[0] for r in rows} == set(singav.robots())
-    for arm_name in singav.robots():
+    served = [n for n in singav.robots() if singav.load(n).family is not None]
+    assert {r[0] for r in rows} == set(served)  # baseline-only arms have no separation
+    for arm_name in served:
         names = set(S.damped_solvers(singav.load(arm_name)))
         assert names and {r[1] for r in rows if r[0] == arm_name} == names
     for r in rows:

@@ -50,7 +50,7 @@ def test_registry():
         scenarios.get("_doc")
     for n in scenarios.names():
         sc = scenarios.get(n)
-        assert sc.name == n and sc.x0.shape == (6,) and sc.q0.shape == (6,)
+        assert sc.name == n and sc.x0.shape == (6,) and sc.q0.shape == (sc.arm().n_joints,)
         assert sc.provenance.startswith("reconstructed")
         assert 0 < 2 * sc.ts <= sc.tf
 

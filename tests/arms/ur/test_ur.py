@@ -82,7 +82,9 @@ def test_from_urdf_refuses_with_each_familys_condition(tmp_path):
     bad = tmp_path / "ur5_tilted.urdf"
     bad.write_text(head + marker + tail)
     with pytest.raises(PatternError, match=r"puma: .*; ur: .*axes 2 and 4 are not parallel"):
-        singav.from_urdf(bad, "tool0")
+        singav.from_urdf(bad, "tool0", require_family=True)
+    arm = singav.from_urdf(bad, "tool0")  # without require_family: baseline-only, saying why
+    assert arm.family is None and "axes 2 and 4 are not parallel" in arm.no_family_reason
 
 
 def test_kinematics_equal_pinocchio():
