@@ -199,8 +199,9 @@ def write_outputs(res: Results, out: Path) -> dict:
                else f"baseline-only arm, {s['damping']['preset']}; singular region σ6 ≤ "
                f"{s['damping']['eps'][0]:g} (units of J)")
     (out / "comparison.md").write_text(
-        f"Scenario `{s['scenario']['name']}` on `{s['robot']}`; {damping}; closed loop at {1 / s['scenario']['dt']:.0f} Hz "
-        f"with gains {s['closed_loop_settings']['gain']} 1/s, measurement noise "
+        f"Scenario `{s['scenario']['name']}` on `{s['robot']}`; {damping}; closed loop at "
+        f"{1 / s['scenario']['dt']:.0f} Hz with gains {s['closed_loop_settings']['gain']} 1/s, "
+        f"measurement noise "
         f"{s['closed_loop_settings']['noise']} (m, rad) and velocity limits. '—': not "
         f"applicable (region not entered, or no failure).\n\n"
         + "\n".join(md) + "\n")
