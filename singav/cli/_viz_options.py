@@ -57,6 +57,8 @@ def scenario_runs(args: argparse.Namespace, sc: Any = None) -> tuple[Any, Any, A
     from singav.experiments import outputs, runner
 
     sc = check_viz_options(args) if sc is None else sc
-    names = list(args.solvers or paper_trio(sc.arm()))
+    arm = sc.arm()
+    default = paper_trio(arm) if arm.family is not None else outputs.BASELINE_ONLY_ANIMATED
+    names = list(args.solvers or default)
     res = runner.run(sc, names, modes=("closed_loop",))
     return outputs.animation_inputs(res, names)
