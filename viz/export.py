@@ -71,7 +71,10 @@ def check_inputs(arm, t: ArrayLike, runs: Mapping[str, ArrayLike], desired: Arra
     t = _data.check_times(t)
     qs = _data.check_runs(runs, len(t), getattr(arm, "n_joints", 6))
     desired = _data.check_desired(desired, len(t))
-    eps = _data.check_eps(eps, 3 if getattr(arm, "family", True) is not None else 1)
+    # an arm without a family has no factors: its one threshold (σ6) or the three the command
+    # line passes are accepted, and not used
+    served = getattr(arm, "family", True) is not None
+    eps = _data.check_eps(eps, 3 if served or np.size(eps) == 3 else 1)
     warn_ratio = _data.check_positive(warn_ratio, "warn_ratio")
     if warn_ratio <= 1.0:
         raise ValueError(f"warn_ratio must be > 1, got {warn_ratio!r}")

@@ -83,3 +83,8 @@ def test_a_run_on_a_baseline_only_arm_shows_the_separation_as_not_applicable(tmp
     rows = outputs.table_rows(s)
     assert rows[0][0] == "sep-edr" and all(c == "n/a" for c in rows[0][2:])
     assert all(r[1] != "—" for r in rows[1:])  # the baselines have a path peak rate
+    from singav.cli._run_options import compact_table
+
+    text = compact_table(s)  # the terminal summary: one line of reasons, ≤ 100 columns
+    assert all(len(line) <= 100 for line in text.splitlines())
+    assert "sep-edr: n/a: no arm family separates panda" in text
