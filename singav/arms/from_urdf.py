@@ -83,7 +83,8 @@ def from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
     The first family of :data:`URDF_FAMILIES` whose geometric conditions hold serves the arm
     (its separated inverse, singular factors, closed forms); where none does, the arm is
     *baseline-only*: every baseline runs on it (they need only its Jacobian), and one line
-    (logged, :data:`LOG`) says why, the condition each family found failing (also
+    (logged, :data:`LOG`, once per file and process) says why, the condition each family found
+    failing (also
     :attr:`Arm.no_family_reason`, and the message of :class:`~singav.SeparationSolver` on it).
     Joints off the path from the root link to the tool frame (a gripper, joints below the tool
     frame, a branch) are locked, with one line saying which (:mod:`singav.arms.locking`).
@@ -116,6 +117,15 @@ def from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
 #: The logger of the lines ``from_urdf`` writes (joints locked, baseline-only arms); without a
 #: logging configuration they reach stderr as one line each (Python's last-resort handler).
 LOG = logging.getLogger("singav.arms")
+#: The lines already written, with their file: each is written once per process (a scenario
+#: loads its arm several times).
+_SAID: set[tuple[str, str]] = set()
+
+
+def _say(level: int, file: Path, line: str) -> None:
+    if (str(file), line) not in _SAID:
+        _SAID.add((str(file), line))
+        LOG.log(level, line)
 
 
 def build_from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
@@ -132,7 +142,7 @@ def build_from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None =
     label = name or model.name
     level = logging.WARNING if announce else logging.INFO
     if serial.locked:
-        LOG.log(level, describe_locked(serial.locked, label))
+        _say(level, serial.path, describe_locked(serial.locked, label))
     try:
         family: ArmFamily | None = detect_family(model, serial.joint_ids)
         reason = None
@@ -140,8 +150,9 @@ def build_from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None =
         if require_family:
             raise PatternError(f"no arm family can separate this arm; {exc}") from None
         family, reason = None, str(exc)
-        LOG.log(level, f"{label}: baseline-only arm ({len(serial.joint_ids)} joints): no arm "
-                       f"family separates it ({reason}); every baseline runs on it")
+        _say(level, serial.path, f"{label}: baseline-only arm ({len(serial.joint_ids)} joints): "
+                                 f"no arm family separates it ({reason}); every baseline runs "
+                                 "on it")
     if qd_max is None:
         qd_max = urdf_velocity_limits(model, serial.joint_ids)
     return Arm(label, model, tool_frame, Path(serial.path), family=family,
