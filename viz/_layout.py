@@ -14,6 +14,8 @@ from singav.viz._data import Array, RunFrames
 MARKER_RADIUS = 0.026  # m
 LEGEND = ("spheres: shoulder, elbow, wrist", "red: inside |k_i| <= eps_i",
           "orange .. green: farther out", "dark line: desired path")
+#: The legend of runs without singular factors (an arm no family separates).
+LEGEND_NO_FACTORS = ("sphere: the tool point", "dark line: desired path")
 
 
 @dataclass
@@ -123,8 +125,10 @@ class Layout:
 
 def layout_scene(runs: list[SceneRun], geom_model: pin.GeometryModel, desired: Array | None,
                  direction: ArrayLike, region_texts: list[str], fov: float = CAMERA_FOV,
-                 aspect: float = CAMERA_ASPECT) -> Layout:
-    """Place labels above the arms and the legend below them, then fit the camera."""
+                 aspect: float = CAMERA_ASPECT, legend: tuple[str, ...] = LEGEND) -> Layout:
+    """Place labels above the arms and the legend (its lines ``legend``) below them, then fit
+    the camera.
+    """
     d = np.asarray(direction, dtype=float)
     d = d / np.linalg.norm(d)
     arms = [arm_points(r, geom_model, desired) for r in runs]
@@ -145,7 +149,7 @@ def layout_scene(runs: list[SceneRun], geom_model: pin.GeometryModel, desired: A
     title_dz = 0.14 * label_size
     # legend: in front of everything, centred under the arms, its text below them in the image
     legend_size = min(2.0 * label_size, max(float(ext[1]), label_size))
-    legend_font = fitted_font_size(LEGEND)
+    legend_font = fitted_font_size(legend)
     line_dz = 1.5 * _ASCENT * legend_font / 256 * legend_size
     x_front = float(allp[:, 0].max())
     across = allp @ r_img  # centred across the image under the arms
@@ -153,14 +157,14 @@ def layout_scene(runs: list[SceneRun], geom_model: pin.GeometryModel, desired: A
     top = _ASCENT * legend_font / 256 * legend_size
     base = np.array([x_front, y_mid, 0.0])
     z0 = (float(np.min(allp @ u_img)) - 2.5 * clear - top - base @ u_img) / u_img[2]
-    lines = [np.array([x_front, y_mid, z0 - j * line_dz / u_img[2]]) for j in range(len(LEGEND))]
+    lines = [np.array([x_front, y_mid, z0 - j * line_dz / u_img[2]]) for j in range(len(legend))]
     pts = [allp]
     for r in runs:
         centre = np.array([0.0, r.offset, label_z])
         for s in region_texts:
             pts.append(text_corners(centre, label_size, s, d))
         pts.append(text_corners(centre + [0, 0, title_dz], label_size, r.name, d))
-    for c, s in zip(lines, LEGEND, strict=True):
+    for c, s in zip(lines, legend, strict=True):
         pts.append(text_corners(c, legend_size, s, d, legend_font))
     pts = np.vstack(pts)
     return Layout(label_size, label_z, title_dz, legend_size, lines, legend_font,

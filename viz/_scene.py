@@ -28,7 +28,14 @@ from pinocchio.visualize import MeshcatVisualizer
 from singav.viz._animation import CompactAnimation
 from singav.viz._camera import VIEW_ANGLES, set_camera, view_direction
 from singav.viz._data import REGIONS, Array, active_regions, marker_colour, region_label
-from singav.viz._layout import LEGEND, MARKER_RADIUS, SceneRun, label_rotation, layout_scene
+from singav.viz._layout import (
+    LEGEND,
+    LEGEND_NO_FACTORS,
+    MARKER_RADIUS,
+    SceneRun,
+    label_rotation,
+    layout_scene,
+)
 from singav.viz._meshes import triangle_mesh
 from singav.viz._page import OfflineWindow
 
@@ -123,7 +130,8 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
     actives_of = {r.node: active_regions(r.frames.factors, eps)
                   for r in runs if r.frames.factors is not None}
     texts = sorted({region_label(a) for acts in actives_of.values() for a in acts}) or [""]
-    lay = layout_scene(runs, geom_model, desired, view, texts)
+    legend_lines = LEGEND if actives_of else LEGEND_NO_FACTORS
+    lay = layout_scene(runs, geom_model, desired, view, texts, legend=legend_lines)
     centre = lay.camera.target
     root = vis["singav"]
     root.delete()
@@ -136,7 +144,7 @@ def build_scene(vis: meshcat.Visualizer, arm, geom_model: pin.GeometryModel,
     anim = CompactAnimation(default_framerate=1)  # keys are animation times in s
     label_size = lay.label_size
     legend = root["legend"]
-    for j, text in enumerate(LEGEND):
+    for j, text in enumerate(legend_lines):
         text_label(legend[f"line{j}"], text, lay.legend_size, view, lay.legend_font)
         legend[f"line{j}"].set_transform(tf.translation_matrix(lay.legend_lines[j]))
 
