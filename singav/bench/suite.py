@@ -47,8 +47,8 @@ def bench_arms(robots: Sequence[str] = (), urdf: str | Path | None = None,
     arm of ``urdf`` with tool frame ``tool`` (keyed ``urdf:<file stem>``), each once.
 
     Raises:
-        ValueError: an unknown robot name, ``urdf`` without ``tool`` or the reverse, or a URDF
-            that :func:`singav.from_urdf` refuses.
+        ValueError: an unknown robot name, ``urdf`` without ``tool`` or the reverse, a URDF
+            that :func:`singav.from_urdf` refuses, or a baseline-only arm (no separation to time).
     """
     from singav.arms.catalogue import load
     from singav.arms.from_urdf import from_urdf
@@ -61,6 +61,11 @@ def bench_arms(robots: Sequence[str] = (), urdf: str | Path | None = None,
     arms = {name: load(name) for name in names}
     if urdf is not None:
         arms[f"urdf:{Path(urdf).stem}"] = from_urdf(urdf, tool)
+    for name, arm in arms.items():
+        if arm.family is None:
+            raise ValueError(f"{name} is a baseline-only arm ({arm.no_family_reason}): the bench "
+                             "times the separation beside the baselines; compare the baselines "
+                             "on its scenarios with singav compare")
     return arms
 
 

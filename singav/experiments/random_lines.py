@@ -108,7 +108,14 @@ def random_lines(arm: Arm, n: int, seed: int = 0, *, tf: float = 10.0, ts: float
     :func:`~singav.experiments.paths.line_through` instead (:func:`_random_lines_any`; their
     directions lie in the range of the Jacobian at the singular configuration, so the exact
     inverse stays finite along exact lines, unlike on the DH arms' lines).
+
+    Raises:
+        ValueError: for a baseline-only arm (no factors to place the lines on), saying so.
     """
+    if arm.family is None:
+        raise ValueError(f"{arm.name} is a baseline-only arm ({arm.no_family_reason}): random "
+                         "lines are placed on a family's singular factors; its stored "
+                         "scenarios pass its singularities (singav compare --list)")
     m = _check_miss(miss)
     if not arm.family.closed_form:
         return _random_lines_any(arm, n, seed, tf, ts, dt, kinds, max_tries, m)

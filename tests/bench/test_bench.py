@@ -266,6 +266,8 @@ def test_bench_arms_options():
         bench_arms(tool="tool")
     with pytest.raises(ValueError, match="not a str"):
         bench_arms("puma560")
+    with pytest.raises(ValueError, match=r"panda is a baseline-only arm \(puma: serves 6-joint"):
+        bench_arms(["panda"])
     with pytest.raises(ValueError, match="tool frame 'base_link', found 0"):
         bench_arms(urdf=urdf_dir() / "paper6r.urdf", tool="base_link")
 

@@ -21,6 +21,14 @@ from singav.experiments.reconstruct.redundant import SCENARIOS
 NAMES = list(SCENARIOS)
 
 
+def test_random_lines_refuse_a_baseline_only_arm_by_name():
+    import singav
+    from singav.experiments.random_lines import random_lines
+
+    with pytest.raises(ValueError, match=r"iiwa14 is a baseline-only arm \(puma: serves"):
+        random_lines(singav.load("iiwa14"), 1)
+
+
 def test_every_arm_has_its_six_scenarios():
     assert set(NAMES) <= set(scenarios.names())
     for arm in ("panda", "iiwa"):
