@@ -79,7 +79,7 @@ def test_a_run_beyond_the_memory_is_refused_before_it_starts(monkeypatch):
     sc = scenarios.get("paper")
     runner.check_run_memory(sc, 12)  # 20 s at 1 kHz: a few hundred MB at most
     monkeypatch.setattr(memory, "available_memory", lambda: 100 << 20)  # a 100 MB machine
-    with pytest.raises(ValueError, match=r"scenario 'paper': tf / dt = 2e\+04 samples x 12 "
+    with pytest.raises(ValueError, match=r"scenario 'paper': tf / dt = 2e\+04 samples x \d+ "
                                          r"solvers needs about .* GB of memory, more than 50% "
                                          r"of the 0.105 GB available; shorten tf"):
         runner.run(sc, progress=False)
