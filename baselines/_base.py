@@ -19,7 +19,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
+from singav.arms.compiled import compiled_kinematics
+from singav.baselines._compiled import Step
 from singav.exceptions import SolverFailure
+from singav.solver import CompiledStep
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -121,11 +124,18 @@ def check_rates(qd: ArrayLike, solver: str) -> Array:
 
 
 class PinocchioSolver:
-    """Base class of the baselines: validation, Pinocchio Jacobian, then :meth:`_solve`.
+    """Base class of the baselines: validation, the Jacobian, then the method.
 
     Subclasses set :attr:`name` and :attr:`PARAMS` and implement ``_solve(J, twist, q) -> qd``;
     ``J`` is :meth:`singav.Arm.pin_jacobian` at ``q`` (6x6, rows [v; w], m/rad and rad/rad) and
     ``q`` is ``None`` when the caller gives the Jacobian itself (:meth:`solve_jacobian`).
+
+    A subclass with a compiled step (``_step_spec`` gives its method and parameters, for
+    ``backend="compiled"``) runs it instead on an arm of six revolute joints: the Jacobian of
+    the arm's compiled chain (:func:`singav.arms.compiled.compiled_kinematics`, Pinocchio's to
+    rounding), the SVD and the method in one compiled call
+    (:class:`singav.baselines._compiled.Step`), which :meth:`compiled_step` hands to the
+    compiled loops.
 
     Attributes:
         arm: the :class:`singav.Arm` whose Pinocchio model gives the Jacobian.
@@ -159,6 +169,34 @@ class PinocchioSolver:
         """Pinocchio tool Jacobian (6x6, rows [v; w], LOCAL_WORLD_ALIGNED) at ``q`` (rad)."""
         return self.arm.pin_jacobian(q)
 
+    def _step_spec(self) -> tuple[str, tuple[float, ...]] | None:
+        """(method, parameters) of the compiled step (:data:`singav.baselines._compiled.
+        STEP_PARAMS`), or ``None``: no compiled step (the default, and ``backend="reference"``).
+        """
+        return None
+
+    def _step(self) -> Step | None:
+        """The compiled step serving :meth:`joint_velocity`, rebuilt when a parameter (or the
+        name) changed; ``None`` without a step spec or for an arm without a compiled chain.
+        """
+        spec = self._step_spec()
+        if spec is None:
+            return None
+        step = self.__dict__.get("_compiled_step")
+        if step is None or step.params != spec[1] or step.name != self.name:
+            chain = compiled_kinematics(self.arm).chain
+            if chain is None:
+                return None
+            step = self.__dict__["_compiled_step"] = Step(spec[0], spec[1], chain, self.name)
+        return step
+
+    def compiled_step(self) -> CompiledStep | None:
+        """The compiled step (:class:`singav.solver.CompiledStep`) that :meth:`joint_velocity`
+        runs, or ``None`` where it runs Python (module :mod:`singav.solver`).
+        """
+        step = self._step()
+        return None if step is None else step.compiled()
+
     def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
         """Joint rates (rad/s, (6,)) for the tool twist ``[v; w]`` (m/s, rad/s) at ``q`` (rad).
 
@@ -172,6 +210,9 @@ class PinocchioSolver:
                 :class:`singav.SolverFailure`, :class:`singav.SingularConfiguration` of the
                 undamped inverse).
         """
+        step = self._step()
+        if step is not None:
+            return step.joint_velocity(q, twist)
         q, twist = _validate.angles(q, "q"), check_twist(twist)
         return check_rates(self._solve(self.jacobian(q), twist, q), self.name)
 

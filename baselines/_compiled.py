@@ -53,8 +53,12 @@ from numba.core.dispatcher import Dispatcher
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav._validate import TWIST_MAX
+from singav._validate import ANGLE_MAX, TWIST_MAX
+from singav.arms.chain import CHAIN, chain_jacobian_into, chain_jacobian_with
 from singav.exceptions import SingularConfiguration, SolverFailure
+from singav.jit import STEP_SIGNATURE, compiled_for
+from singav.kernels_common import within6
+from singav.solver import HALTED, CompiledStep
 
 Array = NDArray[np.float64]
 
@@ -96,12 +100,21 @@ def check_backend(backend: str) -> str:
 
 # ----------------------------------------------------------------------------- SVD
 @njit(cache=True, error_model="numpy")
-def _svd(J, U, s, V, B):  # noqa: C901 - one compiled loop nest (Jacobi sweeps), kept whole
+def _svd(J, U, s, V, B):
     """Thin SVD of J (6, n) into U (6, 6), s (6,) descending and V (n, 6); B (6, n) scratch.
 
     One-sided Jacobi on the rows of J (the module docstring). Returns OK or NO_CONVERGENCE.
+    The same operations for every n; a 6 x 6 J runs them with n = 6 known to the compiler
+    (loops of constant length, unrolled: about 20 % faster, bit for bit the same).
     """
-    n = J.shape[1]
+    if J.shape[1] == 6:
+        return _svd_n(J, U, s, V, B, 6)
+    return _svd_n(J, U, s, V, B, J.shape[1])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _svd_n(J, U, s, V, B, n):  # noqa: C901 - one compiled loop nest (Jacobi sweeps), kept whole
+    """:func:`_svd` with the number of columns n of J given."""
     amax = 0.0
     for i in range(6):
         for k in range(n):
@@ -428,10 +441,25 @@ def _pinv(J, tw, c, out, U, s, V, B, g, w):
 
 # ----------------------------------------------------------------------------- the kernels
 @njit(cache=True, inline="always", error_model="numpy")
+def _row(formula, J, tw, c, out, U, s, V, B, g, w):
+    """One row of every kernel: the input test, ``_svd``, then ``formula``; NaN rates for a
+    status 1-4. Returns the row's status.
+    """
+    st = _svd(J, U, s, V, B) if _inputs_ok(J, tw) else BAD_INPUT
+    if st == OK:
+        st = formula(J, tw, c, out, U, s, V, B, g, w)
+    if st == OK:
+        st = _finite_status(out)
+    elif st != NONFINITE:
+        out[:] = math.nan
+    return st
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _rows(formula, Js, TW, c, OUT, ST):
-    """The loop of every kernel: per row the input test, ``_svd``, then ``formula``; ST[i]
-    each row's status, c[SIGMA:SIGMA + 6] the singular values of the last SVD (NaN if none
-    ran). Returns the first failing status (or OK).
+    """The loop of every kernel: ``_row`` per row; ST[i] each row's status,
+    c[SIGMA:SIGMA + 6] the singular values of the last SVD (NaN if none ran). Returns the
+    first failing status (or OK).
     """
     N, n = Js.shape[0], Js.shape[2]
     if (Js.shape[1] != 6 or n < 6 or TW.shape[0] != N or TW.shape[1] != 6 or OUT.shape[0] != N
@@ -441,14 +469,7 @@ def _rows(formula, Js, TW, c, OUT, ST):
     s[:] = math.nan
     first = OK
     for i in range(N):
-        J, tw, out = Js[i], TW[i], OUT[i]
-        st = _svd(J, U, s, V, B) if _inputs_ok(J, tw) else BAD_INPUT
-        if st == OK:
-            st = formula(J, tw, c, out, U, s, V, B, g, w)
-        if st == OK:
-            st = _finite_status(out)
-        elif st != NONFINITE:
-            out[:] = math.nan
+        st = _row(formula, Js[i], TW[i], c, OUT[i], U, s, V, B, g, w)
         ST[i] = st
         if first == OK:
             first = st
@@ -491,6 +512,188 @@ def jparse_kernel(Js, TW, c, OUT, ST):
 def pinv_kernel(Js, TW, c, OUT, ST):
     """Undamped pseudo-inverse on every row (``_pinv``)."""
     return _rows(_pinv, Js, TW, c, OUT, ST)
+
+
+# ----------------------------------------------------------------------------- steps on the arm
+#: A step's constants: c[0:C_SIZE] the method's (:data:`SIGMA`, :data:`P`), then the arm's chain
+#: array (:data:`singav.arms.chain.CHAIN`) from c[CHAIN_AT]; :data:`STEP_SIZE` entries in all.
+CHAIN_AT = C_SIZE
+STEP_SIZE = C_SIZE + CHAIN.size
+
+
+@njit(cache=True, inline="always")
+def _step_scratch():
+    """The work arrays of a step, views of one allocation: J (6, 6), the chain's geometry
+    Z, P (6, 3), pw, pe (3,), then those of ``_scratch(6)`` (U, s, V, B, g, w).
+    """
+    W = np.empty(120 + 126)
+    J = W[0:36].reshape((6, 6))
+    Z = W[36:54].reshape((6, 3))
+    P = W[54:72].reshape((6, 3))
+    U = W[78:114].reshape((6, 6))
+    s = W[114:120]
+    V = W[120:156].reshape((6, 6))
+    B = W[156:192].reshape((6, 6))
+    return J, Z, P, W[72:75], W[75:78], U, s, V, B, W[192:198], W[198:204]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _arm_jacobian(q, tw, c, out, J, Zs, Ps, pw, pe):
+    """The shape and input tests of a step, then J (6, 6) := the arm's Jacobian at q (the
+    compiled chain, :func:`singav.arms.chain.chain_jacobian_with`; Zs, Ps, pw, pe scratch).
+    Returns OK or the status.
+    """
+    if q.shape[0] != 6 or tw.shape[0] != 6 or out.shape[0] != 6 or c.shape[0] < STEP_SIZE:
+        return BAD_SHAPE
+    if not (within6(q, ANGLE_MAX) and within6(tw, TWIST_MAX)):
+        out[:] = math.nan
+        return BAD_INPUT
+    chain_jacobian_with(q, c[CHAIN_AT:STEP_SIZE], J, Zs, Ps, pw, pe)
+    return OK
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _step(formula, q, tw, c, out):
+    """A solver step on the arm: its Jacobian at q (:func:`_arm_jacobian`), then ``_row``;
+    c[SIGMA:SIGMA + 6] the singular values (NaN if no SVD ran). q (6,) rad, tw (6,) [v; w]
+    (m/s, rad/s), out (6,) the rates (rad/s). Returns the status.
+    """
+    J, Zs, Ps, pw, pe, U, s, V, B, g, w = _step_scratch()
+    st = _arm_jacobian(q, tw, c, out, J, Zs, Ps, pw, pe)
+    if st != OK:
+        return st
+    m = c[:C_SIZE]
+    s[:] = math.nan
+    st = _row(formula, J, tw, m, out, U, s, V, B, g, w)
+    for i in range(6):
+        m[SIGMA + i] = s[i]
+    return st
+
+
+@njit(cache=True, error_model="numpy")
+def direct_step(q, twist, c, out):
+    """The direct inverse's step on the arm (``_direct``)."""
+    return _step(_direct, q, twist, c, out)
+
+
+@njit(cache=True, error_model="numpy")
+def dls_step(q, twist, c, out):
+    """DLS's step on the arm (``_dls``)."""
+    return _step(_dls, q, twist, c, out)
+
+
+@njit(cache=True, error_model="numpy")
+def selective_step(q, twist, c, out):
+    """Selective damping's step on the arm (``_selective``)."""
+    return _step(_selective, q, twist, c, out)
+
+
+@njit(cache=True, error_model="numpy")
+def sdls_step(q, twist, c, out):
+    """SDLS's step on the arm (``_sdls``)."""
+    return _step(_sdls, q, twist, c, out)
+
+
+@njit(cache=True, error_model="numpy")
+def jparse_step(q, twist, c, out):
+    """J-PARSE's step on the arm (``_jparse``)."""
+    return _step(_jparse, q, twist, c, out)
+
+
+def servo_scale(kappa: float, towards: bool, kappa_low: float, kappa_hard: float,
+                leaving_multiplier: float) -> float:
+    """MoveIt's velocity scale (dimensionless, in [0, 1]) for condition number ``kappa``.
+
+    ``κ ≤ κ_low``: 1. ``κ_low < κ < κ_hard``: ``1 - (κ - κ_low)/(κ_up - κ_low)`` with
+    ``κ_up = κ_hard`` when moving towards the singularity, and
+    ``κ_up = κ_low + (κ_hard - κ_low) · leaving_multiplier`` when moving away (so the factor
+    falls more slowly). ``κ ≥ κ_hard``: 0 (halt) in either direction, as in MoveIt. Plain
+    Python (:func:`singav.baselines.servo.servo_scale`), compiled from this source for
+    :func:`servo_step`.
+    """
+    if kappa <= kappa_low:
+        return 1.0
+    if kappa >= kappa_hard:
+        return 0.0
+    upper = kappa_hard if towards else kappa_low + (kappa_hard - kappa_low) * leaving_multiplier
+    return 1.0 - (kappa - kappa_low) / (upper - kappa_low)
+
+
+_servo_scale = njit(cache=True)(servo_scale)
+
+
+@njit(cache=True, inline="always")
+def _condition(s):
+    """κ = σ_1/σ_6 of descending singular values (inf if σ_6 is 0 or NaN)."""
+    return s[0] / s[5] if s[5] > 0.0 else math.inf
+
+
+@njit(cache=True, error_model="numpy")
+def _towards(q, tw, c, U, s, V, g, kappa):
+    """MoveIt's direction probe: step ``step_scale u_6`` through J⁺ (u_6 with its entry of
+    largest magnitude positive, as :meth:`singav.baselines.ServoScaling.moving_towards`),
+    compare κ at ``q + J⁺ δx`` with ``kappa``, fix the sign of u_6, then ``u_6 · ẋ > 0``. Returns
+    (status, towards); status NONFINITE if the probe's Jacobian is not finite.
+    """
+    d = np.empty(6)
+    dq = np.empty(6)
+    big = 0  # u_6 with its entry of largest magnitude positive (the SVD's sign is arbitrary)
+    for k in range(1, 6):
+        if abs(U[k, 5]) > abs(U[big, 5]):
+            big = k
+    u = 1.0 if U[big, 5] >= 0.0 else -1.0
+    for k in range(6):
+        d[k] = c[P + 3] * (u * U[k, 5])
+        g[k] = 1.0 / s[k] if s[k] > 0.0 else 0.0
+    _filtered(U, g, V, d, dq)
+    for k in range(6):
+        dq[k] = q[k] + dq[k]
+    J2 = np.empty((6, 6))
+    chain_jacobian_into(dq, c[CHAIN_AT:STEP_SIZE], J2)
+    U2, s2, V2, B2, _, _ = _scratch(6)
+    if not _inputs_ok(J2, tw) or _svd(J2, U2, s2, V2, B2) != OK:
+        return NONFINITE, True
+    if _condition(s2) <= kappa:
+        u = -u
+    y = 0.0
+    for k in range(6):
+        y += (u * U[k, 5]) * tw[k]
+    return OK, y > 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def servo_step(q, twist, c, out):
+    """MoveIt Servo's step on the arm: ``scale · J⁺ ẋ`` with κ and the scale of
+    :func:`servo_scale` (direction probe :func:`_towards` for κ_low < κ < κ_hard); zero rates
+    and status :data:`HALTED` where the scale is 0 (κ ≥ κ_hard). c[P:P + 4] = κ_low, κ_hard,
+    leaving multiplier, probe step (m or rad).
+    """
+    J, Zs, Ps, pw, pe, U, s, V, B, g, w = _step_scratch()
+    st = _arm_jacobian(q, twist, c, out, J, Zs, Ps, pw, pe)
+    if st != OK:
+        return st
+    m = c[:C_SIZE]
+    s[:] = math.nan
+    st = _row(_pinv, J, twist, m, out, U, s, V, B, g, w)
+    for i in range(6):
+        m[SIGMA + i] = s[i]
+    kappa = _condition(s)
+    kl, kh = m[P], m[P + 1]
+    towards = True
+    if kl < kappa < kh:  # the direction matters only strictly inside the band
+        pst, towards = _towards(q, twist, c, U, s, V, g, kappa)
+        if pst != OK:
+            out[:] = math.nan
+            return pst
+    scale = _servo_scale(kappa, towards, kl, kh, m[P + 2])
+    if scale == 0.0:
+        out[:] = 0.0
+        return HALTED
+    if st != OK:
+        return st
+    for k in range(6):
+        out[k] = scale * out[k]
+    return OK
 
 
 _KERNELS = {"direct": direct_kernel, "dls": dls_kernel, "selective": selective_kernel,
@@ -669,23 +872,121 @@ class Kernel:
         """Raise the exception of the reference code for the status ``st`` of a single call
         with ``twist`` that gave the rates ``out`` (nothing for OK).
         """
-        if st == OK:
-            return
-        s = self._c[SIGMA:SIGMA + 6]
-        if st == SINGULAR:
-            ratio = s[-1] / s[0] if s[0] else 0.0
-            raise SingularConfiguration(
-                f"Jacobian is singular: σ_min/σ_max = {ratio:.3g} < {self.params[0]:g}")
-        if st == BAD_INPUT:
-            if self.method == "sdls":  # the reference refuses the step e = ẋ dt by name
-                _validate.twist(twist * self.params[1], "twist")
-            raise ValueError(f"J and twist must be finite, with |twist_i| <= {TWIST_MAX:g}")
-        if st == NONFINITE:
-            raise SolverFailure(f"{self.name} returned non-finite or malformed joint rates {out}")
-        if st == NO_CONVERGENCE:
-            raise SolverFailure(f"{self.name}: the compiled SVD did not converge in "
-                                f"{MAX_SWEEPS} sweeps")
-        raise ValueError(f"{self.name}: J, twist and rates of inconsistent shapes")
+        raise_for(st, self.method, self.params, self.name, self._c, twist, out)
+
+
+def raise_for(st: int, method: str, params: tuple[float, ...], name: str, c: Array,
+              twist: Array, out: Array) -> None:
+    """Raise the exception of the reference code for the status ``st`` of a single call of
+    ``method`` with ``params`` (c the constants after the call, holding the singular values)
+    with ``twist`` that gave the rates ``out`` (nothing for OK and HALTED).
+    """
+    if st == OK or st == HALTED:
+        return
+    s = c[SIGMA:SIGMA + 6]
+    if st == SINGULAR:
+        ratio = s[-1] / s[0] if s[0] else 0.0
+        raise SingularConfiguration(
+            f"Jacobian is singular: σ_min/σ_max = {ratio:.3g} < {params[0]:g}")
+    if st == BAD_INPUT:
+        if method == "sdls":  # the reference refuses the step e = ẋ dt by name
+            _validate.twist(twist * params[1], "twist")
+        raise ValueError(f"J and twist must be finite, with |twist_i| <= {TWIST_MAX:g}")
+    if st == NONFINITE:
+        raise SolverFailure(f"{name} returned non-finite or malformed joint rates {out}")
+    if st == NO_CONVERGENCE:
+        raise SolverFailure(f"{name}: the compiled SVD did not converge in "
+                            f"{MAX_SWEEPS} sweeps")
+    raise ValueError(f"{name}: J, twist and rates of inconsistent shapes")
+
+
+_STEPS = {"direct": direct_step, "dls": dls_step, "selective": selective_step,
+          "sdls": sdls_step, "jparse": jparse_step, "servo": servo_step}
+#: The parameters of each step (its method's; Servo's: its thresholds and probe step).
+STEP_PARAMS: dict[str, tuple[str, ...]] = {
+    **{m: PARAMS[m] for m in ("direct", "dls", "selective", "sdls", "jparse")},
+    "servo": ("kappa_low", "kappa_hard", "leaving_multiplier", "step_scale"),
+}
+_F64 = np.dtype(np.float64)
+
+
+class Step:
+    """One compiled baseline step on one arm: ``step(q, twist, c, out) -> status``.
+
+    The step computes the arm's Jacobian at q from the compiled chain (the arm's
+    :func:`singav.arms.compiled.compiled_kinematics`), its thin SVD and the method's formula,
+    all in one compiled call; the baseline's ``joint_velocity`` and the compiled loops run the
+    same kernel.
+
+    Args:
+        method: one of :data:`STEP_PARAMS`.
+        params: the method's parameters in that order (the classes validate them).
+        chain: the arm's chain array (:data:`singav.arms.chain.CHAIN` layout).
+        name: the solver name used in error messages.
+
+    Attributes:
+        method, params, name: as given (``params`` a tuple of floats).
+        constants: the constant array (layout :data:`STEP_SIZE`: the method's constants, then
+            the chain from :data:`CHAIN_AT`).
+    """
+
+    def __init__(self, method: str, params: Sequence[float], chain: Array, name: str) -> None:
+        if method not in STEP_PARAMS:
+            raise ValueError(f"method must be one of {tuple(STEP_PARAMS)}, got {method!r}")
+        if len(params) != len(STEP_PARAMS[method]):
+            raise ValueError(f"{method} takes the parameters {STEP_PARAMS[method]}, "
+                             f"got {params!r}")
+        self.method = method
+        self.params = tuple(float(p) for p in params)
+        self.name = name
+        c = np.zeros(STEP_SIZE)
+        c[P:P + len(self.params)] = self.params
+        c[CHAIN_AT:STEP_SIZE] = chain[:CHAIN.size]
+        self.constants = c
+        self._kernel: Any = None
+
+    @property
+    def kernel(self) -> Dispatcher:
+        """The step kernel, compiled (or loaded from the cache) for
+        :data:`singav.jit.STEP_SIGNATURE` at the first use.
+        """
+        if self._kernel is None:
+            self._kernel = compiled_for(_STEPS[self.method], STEP_SIGNATURE)
+        return self._kernel
+
+    @property
+    def sigma(self) -> Array:
+        """The singular values (units of J) of the last Jacobian of a call."""
+        return self.constants[SIGMA:SIGMA + 6].copy()
+
+    def compiled(self) -> CompiledStep:
+        """The step for the compiled loops (a copy of the constants)."""
+        return CompiledStep(self.kernel, self.constants.copy())
+
+    def run(self, q: Array, twist: Array) -> tuple[int, Array]:
+        """``(status, rates)`` for a C-contiguous float64 q (6,) and twist (6,), without
+        raising.
+        """
+        out = np.empty(6)
+        return self.kernel(q, twist, self.constants, out), out
+
+    def joint_velocity(self, q: ArrayLike, twist: ArrayLike) -> Array:
+        """Joint rates (rad/s, (6,)) at q (rad) for the twist (m/s, rad/s); raises as the
+        reference code (:func:`raise_for`; ``ValueError`` for bad input, naming it).
+        """
+        if not (type(q) is np.ndarray and type(twist) is np.ndarray and q.dtype is _F64
+                and twist.dtype is _F64 and q.flags.c_contiguous and twist.flags.c_contiguous
+                and q.shape == (6,) and twist.shape == (6,)):
+            q = np.ascontiguousarray(_validate.angles(q, "q"))
+            twist = np.ascontiguousarray(_validate.twist(twist, "twist"))
+        out = np.empty(6)
+        st = self.kernel(q, twist, self.constants, out)
+        if st != OK:
+            if st == BAD_INPUT:  # name the argument at fault
+                _validate.angles(q, "q")
+                _validate.twist(twist, "twist")
+            raise_for(st, self.method, self.params, self.name, self.constants, twist, out)
+        return out
 
 
 def kernel_for(owner: object, method: str, params: tuple[float, ...], name: str) -> Kernel:

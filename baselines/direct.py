@@ -85,6 +85,9 @@ class DirectInverse(PinocchioSolver):
         self.rcond = rcond
         self.backend = check_backend(backend)
 
+    def _step_spec(self) -> tuple[str, tuple[float, ...]] | None:
+        return ("direct", (self.rcond,)) if self.backend == "compiled" else None
+
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
             return direct_rates(J, twist, self.rcond)

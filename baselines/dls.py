@@ -113,6 +113,9 @@ class DLS(PinocchioSolver):
         """Squared damping λ² (units of J²) for the smallest singular value ``sigma_min``."""
         return float(damping_schedule(sigma_min, self.eps, self.lambda_max))
 
+    def _step_spec(self) -> tuple[str, tuple[float, ...]] | None:
+        return ("dls", (self.lambda_max, self.eps)) if self.backend == "compiled" else None
+
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
             return dls_rates(J, twist, self.lambda_max, self.eps)

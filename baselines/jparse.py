@@ -124,6 +124,11 @@ class JParse(PinocchioSolver):
         """The J-PARSE inverse (6x6) of the given Jacobian with this solver's parameters."""
         return jparse_matrix(J, self.gamma, self.gain_position, self.gain_angular)
 
+    def _step_spec(self) -> tuple[str, tuple[float, ...]] | None:
+        if self.backend != "compiled":
+            return None
+        return "jparse", (self.gamma, self.gain_position, self.gain_angular)
+
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
             return self.matrix(J) @ twist

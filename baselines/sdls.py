@@ -110,6 +110,11 @@ class SDLS(PinocchioSolver):
         self.dt = check_positive(dt, "dt")
         self.backend = check_backend(backend)
 
+    def _step_spec(self) -> tuple[str, tuple[float, ...]] | None:
+        if self.backend != "compiled":
+            return None
+        return "sdls", (self.gamma_max, self.dt, RANK_TOL)
+
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
             return sdls_step(J, twist * self.dt, self.gamma_max) / self.dt

@@ -113,6 +113,11 @@ class SelectiveDamping(PinocchioSolver):
         """Deprecated: :attr:`eps`."""
         return renamed_attribute(type(self).__name__, "epsilon", {"epsilon": ("eps", self.eps)})
 
+    def _step_spec(self) -> tuple[str, tuple[float, ...]] | None:
+        if self.backend != "compiled":
+            return None
+        return "selective", (self.lambda_max, self.eps, VARIANTS.index(self.variant))
+
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
             return selective_rates(J, twist, self.lambda_max, self.eps, self.variant)

@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike
 from singav import _validate
 from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
 from singav.baselines._compiled import check_backend, kernel_for
+from singav.baselines._compiled import servo_scale as _servo_scale
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
@@ -36,14 +37,10 @@ def servo_scale(kappa: float, towards: bool, kappa_low: float = KAPPA_LOW,
     ``κ ≤ κ_low``: 1. ``κ_low < κ < κ_hard``: ``1 - (κ - κ_low)/(κ_up - κ_low)`` with
     ``κ_up = κ_hard`` when moving towards the singularity, and
     ``κ_up = κ_low + (κ_hard - κ_low) · leaving_multiplier`` when moving away (so the factor
-    falls more slowly). ``κ ≥ κ_hard``: 0 (halt) in either direction, as in MoveIt.
+    falls more slowly). ``κ ≥ κ_hard``: 0 (halt) in either direction, as in MoveIt. The one
+    formula, :func:`singav.baselines._compiled.servo_scale` (also compiled into the step).
     """
-    if kappa <= kappa_low:
-        return 1.0
-    if kappa >= kappa_hard:
-        return 0.0
-    upper = kappa_hard if towards else kappa_low + (kappa_hard - kappa_low) * leaving_multiplier
-    return 1.0 - (kappa - kappa_low) / (upper - kappa_low)
+    return _servo_scale(kappa, towards, kappa_low, kappa_hard, leaving_multiplier)
 
 
 def pinv_rates(U: Array, s: Array, Vt: Array, twist: Array) -> Array:
@@ -75,7 +72,9 @@ class ServoScaling(PinocchioSolver):
     (the defaults here). Reimplemented from its documented behaviour:
 
     1. ``q̇₀ = J⁺ ẋ = V Σ⁻¹ Uᵀ ẋ`` (undamped, via the SVD) and ``κ = σ_1/σ_6``.
-    2. Direction: ``u_6`` (last column of U) has an arbitrary sign. Take the small task step
+    2. Direction: ``u_6`` (last column of U) has an arbitrary sign (here fixed: its entry of
+       largest magnitude positive, so that every SVD starts the probe alike; where κ grows
+       both ways the probe's answer depends on that sign). Take the small task step
        ``δx = step_scale · u_6`` (step_scale in m or rad, the units of the twist rows), move
        to ``q + J⁺ δx``, evaluate the Jacobian there (the arm's Pinocchio Jacobian, the same
        one the solver inverts) and its κ; if κ did not grow, flip ``u_6``. The command moves
@@ -88,13 +87,19 @@ class ServoScaling(PinocchioSolver):
 
     Units: κ and all thresholds are dimensionless condition numbers of the SI Jacobian.
 
-    Backends: ``"compiled"`` (default) takes ``J⁺ ẋ`` and κ from the compiled kernel of
-    :mod:`singav.baselines._compiled` (one SVD); the direction probe, needed only for
-    κ_low < κ < κ_hard, stays the numpy code (it needs the Jacobian at another
-    configuration). ``"reference"`` is the numpy code throughout (:func:`servo_rates`,
-    :func:`pinv_rates`), the one the compiled kernel is checked against. The compiled rates
-    are used only where they are applied (scale > 0, so κ < κ_hard): there the two agree to
-    rounding.
+    Halting: at κ ≥ κ_hard the rates are zero by design; :meth:`halted` names the reason
+    (``"κ = 417 ≥ 30"``), the hook through which the harness reports the run as halted
+    (:mod:`singav.solver`), not as a tracking failure.
+
+    Backends: ``"compiled"`` (default) runs the compiled step of
+    :mod:`singav.baselines._compiled` (:func:`~singav.baselines._compiled.servo_step`): the
+    arm's Jacobian from its compiled chain, one SVD for ``J⁺ ẋ`` and κ, and for
+    κ_low < κ < κ_hard the direction probe with the compiled Jacobian at the probe's
+    configuration and a second SVD, all in one call (:meth:`solve_jacobian`, given J, takes
+    ``J⁺ ẋ`` and κ from the compiled kernel on J). ``"reference"`` is the numpy code
+    throughout (:func:`servo_rates`, :func:`pinv_rates`, Pinocchio's Jacobian), the one the
+    compiled code is checked against; the two agree to rounding where the rates are applied
+    (scale > 0, so κ < κ_hard).
 
     Args:
         arm: the arm.
@@ -138,6 +143,8 @@ class ServoScaling(PinocchioSolver):
 
     def _towards(self, q: Array, U: Array, s: Array, Vt: Array, twist: Array) -> bool:
         u6 = U[:, -1].copy()
+        if u6[np.argmax(np.abs(u6))] < 0.0:  # the SVD's sign is arbitrary: fix it
+            u6 = -u6
         q_next = q + pinv_rates(U, s, Vt, self.step_scale * u6)
         if condition_number(svd(self.jacobian(q_next))[1]) <= condition_number(s):
             u6 = -u6
@@ -179,6 +186,28 @@ class ServoScaling(PinocchioSolver):
             return np.zeros(6)
         kernel.check(status, twist, qd)
         return scale * qd
+
+    def _step_spec(self) -> tuple[str, tuple[float, ...]] | None:
+        if self.backend != "compiled":
+            return None
+        return "servo", (self.kappa_low, self.kappa_hard, self.leaving_multiplier,
+                         self.step_scale)
+
+    def halted(self, q: ArrayLike, twist: ArrayLike) -> str | None:
+        """Why the solver halts at ``q`` (rad) for ``twist``: MoveIt's hard stop, κ ≥ κ_hard
+        (zero rates by design), as ``"κ = 417 ≥ 30"``; ``None`` where it moves. κ is the one
+        :meth:`joint_velocity` uses (the hook of :mod:`singav.solver`).
+        """
+        q, twist = _validate.angles(q, "q"), check_twist(twist)
+        step = self._step()
+        if step is not None:
+            step.run(np.ascontiguousarray(q), np.ascontiguousarray(twist))
+            kappa = condition_number(step.sigma)
+        else:
+            kappa = condition_number(svd(self.jacobian(q))[1])
+        if kappa >= self.kappa_hard:
+            return f"κ = {kappa:.3g} ≥ {self.kappa_hard:g}"
+        return None
 
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if q is None:  # the scale looks along the motion from q (solve_jacobian takes a flag)

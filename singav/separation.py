@@ -38,8 +38,10 @@ from numpy.typing import ArrayLike, NDArray
 from singav import _validate
 from singav.arms.arm import Arm
 from singav.exceptions import PatternError, SingularConfiguration, SolverFailure
+from singav.jit import STEP_SIGNATURE, compiled_for
 from singav.params import DampingParams, resolve
 from singav.reciprocals import CODES, DR, EDR, EXACT, SINGULAR_TOL, dr, edr, peak_reciprocal
+from singav.solver import CompiledStep
 
 Array = NDArray[np.float64]
 
@@ -138,6 +140,14 @@ class SeparationSolver:
     def __repr__(self) -> str:
         return (f"SeparationSolver({self.arm.name!r}, reciprocal={self.reciprocal!r}, "
                 f"params={self.params.name!r}, variant={self.variant!r})")
+
+    def compiled_step(self) -> CompiledStep:
+        """The compiled step that :meth:`joint_velocity` runs (the family's single-call kernel,
+        ``step(q, twist, c, out) -> status``, :class:`singav.solver.CompiledStep`), for the
+        compiled loops; status 1 input beyond the bounds, 2 non-finite output (the exact
+        reciprocal at a singular configuration), 3 not (6,) vectors.
+        """
+        return CompiledStep(compiled_for(self._kernel, STEP_SIGNATURE), self._c.copy())
 
     def describe(self) -> dict:
         """The solver's parameters: reciprocal, variant, damping (ε, λ0 in the factors' units)."""

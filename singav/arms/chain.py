@@ -280,7 +280,10 @@ def chain_geometry(q, c, Z, P, pw, pe):
 
 
 @njit(cache=True)
-def _fk(q, c, tool):
+def chain_pose(q, c, tool, R, p):
+    """Frame of the tool (``tool`` true: T_6 C_t) or of joint 6 at the six angles q (rad) into
+    R (3, 3) and p (3,) (m), base frame: the one implementation of the chain's FK.
+    """
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     px, py, pz = 0.0, 0.0, 0.0
     for k in range(6):
@@ -288,21 +291,38 @@ def _fk(q, c, tool):
                           r20, r21, r22, px, py, pz)
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = turn(
             c, k * CHAIN.stride, q[k], r00, r01, r02, r10, r11, r12, r20, r21, r22)
-    R = np.empty((3, 3))
-    R[0, 0], R[0, 1], R[0, 2] = r00, r01, r02
-    R[1, 0], R[1, 1], R[1, 2] = r10, r11, r12
-    R[2, 0], R[2, 1], R[2, 2] = r20, r21, r22
-    p = np.array([px, py, pz])
     if tool:  # T_tool = T_6 C_t (written out: numba's @ needs SciPy's BLAS)
-        M = c[CHAIN.tool:CHAIN.tool + 9].reshape((3, 3))
-        t = c[CHAIN.tool + CHAIN.trans:CHAIN.tool + CHAIN.stride]
-        Rt = np.empty((3, 3))
-        for i in range(3):
-            p[i] += R[i, 0] * t[0] + R[i, 1] * t[1] + R[i, 2] * t[2]
-            for j in range(3):
-                Rt[i, j] = R[i, 0] * M[0, j] + R[i, 1] * M[1, j] + R[i, 2] * M[2, j]
-        R = Rt
+        o, t = CHAIN.tool, CHAIN.tool + CHAIN.trans
+        px, py, pz = (px + (r00 * c[t] + r01 * c[t + 1] + r02 * c[t + 2]),
+                      py + (r10 * c[t] + r11 * c[t + 1] + r12 * c[t + 2]),
+                      pz + (r20 * c[t] + r21 * c[t + 1] + r22 * c[t + 2]))
+        for j in range(3):
+            m0, m1, m2 = c[o + j], c[o + 3 + j], c[o + 6 + j]
+            R[0, j] = r00 * m0 + r01 * m1 + r02 * m2
+            R[1, j] = r10 * m0 + r11 * m1 + r12 * m2
+            R[2, j] = r20 * m0 + r21 * m1 + r22 * m2
+    else:
+        R[0, 0], R[0, 1], R[0, 2] = r00, r01, r02
+        R[1, 0], R[1, 1], R[1, 2] = r10, r11, r12
+        R[2, 0], R[2, 1], R[2, 2] = r20, r21, r22
+    p[0], p[1], p[2] = px, py, pz
+
+
+@njit(cache=True)
+def _fk(q, c, tool):
+    R = np.empty((3, 3))
+    p = np.empty(3)
+    chain_pose(q, c, tool, R, p)
     return R, p
+
+
+@njit(cache=True)
+def chain_fk_kernel(q, c, R, p):
+    """The tool frame's FK as a compiled call (:data:`singav.jit.FK_SIGNATURE`): R (3, 3), p (3,)
+    (m) at q (rad) from the chain array c; returns 0.
+    """
+    chain_pose(q, c, True, R, p)
+    return 0
 
 
 def _checked(q: ArrayLike, c: Array) -> Array:
@@ -336,19 +356,32 @@ def chain_jacobian(q: ArrayLike, c: Array) -> Array:
 
 @njit(cache=True)
 def _jacobian(q, c):
-    Z = np.empty((6, 3))
-    P = np.empty((6, 3))
-    pw = np.empty(3)
-    pe = np.empty(3)
-    chain_geometry(q, c, Z, P, pw, pe)
     J = np.empty((6, 6))
+    chain_jacobian_into(q, c, J)
+    return J
+
+
+@njit(cache=True)
+def chain_jacobian_into(q, c, J):
+    """J (6, 6) := the geometric Jacobian of the tool point at q (rad) from the chain array c
+    (:func:`chain_jacobian`), with scratch of its own (:func:`chain_jacobian_with`).
+    """
+    chain_jacobian_with(q, c, J, np.empty((6, 3)), np.empty((6, 3)), np.empty(3), np.empty(3))
+
+
+@njit(cache=True)
+def chain_jacobian_with(q, c, J, Z, P, pw, pe):
+    """J (6, 6) := the geometric Jacobian of the tool point at q (rad) from the chain array c,
+    with Z, P (6, 3), pw, pe (3,) as scratch (they receive the chain's geometry): the one
+    implementation, also called inside other kernels.
+    """
+    chain_geometry(q, c, Z, P, pw, pe)
     for k in range(6):
         dx, dy, dz = pe[0] - P[k, 0], pe[1] - P[k, 1], pe[2] - P[k, 2]
         J[0, k] = Z[k, 1] * dz - Z[k, 2] * dy
         J[1, k] = Z[k, 2] * dx - Z[k, 0] * dz
         J[2, k] = Z[k, 0] * dy - Z[k, 1] * dx
         J[3, k], J[4, k], J[5, k] = Z[k, 0], Z[k, 1], Z[k, 2]
-    return J
 
 
 @njit(cache=True)

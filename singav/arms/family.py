@@ -9,7 +9,9 @@ and provides, for one arm of that pattern:
 * the three singular factors k1 (shoulder), k2 (elbow), k3 (wrist) (:meth:`ArmFamily.factors`),
   configurations with chosen factor values (:meth:`ArmFamily.configuration_with_factors`) and,
   where derived, the twists a damped factor loses (:meth:`ArmFamily.error_directions`);
-* the separated inverse as compiled kernels (:meth:`ArmFamily.separated`), the joint-rate bound
+* the tool frame's forward kinematics as a compiled kernel (:meth:`ArmFamily.compiled_fk`, for
+  the compiled loops), the separated inverse as compiled kernels (:meth:`ArmFamily.separated`),
+  the joint-rate bound
   (:meth:`ArmFamily.rate_bound`) and the lengths that size the default damping
   (:meth:`ArmFamily.sizing`);
 * for listings and constructions on named arms: its named parameters
@@ -69,6 +71,20 @@ class SeparatedForm(NamedTuple):
     constants: Array
     params_at: int
     row: Callable[..., tuple] | None = None
+
+
+class CompiledFK(NamedTuple):
+    """The tool frame's forward kinematics of one arm as a compiled call.
+
+    Attributes:
+        kernel: ``kernel(q, c, R, p) -> 0`` (:data:`singav.jit.FK_SIGNATURE`): R (3, 3) and
+            p (3,) (m) of the tool frame in the base frame at q (rad), with the rounding of the
+            family's :meth:`ArmFamily.fk` (bit for bit).
+        constants: the constant array ``c`` (the family's layout).
+    """
+
+    kernel: Callable[..., int]
+    constants: Array
 
 
 class Sizing(NamedTuple):
@@ -137,6 +153,13 @@ class ArmFamily(ABC):
     @abstractmethod
     def fk(self, arm: Arm, q: ArrayLike) -> pin.SE3:
         """Tool frame in the base frame."""
+
+    def compiled_fk(self, arm: Arm) -> CompiledFK | None:
+        """:meth:`fk` as a compiled call giving the same tool frame bit for bit, for kernels
+        that run the arm (the compiled closed loop); ``None`` (the default) where the family
+        has none.
+        """
+        return None
 
     @abstractmethod
     def jacobian(self, arm: Arm, q: ArrayLike) -> Array:

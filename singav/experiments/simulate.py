@@ -5,8 +5,24 @@
   :func:`singav.experiments.trajectory.track_ik`).
 * :func:`closed_loop` (section 4.2, Figs. 6-7): resolved-rate control integrated at 1/dt
   (1 kHz by default), q̇ = solver(q, ẋ_d + K e) with the pose error e, optional seeded
-  measurement noise, the same joint-velocity limiting for every solver. A solver that raises,
-  returns non-finite rates or diverges is reported as failed at that time.
+  measurement noise, the same joint-velocity limiting for every solver.
+
+Outcomes (:data:`OUTCOMES`), as the methods' authors would report them: a run is *tracked*;
+or the solver *halted* (zero rates by design, e.g. MoveIt Servo at its hard stop: the
+solver's ``halted`` hook, :mod:`singav.solver`, names the reason, e.g. κ = 417 ≥ 30); or it
+*refused* (an exact inverse raising :class:`~singav.SingularConfiguration` at a singular
+configuration); or it *failed* (another exception, non-finite rates, or in closed loop a pose
+error beyond the divergence limits). A closed loop stops at the first of these, so its errors
+end there (never a reference walking away from a standing arm); along the path each sample
+has its own outcome.
+
+Engines: a solver that offers a compiled step (:func:`singav.solver.compiled_step_of`) runs in
+one compiled loop (:mod:`singav.experiments.loop_kernels`; in closed loop on an arm whose
+family has a compiled FK), which gives the same run as the Python loop bit for bit (the same
+FK, pose error, command, step, limiting, integration and noise) at a fraction of the cost;
+the others run the Python loop. ``engine="python"`` forces the Python loop. ``step_ns`` is the
+compute time of each solver step: inside the compiled loop the compiled step alone (a
+monotonic clock around the call), in the Python loop the ``joint_velocity`` call.
 
 Both accept any path singav makes: a :class:`~singav.experiments.trajectory.StraightLine` or a
 sampled :class:`~singav.experiments.trajectory.Trajectory` (what ``straight_line()`` returns);
@@ -18,16 +34,19 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav.exceptions import SingavError
+from singav.arms.compiled import compiled_kinematics
+from singav.exceptions import SingavError, SingularConfiguration
+from singav.experiments import loop_kernels as K
 from singav.experiments.trajectory import DT, StraightLine, Trajectory
-from singav.solver import VelocitySolver
+from singav.jit import FK_SIGNATURE, compiled_for
+from singav.solver import HALTED, CompiledStep, VelocitySolver, compiled_step_of, halt_reason
 
 Array = NDArray[np.float64]
 
@@ -36,15 +55,25 @@ Array = NDArray[np.float64]
 TwistCallback = Callable[[float, Array], ArrayLike]
 #: What :func:`closed_loop` follows.
 Path = StraightLine | Trajectory | TwistCallback
+#: The outcomes of a run or a sample (module docstring), by code.
+OUTCOMES = ("tracked", "halted", "refused", "failed")
+TRACKED, HALTED_OUTCOME, REFUSED, FAILED = range(4)
+#: Values of ``engine``.
+ENGINES = ("auto", "python", "compiled")
+#: What a solver may raise and the loops report (refusal or failure) instead of propagating.
+_REPORTED = (SingavError, ArithmeticError, np.linalg.LinAlgError)
 
 
 class PathRun(NamedTuple):
     """Joint rates of one solver along a reference path.
 
     t (N,) s; Q (N, 6) rad, the reference configurations; QD (N, 6) rad/s, NaN where the solver
-    raised or returned non-finite rates (``failed`` (N,) marks those samples; ``error`` is the
-    first message); step_ns (N,) compute time per call (0 where failed). Each sample is
-    independent of the others, so a failure at one sample does not stop the run.
+    refused, raised or returned non-finite rates, 0 where it halted; ``outcome`` (N,) each
+    sample's outcome code (:data:`OUTCOMES`); ``failed`` (N,) the failed samples, ``error``
+    the first failure's message; ``reasons`` the first (time s, reason) of each outcome other
+    than tracked; step_ns the compute time (ns) of the calls that returned rates (tracked and
+    halted samples); ``compiled`` whether the compiled loop ran. Each sample is independent of
+    the others, so a failure at one sample does not stop the run.
     """
 
     name: str
@@ -54,11 +83,20 @@ class PathRun(NamedTuple):
     step_ns: Array
     failed: NDArray[np.bool_]
     error: str | None
+    outcome: NDArray[np.int8] | None = None
+    reasons: dict[str, tuple[float, str]] | None = None
+    compiled: bool = False
 
     @property
     def failed_times(self) -> Array:
         """Times (s) of the failed samples."""
         return self.t[self.failed]
+
+    def times_of(self, outcome: str) -> Array:
+        """Times (s) of the samples with ``outcome`` (one of :data:`OUTCOMES`)."""
+        codes = self.outcome if self.outcome is not None else np.where(self.failed, FAILED,
+                                                                        TRACKED)
+        return self.t[codes == OUTCOMES.index(outcome)]
 
 
 def _uniform_dt(t: Array, name: str) -> float:
@@ -72,7 +110,8 @@ def _uniform_dt(t: Array, name: str) -> float:
     return dt
 
 
-def along_path(solver: VelocitySolver, traj: Trajectory | StraightLine, Q: ArrayLike) -> PathRun:
+def along_path(solver: VelocitySolver, traj: Trajectory | StraightLine, Q: ArrayLike, *,
+               engine: str = "auto") -> PathRun:
     """Joint rates of ``solver`` at the path configurations ``Q`` (rad, (N, 6)) for the path's
     twists.
 
@@ -81,10 +120,15 @@ def along_path(solver: VelocitySolver, traj: Trajectory | StraightLine, Q: Array
         traj: a sampled :class:`Trajectory` with N samples, or a :class:`StraightLine`, then
             evaluated at N times evenly spaced over [0, tf] (``line.sample(tf / (N - 1))``).
         Q: the configurations, e.g. from :func:`singav.experiments.trajectory.track_ik`.
+        engine: ``"auto"`` (the compiled loop where the solver offers a compiled step),
+            ``"python"`` or ``"compiled"`` (refused where there is none); the same result.
 
     Raises:
-        ValueError: if ``traj`` is neither, or ``Q`` does not match its samples.
+        ValueError: if ``traj`` is neither, ``Q`` does not match its samples, or for a bad
+            ``engine``.
     """
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     Q = _validate.batch(Q, 6, "Q")
     if isinstance(traj, StraightLine):
         if len(Q) < 2:
@@ -95,30 +139,94 @@ def along_path(solver: VelocitySolver, traj: Trajectory | StraightLine, Q: Array
                          f"{type(traj).__name__}")
     if len(Q) != len(traj):
         raise ValueError(f"Q has {len(Q)} samples, the trajectory {len(traj)}")
+    compiled = compiled_step_of(solver) if engine != "python" else None
+    if engine == "compiled" and compiled is None:
+        raise ValueError(f"engine='compiled': {solver.name} offers no compiled step")
+    TW = np.require(traj.twist, np.float64, ["C", "W"])
+    Qc = np.require(Q, np.float64, ["C", "W"])
+    if compiled is not None:
+        QD, codes, step, reasons = _along_path_compiled(solver, compiled, Qc, TW, traj.t)
+    else:
+        QD, codes, step, reasons = _along_path_python(solver, Qc, TW, traj.t)
+    failed = codes == FAILED
+    error = None if "failed" not in reasons else (f"t = {reasons['failed'][0]:.4f} s: "
+                                                  f"{reasons['failed'][1]}")
+    return PathRun(solver.name, traj.t, Q, QD, step[codes <= HALTED_OUTCOME], failed, error,
+                   codes, reasons, compiled is not None)
+
+
+def _along_path_python(solver: VelocitySolver, Q: Array, TW: Array, t: Array,
+                       ) -> tuple[Array, NDArray[np.int8], Array, dict[str, tuple[float, str]]]:
+    """(QD, outcome codes, step times (ns), first reasons) of the Python loop."""
     n = len(Q)
     QD = np.full((n, 6), np.nan)
     step = np.zeros(n)
-    failed = np.zeros(n, dtype=bool)
-    TW = np.ascontiguousarray(traj.twist)
-    Qc = np.ascontiguousarray(Q)
+    codes = np.zeros(n, dtype=np.int8)
+    reasons: dict[str, tuple[float, str]] = {}
     f = solver.joint_velocity
     clock = time.perf_counter_ns
-    err = None
     for i in range(n):
         t0 = clock()
         try:
-            qd = f(Qc[i], TW[i])
-        except (SingavError, ArithmeticError, np.linalg.LinAlgError) as exc:
-            failed[i] = True
-            err = err or f"t = {traj.t[i]:.4f} s: {type(exc).__name__}: {exc}"
+            qd = f(Q[i], TW[i])
+        except _REPORTED as exc:
+            codes[i] = REFUSED if isinstance(exc, SingularConfiguration) else FAILED
+            reasons.setdefault(OUTCOMES[codes[i]], (float(t[i]), f"{type(exc).__name__}: {exc}"))
             continue
         step[i] = clock() - t0
         if not np.all(np.isfinite(qd)):
-            failed[i] = True
-            err = err or f"t = {traj.t[i]:.4f} s: non-finite joint rates"
+            codes[i] = FAILED
+            reasons.setdefault("failed", (float(t[i]), "non-finite joint rates"))
             continue
         QD[i] = qd
-    return PathRun(solver.name, traj.t, Q, QD, step[~failed], failed, err)
+        if not np.any(qd):
+            why = halt_reason(solver, Q[i], TW[i])
+            if why is not None:
+                codes[i] = HALTED_OUTCOME
+                reasons.setdefault("halted", (float(t[i]), why))
+    return QD, codes, step, reasons
+
+
+def _along_path_compiled(solver: VelocitySolver, compiled: CompiledStep, Q: Array, TW: Array,
+                         t: Array,
+                         ) -> tuple[Array, NDArray[np.int8], Array, dict[str, tuple[float, str]]]:
+    """The compiled loop (:func:`~singav.experiments.loop_kernels.along_path_kernel`); a sample
+    whose step returned a status other than 0 and ``halted`` is run once more through
+    ``joint_velocity``, whose exception classifies it as the Python loop would.
+    """
+    n = len(Q)
+    QD = np.full((n, 6), np.nan)
+    ST = np.zeros(n, dtype=np.int64)
+    step = np.zeros(n)
+    kernel = compiled_for(K.along_path_kernel, K.ALONG_PATH_SIGNATURE)
+    kernel(compiled.step, compiled.constants, Q, TW, QD, ST, step)
+    codes = np.zeros(n, dtype=np.int8)
+    reasons: dict[str, tuple[float, str]] = {}
+    halted = np.flatnonzero(ST == HALTED)
+    if halted.size:
+        codes[halted] = HALTED_OUTCOME
+        QD[halted] = 0.0
+        i = int(halted[0])
+        reasons["halted"] = (float(t[i]), halt_reason(solver, Q[i], TW[i]) or "halted")
+    for i in np.flatnonzero((ST != 0) & (ST != HALTED)):
+        code, why = _refusal_or_failure(solver, Q[i], TW[i])
+        codes[i] = code
+        reasons.setdefault(OUTCOMES[code], (float(t[i]), why))
+    return QD, codes, step, reasons
+
+
+def _refusal_or_failure(solver: VelocitySolver, q: Array, twist: Array) -> tuple[int, str]:
+    """(REFUSED or FAILED, message) of a step that returned an error status, from the
+    exception ``joint_velocity`` raises for the same input (the Python loop's report).
+    """
+    try:
+        qd = solver.joint_velocity(q.copy(), twist.copy())
+    except _REPORTED as exc:
+        code = REFUSED if isinstance(exc, SingularConfiguration) else FAILED
+        return code, f"{type(exc).__name__}: {exc}"
+    if not np.all(np.isfinite(qd)):
+        return FAILED, "non-finite joint rates"
+    return FAILED, "the compiled step failed where joint_velocity did not"  # pragma: no cover
 
 
 class LoopRun(NamedTuple):
@@ -126,8 +234,11 @@ class LoopRun(NamedTuple):
 
     t (N,) s; Q (N, 6) rad; QD (N, 6) rad/s applied (after limiting); pos_err (N,) m and
     ori_err (N,) rad, the true pose error before each step; limited (N,) bool, whether the
-    velocity limit scaled the command; step_ns solver time per call; failed_at (s) or None.
-    Rows after a failure are NaN.
+    velocity limit scaled the command; step_ns the compute time (ns) of each step before the
+    stop (module docstring). ``outcome`` (:data:`OUTCOMES`), ``outcome_at`` the time (s) of
+    the stop (None: tracked to the end) and ``reason`` why; ``failed_at`` (s) the time of a
+    failure (None for the other outcomes) and ``error`` the message of a failure or
+    refusal; ``compiled`` whether the compiled loop ran. Rows from the stop on are NaN.
     """
 
     name: str
@@ -140,12 +251,21 @@ class LoopRun(NamedTuple):
     step_ns: Array
     failed_at: float | None
     error: str | None
+    outcome: str = "tracked"
+    outcome_at: float | None = None
+    reason: str | None = None
+    compiled: bool = False
+
+    @property
+    def stopped_at(self) -> float | None:
+        """Time (s) where the run stopped (halted, refused or failed), or None."""
+        return self.outcome_at if self.outcome_at is not None else self.failed_at
 
     @property
     def n_ok(self) -> int:
-        """Number of samples before the failure (all of them if none)."""
-        return int(np.searchsorted(self.t, self.failed_at)) if self.failed_at is not None \
-            else len(self.t)
+        """Number of samples before the stop (all of them if none)."""
+        stop = self.stopped_at
+        return int(np.searchsorted(self.t, stop)) if stop is not None else len(self.t)
 
 
 def limit_rates(qd: Array, qd_max: Array) -> tuple[Array, bool]:
@@ -183,6 +303,7 @@ def closed_loop(
     diverge: tuple[float, float] = (0.05, 0.5),
     tf: float | None = None,
     qd_max: ArrayLike | None = None,
+    engine: str = "auto",
 ) -> LoopRun:
     """Resolved-rate control from ``q0`` (rad) along ``path``, Euler-integrated every ``dt``.
 
@@ -208,18 +329,67 @@ def closed_loop(
             an integer.
         qd_max: joint velocity limits (rad/s, (6,), > 0) used by ``limit``; default the arm's
             ``qd_max``.
+        engine: ``"auto"``: the compiled loop where the solver offers a compiled step and the
+            arm's family a compiled FK (not for a twist callback), else the Python loop;
+            ``"python"``; ``"compiled"`` (refused where it is not available). Both loops give
+            the same run.
 
     Raises:
-        ValueError: for a path of another type, a bad ``dt``, ``tf``, ``qd_max``, gain or
-            noise, naming the argument.
+        ValueError: for a path of another type, a bad ``dt``, ``tf``, ``qd_max``, gain,
+            noise or ``engine``, naming the argument.
     """
     arm = solver.arm
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     q = _validate.vector(q0, 6, "q0").copy()
     if dt is not None:
         dt = _validate.positive(dt, "dt")
     kp, ko, sp, so, qd_max = _loop_settings(arm, gain, noise, qd_max)
     t, ref, callback, dt = _loop_clock(path, dt, tf)
-    rng = np.random.default_rng(seed)
+    compiled = None
+    if engine != "python" and callback is None:
+        fk = compiled_kinematics(arm).fk
+        step = compiled_step_of(solver)
+        if fk is not None and step is not None:
+            compiled = (fk, step)
+    if engine == "compiled" and compiled is None:
+        raise ValueError(f"engine='compiled' needs a compiled step ({solver.name}) and a "
+                         f"compiled FK ({arm.name}) and a pose path, not a callback")
+    settings = _Settings(dt, kp, ko, sp, so, limit, qd_max, diverge, seed)
+    if compiled is not None:
+        assert ref is not None
+        return _closed_loop_compiled(solver, *compiled, t, ref, q, settings)
+    return _closed_loop_python(solver, t, ref, callback, q, settings)
+
+
+class _Settings(NamedTuple):
+    """The checked settings of a :func:`closed_loop` run (units as its arguments)."""
+
+    dt: float
+    kp: float
+    ko: float
+    sp: float
+    so: float
+    limit: bool
+    qd_max: Array
+    diverge: tuple[float, float]
+    seed: int
+
+
+def _stop_fields(outcome: str, at: float | None, why: str | None) -> dict:
+    """The LoopRun fields of a stop: failed_at only for a failure, error for a failure or a
+    refusal.
+    """
+    return {"failed_at": at if outcome == "failed" else None,
+            "error": why if outcome in ("failed", "refused") else None,
+            "outcome": outcome, "outcome_at": at, "reason": why}
+
+
+def _closed_loop_python(solver: VelocitySolver, t: Array, ref: Trajectory | None,
+                        callback: Callable | None, q: Array, s: _Settings) -> LoopRun:
+    """The Python loop of :func:`closed_loop`."""
+    arm = solver.arm
+    rng = np.random.default_rng(s.seed)
     n = len(t)
     Q = np.full((n, 6), np.nan)
     QD = np.full((n, 6), np.nan)
@@ -228,7 +398,7 @@ def closed_loop(
     lim = np.zeros(n, dtype=bool)
     step = np.zeros(n)
     clock = time.perf_counter_ns
-    failed, err = None, None
+    outcome, at, why = "tracked", None, None
     cmd = np.empty(6)
     for i in range(n):
         Q[i] = q
@@ -236,45 +406,107 @@ def closed_loop(
             try:
                 tw = np.asarray(callback(float(t[i]), q.copy()), dtype=float)
             except Exception as exc:  # the user's code: report it as the run's failure
-                failed, err = float(t[i]), f"twist callback: {type(exc).__name__}: {exc}"
+                outcome, at, why = "failed", float(t[i]), (f"twist callback: "
+                                                          f"{type(exc).__name__}: {exc}")
                 break
             if tw.shape != (6,) or not np.all(np.isfinite(tw)):
-                failed, err = float(t[i]), (f"twist callback returned {tw!r}, not 6 finite "
-                                            "values")
+                outcome, at, why = "failed", float(t[i]), (f"twist callback returned {tw!r}, "
+                                                          "not 6 finite values")
                 break
             cmd[:] = tw
         else:
+            assert ref is not None
             T = arm.fk(q)
             p, R = T.translation, T.rotation
             e_p = ref.position[i] - p
             e_o = pin.log3(ref.rotation[i] @ R.T)
             ep[i] = np.linalg.norm(e_p)
             eo[i] = np.linalg.norm(e_o)
-            if ep[i] > diverge[0] or eo[i] > diverge[1]:
-                failed, err = float(t[i]), (f"diverged: position error {ep[i] * 1e3:.1f} mm, "
-                                            f"orientation error {np.degrees(eo[i]):.1f} deg")
+            if ep[i] > s.diverge[0] or eo[i] > s.diverge[1]:
+                outcome, at, why = "failed", float(t[i]), _diverged(ep[i], eo[i])
                 break
-            if sp or so:  # measured pose
-                e_p = ref.position[i] - (p + rng.normal(0.0, sp, 3))
-                e_o = pin.log3(ref.rotation[i] @ (pin.exp3(rng.normal(0.0, so, 3)) @ R).T)
-            cmd[:3] = ref.twist[i, :3] + kp * e_p
-            cmd[3:] = ref.twist[i, 3:] + ko * e_o
+            if s.sp or s.so:  # measured pose
+                e_p = ref.position[i] - (p + rng.normal(0.0, s.sp, 3))
+                e_o = pin.log3(ref.rotation[i] @ (pin.exp3(rng.normal(0.0, s.so, 3)) @ R).T)
+            cmd[:3] = ref.twist[i, :3] + s.kp * e_p
+            cmd[3:] = ref.twist[i, 3:] + s.ko * e_o
         t0 = clock()
         try:
             qd = solver.joint_velocity(q, cmd)
-        except (SingavError, ArithmeticError, np.linalg.LinAlgError) as exc:
-            failed, err = float(t[i]), f"{type(exc).__name__}: {exc}"
+        except _REPORTED as exc:
+            outcome = "refused" if isinstance(exc, SingularConfiguration) else "failed"
+            at, why = float(t[i]), f"{type(exc).__name__}: {exc}"
             break
         step[i] = clock() - t0
         if not np.all(np.isfinite(qd)):
-            failed, err = float(t[i]), "non-finite joint rates"
+            outcome, at, why = "failed", float(t[i]), "non-finite joint rates"
             break
-        if limit:
-            qd, lim[i] = limit_rates(qd, qd_max)
+        if not np.any(qd):
+            halted = halt_reason(solver, q.copy(), cmd.copy())
+            if halted is not None:
+                outcome, at, why = "halted", float(t[i]), halted
+                break
+        if s.limit:
+            qd, lim[i] = limit_rates(qd, s.qd_max)
         QD[i] = qd
-        q = q + qd * dt
-    m = n if failed is None else i
-    return LoopRun(solver.name, t, Q, QD, ep, eo, lim, step[:m], failed, err)
+        q = q + qd * s.dt
+    m = n if at is None else i
+    return LoopRun(solver.name, t, Q, QD, ep, eo, lim, step[:m], **_stop_fields(outcome, at, why))
+
+
+def _diverged(ep: float, eo: float) -> str:
+    return (f"diverged: position error {ep * 1e3:.1f} mm, orientation error "
+            f"{np.degrees(eo):.1f} deg")
+
+
+def _closed_loop_compiled(solver: VelocitySolver, fk: Any, step: CompiledStep, t: Array,
+                          ref: Trajectory, q: Array, s: _Settings) -> LoopRun:
+    """The compiled loop of :func:`closed_loop`
+    (:func:`~singav.experiments.loop_kernels.closed_loop_kernel`): the same run as
+    :func:`_closed_loop_python`; the noise drawn before, from the same generator in the same
+    order (each step 3 position then 3 orientation normals, ``loc + scale z``); a step that
+    returned an error status is run once more through ``joint_velocity`` for the exception the
+    Python loop reports.
+    """
+    n = len(t)
+    if s.sp or s.so:
+        z = np.random.default_rng(s.seed).standard_normal((n, 6))
+        noise_p = np.ascontiguousarray(0.0 + s.sp * z[:, :3])
+        noise_E = np.array([pin.exp3(0.0 + s.so * z[i, 3:]) for i in range(n)])
+    else:
+        noise_p, noise_E = np.zeros((0, 3)), np.zeros((0, 3, 3))
+    Q = np.full((n, 6), np.nan)
+    QD = np.full((n, 6), np.nan)
+    ep = np.full(n, np.nan)
+    eo = np.full(n, np.nan)
+    lim = np.zeros(n, dtype=bool)
+    step_ns = np.zeros(n)
+    cmd = np.zeros(6)
+    res = np.zeros(3, dtype=np.int64)
+    settings = np.zeros(K.SETTINGS)
+    settings[[K.DT, K.KP, K.KO, K.LIMIT, K.DIV_P, K.DIV_O]] = (
+        s.dt, s.kp, s.ko, 1.0 if s.limit else 0.0, s.diverge[0], s.diverge[1])
+    kernel = compiled_for(K.closed_loop_kernel, K.CLOSED_LOOP_SIGNATURE)
+    _w = np.require
+    kernel(compiled_for(fk.kernel, FK_SIGNATURE), step.step, _w(fk.constants, np.float64,
+           ["C", "W"]), step.constants, _w(q, np.float64, ["C", "W"]),
+           _w(ref.position, np.float64, ["C", "W"]), _w(ref.rotation, np.float64, ["C", "W"]),
+           _w(ref.twist, np.float64, ["C", "W"]), noise_p, noise_E, settings,
+           _w(s.qd_max, np.float64, ["C", "W"]), Q, QD, ep, eo, lim, step_ns, cmd, res)
+    m, kind, status = (int(x) for x in res)
+    outcome, at, why = "tracked", None, None
+    if kind == K.DIVERGED:
+        outcome, at, why = "failed", float(t[m]), _diverged(ep[m], eo[m])
+    elif kind == K.NONFINITE:
+        outcome, at, why = "failed", float(t[m]), "non-finite joint rates"
+    elif kind == K.STEP_STATUS and status == HALTED:
+        outcome, at = "halted", float(t[m])
+        why = halt_reason(solver, Q[m].copy(), cmd.copy()) or f"halted (status {status})"
+    elif kind == K.STEP_STATUS:
+        code, why = _refusal_or_failure(solver, Q[m], cmd)
+        outcome, at = OUTCOMES[code], float(t[m])
+    return LoopRun(solver.name, t, Q, QD, ep, eo, lim, step_ns[:m],
+                   **_stop_fields(outcome, at, why), compiled=True)
 
 
 def _loop_settings(arm, gain: tuple[float, float], noise: tuple[float, float],

@@ -37,6 +37,8 @@ from hypothesis import strategies as st
 
 import singav
 from singav.baselines import DLS, SDLS, DirectInverse, JParse, SelectiveDamping, ServoScaling
+from singav.arms.chain import chain_jacobian
+from singav.arms.compiled import compiled_kinematics
 from singav.baselines import _compiled as C
 from singav.baselines.direct import direct_rates
 from singav.baselines.dls import dls_rates
@@ -376,13 +378,17 @@ def solver_pairs(arm: singav.Arm) -> list[tuple[object, object]]:
 @pytest.mark.parametrize("name", ARMS)
 def test_solver_classes_compiled_equal_reference(name):
     """A few hundred single calls through ``joint_velocity``: the compiled backend equals the
-    reference one (bounds as in the batch tests); the same exception where it refuses."""
+    reference one (bounds as in the batch tests); the same exception where it refuses; and the
+    compiled step is the kernel on the compiled chain's Jacobian, bit for bit."""
     arm = load(name)
     rng = np.random.default_rng(5)
     Q = np.vstack([arm.random_configurations(150, rng), singular_configurations(arm, 50, rng)])
+    chain = compiled_kinematics(arm).chain
     for fast, ref in solver_pairs(arm):
         assert fast.describe() == {**ref.describe(), "backend": "compiled"}
-        kernel = None
+        step = fast._step()
+        assert step is not None
+        kernel = None if isinstance(fast, ServoScaling) else C.Kernel(step.method, step.params)
         for q in Q:
             twist = rng.standard_normal(6)
             J = arm.pin_jacobian(q)
@@ -398,11 +404,9 @@ def test_solver_classes_compiled_equal_reference(name):
             if isinstance(fast, DirectInverse):
                 assert_direct_agrees(a, b, s[0] / s[-1], f"{fast!r}")
                 continue
-            kernel = fast.__dict__.get("_compiled_kernel")
             assert_agree(a, b, solver_floor(fast)(s, twist), f"{fast!r} at {q}")
-            if not isinstance(fast, ServoScaling):  # the kernel's own single call
-                assert np.array_equal(a, kernel.solve(J, twist))
-        assert kernel is not None or isinstance(fast, DirectInverse)
+            if kernel is not None:  # the step: the kernel on the chain's Jacobian
+                assert np.array_equal(a, kernel.solve(chain_jacobian(q, chain), twist))
 
 
 def test_a_parameter_changed_after_construction_is_used():

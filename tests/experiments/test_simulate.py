@@ -52,11 +52,13 @@ class _Flaky:
         return np.zeros(6)
 
 
-@pytest.mark.parametrize("mode", ["raise", "nan"])
-def test_failures_are_reported_with_time(short, mode):
+@pytest.mark.parametrize("mode, outcome", [("raise", "refused"), ("nan", "failed")])
+def test_failures_are_reported_with_time(short, mode, outcome):
+    """A SingularConfiguration is a refusal, non-finite rates a failure; both stop the run."""
     arm, line, q0 = short
     r = closed_loop(_Flaky(arm, 100, mode), line, q0)
-    assert r.failed_at == pytest.approx(0.1) and r.error
+    assert r.outcome == outcome and r.outcome_at == pytest.approx(0.1) and r.error
+    assert r.failed_at == (pytest.approx(0.1) if outcome == "failed" else None)
     assert r.n_ok == 100 and np.all(np.isnan(r.QD[100:]))
 
 

@@ -28,12 +28,13 @@ from singav.arms.chain import (
     ChainCheck,
     ChainData,
     chain_fk,
+    chain_fk_kernel,
     chain_from_model,
     chain_geometry_py,
     chain_jacobian,
     verify_chain,
 )
-from singav.arms.family import ArmFamily, SeparatedForm, Sizing
+from singav.arms.family import ArmFamily, CompiledFK, SeparatedForm, Sizing
 from singav.arms.puma import kinematics
 from singav.arms.puma._chain import (
     PUMA_CHAIN,
@@ -41,6 +42,7 @@ from singav.arms.puma._chain import (
     separated_chain_puma,
     separated_chain_puma_batch,
 )
+from singav.arms.puma._fk import dh_fk_kernel
 from singav.arms.puma._kernels import (
     DH_C,
     DIRECTION,
@@ -124,6 +126,11 @@ class PumaDH(ArmFamily):
     def fk(self, arm: Arm, q: ArrayLike) -> pin.SE3:
         """Tool frame (eqs. 2-3)."""
         return kinematics.fk(self.dh, q)
+
+    def compiled_fk(self, arm: Arm) -> CompiledFK:
+        """Eqs. (2)-(3) compiled (:func:`singav.arms.puma._fk.dh_fk_kernel`), c the DH lengths."""
+        d = self.dh
+        return CompiledFK(dh_fk_kernel, np.array([d.a1, d.a2, d.a3, d.d3, d.d4, d.d6]))
 
     def jacobian(self, arm: Arm, q: ArrayLike) -> Array:
         """Closed-form geometric Jacobian (eqs. 8-11)."""
@@ -268,6 +275,10 @@ class PumaCoordinateFree(ArmFamily):
         """Tool frame from the compiled chain (equal to Pinocchio's to 1e-10, checked at load)."""
         R, p = chain_fk(_validate.angles(q, "q"), self._data(arm).data)
         return pin.SE3(R, p)
+
+    def compiled_fk(self, arm: Arm) -> CompiledFK:
+        """The compiled chain's FK (:func:`singav.arms.chain.chain_fk_kernel`), c the chain."""
+        return CompiledFK(chain_fk_kernel, self._data(arm).data.copy())
 
     def jacobian(self, arm: Arm, q: ArrayLike) -> Array:
         """Geometric Jacobian of the tool point from the compiled chain, rows [v; w]."""

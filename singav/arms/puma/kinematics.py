@@ -84,13 +84,14 @@ def dh_frames(dh: DH, q: ArrayLike) -> list[pin.SE3]:
     return out
 
 
-def _orientation(q: Array) -> Array:
-    """Eq. (2): the rotation entries r11..r33 of 0T_6 (the paper's closed form)."""
-    s1, c1 = math.sin(q[0]), math.cos(q[0])
-    s4, c4 = math.sin(q[3]), math.cos(q[3])
-    s5, c5 = math.sin(q[4]), math.cos(q[4])
-    s6, c6 = math.sin(q[5]), math.cos(q[5])
-    s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
+def rotation_terms(s1: float, c1: float, s4: float, c4: float, s5: float, c5: float,
+                   s6: float, c6: float, s23: float, c23: float) -> tuple[float, ...]:
+    """Eq. (2): r11, r12, ..., r33 of 0R6 (row by row) from the sines and cosines of θ1, θ4,
+    θ5, θ6 and θ2 + θ3.
+
+    Plain Python on floats, run as it is by :func:`fk` and compiled from this source by the
+    compiled FK (:func:`singav.arms.puma._fk.dh_fk_kernel`): one formula, one rounding.
+    """
     r11 = s1 * (c4 * s6 + s4 * c5 * c6) - c1 * (c6 * s23 * s5 + c23 * (s4 * s6 - c4 * c5 * c6))
     r12 = s1 * (c4 * c6 - s4 * c5 * s6) + c1 * (s23 * s5 * s6 - c23 * (s4 * c6 + c4 * c5 * s6))
     r13 = -s1 * s4 * s5 - c1 * (s23 * c5 + c23 * c4 * s5)
@@ -100,7 +101,27 @@ def _orientation(q: Array) -> Array:
     r31 = s23 * (s4 * s6 - c4 * c5 * c6) - c23 * s5 * c6
     r32 = s23 * (s4 * c6 + c4 * c5 * s6) + c23 * s5 * s6
     r33 = s23 * c4 * s5 - c23 * c5
-    return np.array([[r11, r12, r13], [r21, r22, r23], [r31, r32, r33]])
+    return r11, r12, r13, r21, r22, r23, r31, r32, r33
+
+
+def wrist_terms(a1: float, a2: float, a3: float, d3: float, d4: float, s1: float, c1: float,
+                s2: float, c2: float, s23: float, c23: float) -> tuple[float, float, float]:
+    """Eq. (3): the wrist centre p_w (m) from the DH lengths (m) and the sines and cosines of
+    θ1, θ2 and θ2 + θ3 (plain Python, compiled from this source as :func:`rotation_terms`).
+    """
+    M = a1 + a2 * c2 + a3 * c23 - d4 * s23
+    N = a2 * s2 + a3 * s23 + d4 * c23
+    return c1 * M - s1 * d3, s1 * M + c1 * d3, -N
+
+
+def _orientation(q: Array) -> Array:
+    """Eq. (2): the rotation entries r11..r33 of 0T_6 (the paper's closed form)."""
+    s1, c1 = math.sin(q[0]), math.cos(q[0])
+    s4, c4 = math.sin(q[3]), math.cos(q[3])
+    s5, c5 = math.sin(q[4]), math.cos(q[4])
+    s6, c6 = math.sin(q[5]), math.cos(q[5])
+    s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
+    return np.array(rotation_terms(s1, c1, s4, c4, s5, c5, s6, c6, s23, c23)).reshape(3, 3)
 
 
 def wrist_position(dh: DH, q: ArrayLike) -> Array:
@@ -109,9 +130,7 @@ def wrist_position(dh: DH, q: ArrayLike) -> Array:
     s1, c1 = math.sin(q[0]), math.cos(q[0])
     s2, c2 = math.sin(q[1]), math.cos(q[1])
     s23, c23 = math.sin(q[1] + q[2]), math.cos(q[1] + q[2])
-    M = dh.a1 + dh.a2 * c2 + dh.a3 * c23 - dh.d4 * s23
-    N = dh.a2 * s2 + dh.a3 * s23 + dh.d4 * c23
-    return np.array([c1 * M - s1 * dh.d3, s1 * M + c1 * dh.d3, -N])
+    return np.array(wrist_terms(dh.a1, dh.a2, dh.a3, dh.d3, dh.d4, s1, c1, s2, c2, s23, c23))
 
 
 def fk(dh: DH, q: ArrayLike) -> pin.SE3:

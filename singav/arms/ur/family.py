@@ -38,12 +38,13 @@ from singav import _validate
 from singav.arms.chain import (
     ChainData,
     chain_fk,
+    chain_fk_kernel,
     chain_from_model,
     chain_geometry_py,
     chain_jacobian,
     verify_chain,
 )
-from singav.arms.family import ArmFamily, SeparatedForm, Sizing
+from singav.arms.family import ArmFamily, CompiledFK, SeparatedForm, Sizing
 from singav.arms.ur._kernels import (
     PLANAR,
     UR_CHAIN,
@@ -175,6 +176,10 @@ class URCoordinateFree(ArmFamily):
         """Tool frame in the base frame (compiled chain)."""
         R, p = chain_fk(_validate.angles(q, "q"), self._chain(arm)[0].data)
         return pin.SE3(R, p)
+
+    def compiled_fk(self, arm: Arm) -> CompiledFK:
+        """The compiled chain's FK (:func:`singav.arms.chain.chain_fk_kernel`), c the chain."""
+        return CompiledFK(chain_fk_kernel, self._chain(arm)[0].data.copy())
 
     def jacobian(self, arm: Arm, q: ArrayLike) -> Array:
         """Geometric Jacobian (6x6) of the tool point, rows [v; w], base frame (compiled)."""

@@ -1,0 +1,82 @@
+"""What singav's compiled kernels share for calls between them: signatures, a clock, an FMA.
+
+* The two **call signatures** of kernels that are passed to other kernels as first-class
+  functions (numba ``FunctionType``; the callee is called through its address, so one compiled
+  loop serves every arm and solver, and its cache entry does not depend on which):
+
+  - :data:`STEP_SIGNATURE` ``step(q, twist, c, out) -> status``: a solver's step, q (6,) rad,
+    twist (6,) [v; w] (m/s, rad/s), c the solver's constants, out (6,) the joint rates
+    (rad/s); status 0 ok, anything else stops (each solver's codes, :mod:`singav.solver`);
+  - :data:`FK_SIGNATURE` ``fk(q, c, R, p) -> status``: an arm's forward kinematics, R (3, 3)
+    and p (3,) (m) of the tool frame in the base frame (:mod:`singav.arms.compiled`).
+
+* :func:`compiled_for` — a kernel compiled (or loaded from numba's cache) for one explicit
+  signature, the first time it is needed (nothing is compiled at import).
+* :func:`clock_ns` — a monotonic clock in ns inside a kernel (``clock_gettime``), for the
+  per-step compute times of the compiled loops.
+* :func:`fma` — the fused multiply-add ``a b + c`` with one rounding (LLVM ``llvm.fma``; the
+  hardware instruction where there is one, a correctly rounded library call otherwise): the
+  rounding of the BLAS kernels that numpy's 3x3 products and norms use (:mod:`singav.pose_error`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.core.dispatcher import Dispatcher
+from numba.extending import intrinsic
+
+_VEC = types.float64[::1]
+#: ``step(q, twist, c, out) -> status`` (module docstring).
+STEP_SIGNATURE = types.int64(_VEC, _VEC, _VEC, _VEC)
+#: ``fk(q, c, R, p) -> status`` (module docstring).
+FK_SIGNATURE = types.int64(_VEC, _VEC, types.float64[:, ::1], _VEC)
+#: The numba types of a step and of a forward kinematics passed as arguments.
+STEP = types.FunctionType(STEP_SIGNATURE)
+FK = types.FunctionType(FK_SIGNATURE)
+
+
+def compiled_for(kernel: Dispatcher, signature: Any) -> Dispatcher:
+    """``kernel`` with an overload for ``signature``, compiled or loaded from the cache now if
+    it has none (a kernel passed as a first-class function must have it before the call).
+    """
+    if signature.args not in kernel.overloads:
+        kernel.compile(signature)
+    return kernel
+
+
+_CLOCK_MONOTONIC = 1
+
+
+@intrinsic
+def clock_ns(typingctx: Any) -> Any:
+    """Nanoseconds of ``CLOCK_MONOTONIC`` (``clock_gettime``), callable inside a kernel."""
+    sig = types.int64()
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        i32, i64 = ir.IntType(32), ir.IntType(64)
+        timespec = ir.LiteralStructType([i64, i64])
+        fnty = ir.FunctionType(i32, [i32, timespec.as_pointer()])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "clock_gettime")
+        ts = cgutils.alloca_once(builder, timespec)
+        builder.call(fn, [ir.Constant(i32, _CLOCK_MONOTONIC), ts])
+        zero = ir.Constant(i32, 0)
+        sec = builder.load(builder.gep(ts, [zero, zero]))
+        nsec = builder.load(builder.gep(ts, [zero, ir.Constant(i32, 1)]))
+        return builder.add(builder.mul(sec, ir.Constant(i64, 1_000_000_000)), nsec)
+
+    return sig, codegen
+
+
+@intrinsic
+def fma(typingctx: Any, a: Any, b: Any, c: Any) -> Any:
+    """``a b + c`` rounded once (float64), callable inside a kernel."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        return builder.fma(*args)
+
+    return sig, codegen
