@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 
+from singav import _validate
 from singav.arms.arm import Arm
 from singav.baselines.casadi_qp import CasadiQP
 from singav.baselines.direct import DirectInverse
@@ -45,9 +46,27 @@ BASELINES: dict[str, Callable[[Arm], VelocitySolver]] = {
 }
 
 
-def solver_factories(params: str | DampingParams = "default") -> dict[str, SolverFactory]:
+#: The baselines that step once per control period, by registry name: their factory with the
+#: period (s) (SDLS: Buss & Kim's γ_max bounds the joint change of one update, so ``dt`` is
+#: the control period in closed loop and the sampling step along a path). The harness always
+#: passes it (:func:`solvers`, ``period=``); without it they keep their class defaults.
+PERIODIC: dict[str, Callable[[Arm, float], VelocitySolver]] = {
+    "sdls": lambda arm, period: SDLS(arm, dt=period),
+}
+
+
+def takes_period(name: str) -> bool:
+    """Whether the solver of registry name ``name`` steps once per control period
+    (:data:`PERIODIC`), so that its harness runs pass the period.
+    """
+    return name in PERIODIC
+
+
+def solver_factories(params: str | DampingParams = "default",
+                     period: float | None = None) -> dict[str, SolverFactory]:
     """Every solver by registry name: the separation variants with the damping ``params`` (a
-    preset name or :class:`~singav.DampingParams`), then the baselines.
+    preset name or :class:`~singav.DampingParams`), then the baselines; with ``period`` (s),
+    the solvers of :data:`PERIODIC` step once per period.
     """
     def separation(reciprocal: str, variant: str) -> SolverFactory:
         def build(arm: Arm) -> VelocitySolver:
@@ -57,8 +76,13 @@ def solver_factories(params: str | DampingParams = "default") -> dict[str, Solve
                                     variant=None if own else variant)
         return build
 
+    def periodic(name: str, period: float) -> SolverFactory:
+        return lambda arm: PERIODIC[name](arm, period)
+
     out = {name: separation(r, v) for name, (r, v) in SEPARATION.items()}
     out.update(BASELINES)
+    if period is not None:
+        out.update({name: periodic(name, period) for name in PERIODIC})
     return out
 
 
@@ -108,20 +132,24 @@ def _as_names(names_: str | Iterable[str] | None) -> list[str] | None:
 
 
 def solvers(arm: Arm, names: str | Iterable[str] | None = None,
-            params: str | DampingParams = "default") -> dict[str, VelocitySolver]:
+            params: str | DampingParams = "default",
+            period: float | None = None) -> dict[str, VelocitySolver]:
     """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
     separation solvers use the damping ``params`` (default: the per-robot "default" preset;
-    "paper" for the paper's own numbers). Without ``names``, only the separation variants the
-    arm's family offers (:func:`offered`; UR arms: ``sep-exact``, ``sep-dr-dir``,
-    ``sep-edr-dir``).
+    "paper" for the paper's own numbers); with ``period`` (s, > 0), the solvers that step once
+    per control period (:data:`PERIODIC`: SDLS) step once per ``period``. Without ``names``,
+    only the separation variants the arm's family offers (:func:`offered`; UR arms:
+    ``sep-exact``, ``sep-dr-dir``, ``sep-edr-dir``).
 
     Raises:
-        ValueError: for an unknown solver name, listing the known ones, or an ``arm`` that is
-            not a :class:`singav.Arm`.
+        ValueError: for an unknown solver name, listing the known ones, an ``arm`` that is
+            not a :class:`singav.Arm`, or a ``period`` that is not > 0.
     """
     if not isinstance(arm, Arm):
         raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
-    fac = solver_factories(params)
+    if period is not None:
+        period = _validate.positive(period, "period")
+    fac = solver_factories(params, period)
     wanted = _as_names(names)
     if wanted is None:  # every solver the arm's family can build (its elbow variants)
         wanted = [n for n in fac if offered(arm, n)]

@@ -85,15 +85,18 @@ class SDLS(PinocchioSolver):
 
     Rates vs steps: SDLS works on steps, the interface on rates. The step is ``e = ẋ · dt`` and
     the returned rate ``Δθ/dt``; so γ_max is a clamp in rad per step of ``dt`` seconds, i.e.
-    a rate clamp of ``γ_max/dt`` (rad/s). Default ``dt = 1`` s treats ẋ itself as the step and
-    the step as the rate (|q̇_j| ≤ π/4 rad/s overall); give the control period as ``dt`` to clamp
-    per control step instead. Away from singularities and for small enough ẋ no clamp is active
-    and SDLS returns ``J⁻¹ ẋ``.
+    a rate clamp of ``γ_max/dt`` (rad/s). Buss & Kim's γ_max bounds the joint change of one
+    update, so ``dt`` is the control period: every harness run passes it (the registry's
+    ``solvers(arm, period=...)``, :data:`singav.baselines.registry.PERIODIC`): one SDLS step per
+    control period in closed loop (``dt`` = the loop's period) and per sample along a path
+    (``dt`` = the sampling step). The class default ``dt = 1`` s (``SDLS(arm)``) treats ẋ itself
+    as the step and the step as the rate (|q̇_j| ≤ π/4 rad/s overall). Away from singularities
+    and for small enough ẋ no clamp is active and SDLS returns ``J⁻¹ ẋ``.
 
     Args:
         arm: the arm.
         gamma_max: maximum joint change per step (rad, > 0); default π/4 (Buss & Kim).
-        dt: step length (s, > 0); default 1.0.
+        dt: step length (s, > 0): the control period (the harness passes it); default 1.0.
         backend: ``"compiled"`` (default): the compiled kernel of
             :mod:`singav.baselines._compiled`; ``"reference"``: :func:`sdls_step`, the numpy code
             the compiled kernel is checked against.

@@ -39,12 +39,19 @@ STEP = types.FunctionType(STEP_SIGNATURE)
 FK = types.FunctionType(FK_SIGNATURE)
 
 
-def compiled_for(kernel: Dispatcher, signature: Any) -> Dispatcher:
+def compiled_for(kernel: Dispatcher, signature: Any, frozen: bool = False) -> Dispatcher:
     """``kernel`` with an overload for ``signature``, compiled or loaded from the cache now if
     it has none (a kernel passed as a first-class function must have it before the call).
+
+    ``frozen``: compile nothing else afterwards, so that arguments are converted to the
+    signature (a kernel taking first-class functions: a compiled function passed to it is
+    then called through its address instead of giving a new specialization per function,
+    which could not be cached).
     """
     if signature.args not in kernel.overloads:
         kernel.compile(signature)
+    if frozen and kernel._can_compile:
+        kernel.disable_compile()
     return kernel
 
 

@@ -20,7 +20,7 @@ COMPACT = [
     ("loop peak rad/s", "loop: peak rate (rad/s)"),
     ("pos RMS mm", "loop: pos err RMS (mm)"),
     ("ori RMS deg", "loop: ori err RMS (deg)"),
-    ("failed at s", "loop: failed at (s)"),
+    ("loop outcome", "loop: outcome"),
     ("step µs", "step median (µs)"),
 ]
 
@@ -81,12 +81,22 @@ def compact_table(summary: dict[str, Any]) -> str:
 
     header = [c for c, _ in outputs.COLUMNS]
     idx = [header.index(full) for _, full in COMPACT]
-    rows = [[r[0]] + [r[i] for i in idx] for r in outputs.table_rows(summary, missing="")]
+    rows = [[r[0]] + [_compact(r[i]) for i in idx]
+            for r in outputs.table_rows(summary, missing="")]
     head = ["solver"] + [c for c, _ in COMPACT]
     widths = [max(len(x) for x in col) for col in zip(head, *rows, strict=False)]
     lines = ["  ".join(x.rjust(w) if j else x.ljust(w) for j, (x, w) in
                        enumerate(zip(r, widths, strict=True))) for r in [head, *rows]]
     return "\n".join(line.rstrip()[:WIDTH] for line in lines)
+
+
+def _compact(cell: str, width: int = 28) -> str:
+    """A cell for the terminal summary: a failure without its reason (comparison.md has it),
+    any text cut to ``width`` characters.
+    """
+    if cell.startswith("failed at ") and " (" in cell:
+        cell = cell.split(" (", 1)[0]
+    return cell if len(cell) <= width else cell[:width - 1] + "…"
 
 
 def _wrap(text: str) -> str:

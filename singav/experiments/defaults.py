@@ -102,8 +102,8 @@ def line_metrics(arm: Arm, traj: Trajectory, Q: Array, sv: dict[str, Any]) -> di
         rm = metrics.rate_metrics(r.t, r.QD)
         row = {"peak_rate": rm["max_peak_rate"],
                "peak_over_limit": float(np.nanmax(np.abs(r.QD) / arm.qd_max)),
-               "max_jump": rm["max_jump_all"], "failed": int(r.failed.sum())}
-        m = inside & ~r.failed
+               "max_jump": rm["max_jump_all"], "failed": int(r.no_rates.sum())}
+        m = inside & ~r.no_rates
         if m.any():
             e = np.einsum("nij,nj->ni", J[m], r.QD[m]) - traj.twist[m]
             lin, ang = np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)

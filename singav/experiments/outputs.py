@@ -19,12 +19,13 @@ import numpy as np
 from singav.arms.catalogue import load
 from singav.baselines.registry import paper_trio
 from singav.experiments import metrics, plots, scenarios
-from singav.experiments.runner import Results
+from singav.experiments.runner import PATH_OUTCOME_KEYS, Results
 from singav.experiments.stored_runs import write_runs
 from singav.params import PAPER_EPS, preset
 
 COLUMNS = [
     ("method", None),
+    ("path: outcome", ("along_path", "outcome")),
     ("path: peak rate (rad/s)", ("along_path", "max_peak_rate")),
     ("path: max jump (rad/s)", ("along_path", "max_jump_all")),
     ("path: wrist-region ang. err RMS (deg/s)",
@@ -38,17 +39,53 @@ COLUMNS = [
     ("loop: pos err RMS (mm)", ("closed_loop", "pos_err_rms_mm")),
     ("loop: ori err peak (deg)", ("closed_loop", "ori_err_peak_deg")),
     ("loop: ori err RMS (deg)", ("closed_loop", "ori_err_rms_deg")),
-    ("loop: failed at (s)", ("closed_loop", "failed_at_s")),
+    ("loop: outcome", ("closed_loop", "outcome")),
     ("step median (µs)", ("along_path", "step_us_median")),
     ("step p95 (µs)", ("along_path", "step_us_p95")),
 ]
 
 
+def _short(why: str | None) -> str:
+    """A reason for a table cell: the halt's own text, an exception's name and the start of
+    its message, a divergence's first words.
+    """
+    why = (why or "").split(" s: ", 1)[-1] if (why or "").startswith("t = ") else (why or "")
+    return why if len(why) <= 60 else why[:57] + "..."
+
+
+def outcome_cell(m: dict[str, Any], mode: str) -> str:
+    """The outcome of a mode as a table cell: ``tracked``; in closed loop ``halted at 0 s
+    (κ = 417 ≥ 30)``, ``refused at …`` or ``failed at … (…)``; along the path the same for
+    each outcome met, with the number of its samples.
+    """
+    d = m.get(mode, {})
+    if mode == "closed_loop":
+        out = d.get("outcome", "tracked" if "failed_at_s" not in d else "failed")
+        if out == "tracked":
+            return out
+        at = d.get("outcome_at_s", d.get("failed_at_s"))
+        return f"{out} at {at:.4g} s ({_short(d.get('outcome_reason', d.get('failure')))})"
+    parts = []
+    for out, (count, times, why) in PATH_OUTCOME_KEYS.items():
+        if count in d:
+            parts.append(f"{out} at {d[times][0]:.4g} s ({_short(d.get(why))}), "
+                         f"{d[count]} sample{'s' if d[count] > 1 else ''}")
+    return "; ".join(parts) or "tracked"
+
+
 def _cell(m: dict, key, missing: str = "—") -> str:
+    if key[1] == "outcome":
+        return outcome_cell(m, key[0])
     v = m.get(key[0], {}).get(key[1])
     if v is None:
-        return missing
+        stopped = outcome_cell(m, key[0])  # no numbers: say why, not "not applicable"
+        return stopped if stopped != "tracked" and _no_numbers(m, key[0]) else missing
     return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def _no_numbers(m: dict, mode: str) -> bool:
+    """Whether a mode has no metrics at all (a run stopped before two samples)."""
+    return "max_peak_rate" not in m.get(mode, {})
 
 
 def table_rows(summary: dict[str, Any], missing: str = "—") -> list[list[str]]:
@@ -75,6 +112,8 @@ def branch_switches(res: Results, eps=PAPER_EPS) -> dict[str, list[tuple[float, 
     out: dict[str, list[tuple[float, str]]] = {}
     for name, r in res.loop_runs.items():
         n = r.n_ok
+        if n < 2:
+            continue
         idx = np.arange(0, n, 10)
         K = np.array([arm.factors(q) for q in r.Q[idx]])
         Kr = res.K_ref[idx]
@@ -113,6 +152,11 @@ def write_figures(res: Results, out: Path) -> list[Path]:
     notes = branch_switches(res, eps)
     path_fail = {n: [float(x) for x in r.failed_times] for n, r in res.path_runs.items()}
     loop_fail = {n: [r.failed_at] for n, r in res.loop_runs.items() if r.failed_at is not None}
+    path_stops = {n: (at, out, _short(why)) for n, r in res.path_runs.items()
+                  for out, (at, why) in sorted((r.reasons or {}).items())[:1]
+                  if out in plots.STOP_MARKERS}
+    loop_stops = {n: (r.outcome_at, r.outcome, _short(r.reason)) for n, r in res.loop_runs.items()
+                  if r.outcome in plots.STOP_MARKERS and r.outcome_at is not None}
     for names, suffix, what, off in ((trio, "", "", 0.1),
                                      (others, "_baselines", " — other methods", 0.0)):
         if not names:
@@ -122,7 +166,7 @@ def write_figures(res: Results, out: Path) -> list[Path]:
             t, {n: res.path_runs[n].QD for n in names}, K, eps,
             out / f"fig4{suffix}_joint_rates.png",
             f"Fig. 4 — joint rates along the reference path{what} ({tag})", offset=off,
-            clip=clip, qd_max=arm.qd_max, failures=path_fail))
+            clip=clip, qd_max=arm.qd_max, failures=path_fail, stops=path_stops))
         looped = [n for n in names if n in res.loop_runs]
         if not looped:
             continue
@@ -130,14 +174,14 @@ def write_figures(res: Results, out: Path) -> list[Path]:
             t, {n: res.loop_runs[n].QD for n in looped}, K, eps,
             out / f"fig6{suffix}_closed_loop_rates.png",
             f"Fig. 6 — closed-loop joint rates{what} ({tag})", offset=off, clip=clip,
-            qd_max=arm.qd_max, failures=loop_fail,
+            qd_max=arm.qd_max, failures=loop_fail, stops=loop_stops,
             notes={n: v for n, v in notes.items() if n in names}))
         written.append(plots.tracking_error_panels(
             t, {n: (res.loop_runs[n].pos_err, res.loop_runs[n].ori_err) for n in looped}, K,
             eps, out / f"fig7{suffix}_tracking_errors.png",
             f"Fig. 7 — closed-loop tracking errors{what} ({tag})", failures=loop_fail,
             notes={n: v for n, v in notes.items() if n in names},
-            abort=tuple(s["closed_loop_settings"]["diverge"])))
+            abort=tuple(s["closed_loop_settings"]["diverge"]), stops=loop_stops))
     return written
 
 
@@ -162,7 +206,9 @@ def write_outputs(res: Results, out: Path) -> dict:
         f"`{s['damping']['preset']}`; closed loop at {1 / s['scenario']['dt']:.0f} Hz with "
         f"gains {s['closed_loop_settings']['gain']} 1/s, measurement noise "
         f"{s['closed_loop_settings']['noise']} (m, rad) and velocity limits. '—': not "
-        f"applicable (region not entered, or no failure).\n\n"
+        f"applicable (region not entered). Outcomes: tracked; halted (zero rates by the "
+        f"method's design, with its reason), refused (an exact inverse at a singular "
+        f"configuration) or failed, at the time given; a run's errors end where it stopped.\n\n"
         + "\n".join(md) + "\n")
     write_runs(res, out / "runs.npz")
     write_summary(s, out)

@@ -264,17 +264,39 @@ def _mark_failures(axes_row, name: str, failures: Mapping[str, Sequence[float]] 
                                ls="none", label=f"{style(name).label}: failed (✕)")
 
 
+#: Markers of the stops that are not failures: a halt by design (■), a refusal (◆).
+STOP_MARKERS = {"halted": ("s", "■"), "refused": ("D", "◆")}
+#: A stop of a run: (time s, outcome "halted" or "refused", reason).
+Stop = tuple[float, str, str]
+
+
+def _mark_stops(axes_row, name: str, stops: Mapping[str, Stop] | None, y: Sequence[float],
+                handles: list) -> None:
+    """The run's halt or refusal at its time, labelled with its outcome, time and reason."""
+    stop = (stops or {}).get(name)
+    if stop is None:
+        return
+    t_s, outcome, why = stop
+    marker, glyph = STOP_MARKERS[outcome]
+    for ax, yv in zip(axes_row, y, strict=True):
+        handles += ax.plot([t_s], [yv], marker=marker, ms=8, mfc="none", mew=2,
+                           color=style(name).color, ls="none",
+                           label=f"{style(name).label}: {outcome} at {t_s:.3g} s ({why}) {glyph}")
+
+
 def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, title: str,
                       offset: float = 0.0, clip: float | None = None,
                       qd_max: ArrayLike | None = None,
                       failures: Mapping[str, Sequence[float]] | None = None,
-                      notes: Mapping[str, Sequence[tuple[float, str]]] | None = None) -> Path:
+                      notes: Mapping[str, Sequence[tuple[float, str]]] | None = None,
+                      stops: Mapping[str, Stop] | None = None) -> Path:
     """Joint rates, one row per joint, a full-time column and a zoom column per singular window.
 
     Run n is shifted up by n·offset (rad/s), as the paper's "ω+0.1" (the same convention in
     Figs. 4 and 6). Values beyond ±clip (rad/s) leave the frame. ``qd_max`` (6,) rad/s: the
     velocity limits, drawn (or stated, when off the frame). ``failures``: per run, the failure
-    times (s), marked ✕; ``notes``: per run, (t, text) events such as branch switches, drawn
+    times (s), marked ✕; ``stops``: per run, a halt (■) or refusal (◆) with its time and
+    reason (:data:`Stop`); ``notes``: per run, (t, text) events such as branch switches, drawn
     as labelled vertical lines.
     """
     t = np.asarray(t)
@@ -299,6 +321,7 @@ def joint_rate_panels(t, runs: Mapping[str, np.ndarray], K, eps, path: Path, tit
             ok = np.flatnonzero(np.isfinite(y))
             last.append(y[ok[-1]] if ok.size else 0.0)
         _rate_failures(row, t, runs, j, offset, failures, handles)
+        _rate_stops(row, t, runs, j, offset, stops, handles)
         _event_lines(row, notes, handles)
         _rate_limits(row, t, wins, runs, j, offset, clip, floor)
         if clip is not None:  # say how far a cut curve goes
@@ -327,6 +350,18 @@ def _rate_failures(row, t, runs, j: int, offset: float,
             yv = [(float(np.interp(fl[0], t[ok], y[ok])) if ok.any() else 0.0)
                   + n * offset] * len(row)
             _mark_failures(row, name, {name: fl}, yv, handles)
+
+
+def _rate_stops(row, t, runs, j: int, offset: float, stops: Mapping[str, Stop] | None,
+                handles: list) -> None:
+    """■ / ◆ at each run's halt or refusal on joint j's curve (0 where no rate is left)."""
+    for n, name in enumerate(runs):
+        if name in (stops or {}):
+            y = np.asarray(runs[name])[:, j]
+            ok = np.isfinite(y)
+            yv = [(float(np.interp(stops[name][0], t[ok], y[ok])) if ok.any() else 0.0)
+                  + n * offset] * len(row)
+            _mark_stops(row, name, stops, yv, handles)
 
 
 def _event_lines(row, notes: Mapping[str, Sequence[tuple[float, str]]] | None,
@@ -400,10 +435,12 @@ def tracking_error_panels(t, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], 
                           path: Path, title: str,
                           failures: Mapping[str, Sequence[float]] | None = None,
                           notes: Mapping[str, Sequence[tuple[float, str]]] | None = None,
-                          abort: tuple[float, float] = ABORT) -> Path:
+                          abort: tuple[float, float] = ABORT,
+                          stops: Mapping[str, Stop] | None = None) -> Path:
     """Fig. 7: position (mm) and orientation (deg) error vs time for each run (log axes), a
-    zoom column per singular window, the abort thresholds ``abort`` (m, rad) drawn and each
-    failure marked ✕ at its time.
+    zoom column per singular window, the abort thresholds ``abort`` (m, rad) drawn, each
+    failure marked ✕ at its time and each halt (■) or refusal (◆) at its time on the run's
+    error, labelled with its reason (``stops``, :data:`Stop`): the run's errors end there.
     """
     t = np.asarray(t)
     wins = singular_windows(t, K, eps)
@@ -427,6 +464,10 @@ def tracking_error_panels(t, runs: Mapping[str, tuple[np.ndarray, np.ndarray]], 
             fl = (failures or {}).get(name, [])
             if fl:
                 _mark_failures(ax_row, name, {name: fl[:1]}, [thr[r]] * len(ax_row), handles)
+            if name in (stops or {}):
+                ok = np.isfinite(y)
+                yv = float(np.interp(stops[name][0], t[ok], y[ok])) if ok.any() else floor
+                _mark_stops(ax_row, name, stops, [max(yv, floor)] * len(ax_row), handles)
         for name, evs in (notes or {}).items():
             for te, text in evs:
                 for ax in ax_row:

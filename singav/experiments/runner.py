@@ -18,8 +18,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from singav.baselines.registry import solvers as build_solvers
+from singav.baselines.registry import takes_period
 from singav.experiments import metrics, plots, scenarios
-from singav.experiments.simulate import LoopRun, PathRun, along_path, closed_loop
+from singav.experiments.simulate import (
+    FAILED,
+    TRACKED,
+    LoopRun,
+    PathRun,
+    along_path,
+    closed_loop,
+)
 from singav.experiments.trajectory import events as path_events
 from singav.params import DampingParams, preset
 
@@ -47,17 +55,45 @@ class Results(NamedTuple):
     scenario: scenarios.Scenario | None = None  # the scenario run (None: stored, by name)
 
 
+#: Along the path: the summary keys of each outcome other than tracked (count, first times,
+#: first reason).
+PATH_OUTCOME_KEYS = {"halted": ("halted_samples", "halted_at_s", "halt_reason"),
+                     "refused": ("refused_samples", "refused_at_s", "refusal"),
+                     "failed": ("failed_samples", "failed_at_s", "failure")}
+
+
+def _path_outcomes(run: PathRun) -> tuple[dict[str, Any], NDArray[np.bool_]]:
+    """The outcome keys of a path run (:data:`PATH_OUTCOME_KEYS`; ``outcome`` the first
+    sample's other than tracked, in time) and the mask of its tracked samples.
+    """
+    m: dict[str, Any] = {}
+    codes = run.outcome if run.outcome is not None else np.where(run.failed, FAILED, TRACKED)
+    first: tuple[float, str] | None = None
+    for name, (count, times, why) in PATH_OUTCOME_KEYS.items():
+        t = run.times_of(name)
+        if not t.size:
+            continue
+        m[count] = int(t.size)
+        m[times] = [float(x) for x in t[:20]]
+        if name == "failed":
+            m[why] = run.error
+        else:
+            at, text = (run.reasons or {}).get(name, (float(t[0]), ""))
+            m[why] = text if name == "halted" else f"t = {at:.4f} s: {text}"
+        if first is None or t[0] < first[0]:
+            first = (float(t[0]), name)
+    m["outcome"] = "tracked" if first is None else first[1]
+    return m, codes == TRACKED
+
+
 def _path_metrics(run: PathRun, J: Array, u6: Array, TW: Array, K: Array, eps,
                   ) -> dict[str, Any]:
-    m: dict[str, Any] = {}
-    if run.failed.any():
-        m["failed_samples"] = int(run.failed.sum())
-        m["failed_at_s"] = [float(x) for x in run.failed_times[:20]]
-        m["failure"] = run.error
-    ok = ~run.failed
+    m, ok = _path_outcomes(run)
     if ok.sum() < 2:
+        m.update(metrics.timing_metrics(run.step_ns) if run.step_ns.size else {})
         return m
-    m.update(metrics.rate_metrics(run.t, run.QD))
+    QD = np.where(ok[:, None], run.QD, np.nan)  # the tracked samples' rates
+    m.update(metrics.rate_metrics(run.t, QD))
     split = metrics.twist_error_split(J[ok], run.QD[ok], TW[ok], u6[ok])
     lin, ang = split["linear"], split["angular"]
     m["twist_err_lin_peak_mm_s"] = float(lin.max() * 1e3)
@@ -78,7 +114,10 @@ def _path_metrics(run: PathRun, J: Array, u6: Array, TW: Array, K: Array, eps,
 
 def _loop_metrics(run: LoopRun, arm, eps) -> dict[str, Any]:
     s = slice(0, run.n_ok)
-    m: dict[str, Any] = {}
+    m: dict[str, Any] = {"outcome": run.outcome}
+    if run.outcome != "tracked":
+        m["outcome_at_s"] = run.stopped_at
+        m["outcome_reason"] = run.reason
     if run.failed_at is not None:
         m["failed_at_s"] = run.failed_at
         m["failure"] = run.error
@@ -99,15 +138,29 @@ def _loop_metrics(run: LoopRun, arm, eps) -> dict[str, Any]:
     return m
 
 
-_JOB: Any = None  # (solvers, traj, Q, scenario, loop settings) of the running job
+_JOB: Any = None  # (solvers per mode, traj, Q, scenario, loop settings) of the running job
 
 
 def _do(task: tuple[str, str]):
     solvers, traj, Q, sc, loop_kw = _JOB
     name, mode = task
     if mode == "along_path":
-        return along_path(solvers[name], traj, Q)
-    return closed_loop(solvers[name], sc.line(), sc.q0, dt=sc.dt, **loop_kw)
+        return along_path(solvers[mode][name], traj, Q)
+    return closed_loop(solvers[mode][name], sc.line(), sc.q0, dt=sc.dt, **loop_kw)
+
+
+def build_for_modes(arm, names: list[str] | None, params: DampingParams, path_dt: float,
+                    loop_dt: float) -> dict[str, dict[str, Any]]:
+    """The solvers of each mode: along the path with the sampling step ``path_dt`` (s) as the
+    period of the solvers that step once per period (SDLS), in closed loop with the loop's
+    period ``loop_dt`` (s); the others are the same objects in both modes.
+    """
+    path = build_solvers(arm, names, params, period=path_dt)
+    loop = dict(path)
+    if loop_dt != path_dt:
+        loop.update(build_solvers(arm, [n for n in path if takes_period(n)], params,
+                                  period=loop_dt))
+    return {"along_path": path, "closed_loop": loop}
 
 
 def _do_keyed(task: tuple[str, str]):
@@ -140,7 +193,8 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
     stages["reference_path_s"] = time.perf_counter() - t0
     params = preset(params, arm)
     eps = params.eps
-    solvers = build_solvers(arm, solver_names, params)
+    by_mode = build_for_modes(arm, solver_names, params, float(traj.t[1] - traj.t[0]), sc.dt)
+    solvers = by_mode["along_path"]
     loop_kw = {**LOOP, **(loop or {})}
     # slowest solvers first, closed loop before path, so that the pool ends together
     tasks = sorted(((n, mode) for n in solvers for mode in modes),
@@ -153,7 +207,7 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
         bar = tqdm(total=len(tasks), desc=f"{sc.name}: solvers x modes", file=log,
                    unit="run", leave=True)
     global _JOB
-    _JOB = (solvers, traj, Q, sc, loop_kw)
+    _JOB = (by_mode, traj, Q, sc, loop_kw)
     t1 = time.perf_counter()
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
     results: dict[tuple[str, str], Any] = {}
@@ -188,6 +242,8 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
         methods[name]["closed_loop"] = _loop_metrics(loop_runs[name], arm, eps)
     for name, s in solvers.items():
         methods[name]["parameters"] = _describe(s)
+        if "closed_loop" in modes and by_mode["closed_loop"][name] is not s:
+            methods[name]["parameters_closed_loop"] = _describe(by_mode["closed_loop"][name])
     stages["metrics_s"] = time.perf_counter() - t1
     wrist = [float(x) for x in ev.wrist_crossings]
     summary = {

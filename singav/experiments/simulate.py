@@ -92,6 +92,11 @@ class PathRun(NamedTuple):
         """Times (s) of the failed samples."""
         return self.t[self.failed]
 
+    @property
+    def no_rates(self) -> NDArray[np.bool_]:
+        """The samples without rates: refused or failed (NaN in QD)."""
+        return ~np.all(np.isfinite(self.QD), axis=1)
+
     def times_of(self, outcome: str) -> Array:
         """Times (s) of the samples with ``outcome`` (one of :data:`OUTCOMES`)."""
         codes = self.outcome if self.outcome is not None else np.where(self.failed, FAILED,
@@ -198,7 +203,7 @@ def _along_path_compiled(solver: VelocitySolver, compiled: CompiledStep, Q: Arra
     QD = np.full((n, 6), np.nan)
     ST = np.zeros(n, dtype=np.int64)
     step = np.zeros(n)
-    kernel = compiled_for(K.along_path_kernel, K.ALONG_PATH_SIGNATURE)
+    kernel = compiled_for(K.along_path_kernel, K.ALONG_PATH_SIGNATURE, frozen=True)
     kernel(compiled.step, compiled.constants, Q, TW, QD, ST, step)
     codes = np.zeros(n, dtype=np.int8)
     reasons: dict[str, tuple[float, str]] = {}
@@ -486,7 +491,7 @@ def _closed_loop_compiled(solver: VelocitySolver, fk: Any, step: CompiledStep, t
     settings = np.zeros(K.SETTINGS)
     settings[[K.DT, K.KP, K.KO, K.LIMIT, K.DIV_P, K.DIV_O]] = (
         s.dt, s.kp, s.ko, 1.0 if s.limit else 0.0, s.diverge[0], s.diverge[1])
-    kernel = compiled_for(K.closed_loop_kernel, K.CLOSED_LOOP_SIGNATURE)
+    kernel = compiled_for(K.closed_loop_kernel, K.CLOSED_LOOP_SIGNATURE, frozen=True)
     _w = np.require
     kernel(compiled_for(fk.kernel, FK_SIGNATURE), step.step, _w(fk.constants, np.float64,
            ["C", "W"]), step.constants, _w(q, np.float64, ["C", "W"]),

@@ -60,8 +60,8 @@ def random_line_stats(robot: str = "paper6r", n: int = 12, seed: int = 0,
         inside = np.abs(K) <= eps
         for name, s in sv.items():
             r = along_path(s, traj, Q)
-            ok = ~r.failed
-            row: dict[str, float] = {"failed": float(r.failed.any())}
+            ok = ~r.no_rates  # refused or failed samples have no rates
+            row: dict[str, float] = {"failed": float(r.no_rates.any())}
             rm = metrics.rate_metrics(r.t, r.QD)
             if rm:
                 row["peak_rate"] = rm["max_peak_rate"]

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from singav import reciprocals as R
 from singav.baselines.registry import solvers as build_solvers
 from singav.experiments import scenarios
+from singav.experiments.simulate import OUTCOMES, PathRun
 
 if TYPE_CHECKING:
     from singav.experiments.runner import Results
@@ -55,8 +56,12 @@ def write_runs(res: Results, path: Path) -> Path:
       factors (eq. 23, reconstructed; 0 outside the regions), NaN for the other solvers;
     - ``lin_err`` (N,) m/s and ``ang_err`` (N,) rad/s along the path: |J q̇ − ẋ|, linear and
       angular parts; in closed loop the pose errors, m and rad;
-    - ``failed`` (N,) bool, the samples where the solver failed (closed loop: from the
-      failure on).
+    - ``failed`` (N,) bool, the samples without rates (along the path: refused or failed;
+      closed loop: from the stop on);
+    - ``outcome`` (N,) int8, each sample's outcome code, an index of
+      :data:`singav.experiments.simulate.OUTCOMES` (tracked, halted, refused, failed; closed
+      loop: tracked before the stop, the run's outcome from it on); optional in
+      :func:`load_runs` (files written before it: tracked where the rates are, else failed).
 
     :func:`load_runs` fills the along-path ``q`` and ``factors`` from the reference, so every
     run has every key of :data:`RUN_KEYS`.
@@ -72,16 +77,21 @@ def write_runs(res: Results, path: Path) -> Path:
             J = np.array([arm.jacobian(q) for q in res.Q_ref])
         e = np.einsum("nij,nj->ni", J, np.nan_to_num(r.QD)) - tw
         lin, ang = np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)
-        lin[r.failed], ang[r.failed] = np.nan, np.nan
+        lin[r.no_rates], ang[r.no_rates] = np.nan, np.nan
         _put(data, "along_path", name, None, r.QD, None,
-             _damping_of(s, name, res.K_ref), lin, ang, r.failed)
+             _damping_of(s, name, res.K_ref), lin, ang, r.no_rates)
+        data[f"along_path/{name}/outcome"] = _path_codes(r)
     for name, r in res.loop_runs.items():
         K = np.full((len(r.t), 3), np.nan)
-        K[:r.n_ok] = [arm.factors(q) for q in r.Q[:r.n_ok]]
+        if r.n_ok:
+            K[:r.n_ok] = [arm.factors(q) for q in r.Q[:r.n_ok]]
         failed = np.zeros(len(r.t), bool)
         failed[r.n_ok:] = True
         _put(data, "closed_loop", name, r.Q, r.QD, K, _damping_of(s, name, K), r.pos_err,
              r.ori_err, failed)
+        codes = np.zeros(len(r.t), np.int8)
+        codes[r.n_ok:] = OUTCOMES.index(r.outcome)
+        data[f"closed_loop/{name}/outcome"] = codes
     meta = {"scenario": s["scenario"]["name"], "robot": s["robot"], "damping": s["damping"],
             "closed_loop_settings": s["closed_loop_settings"],
             "along_path": list(res.path_runs), "closed_loop": list(res.loop_runs),
@@ -89,6 +99,15 @@ def write_runs(res: Results, path: Path) -> Path:
     data["meta"] = np.array(json.dumps(meta))
     np.savez_compressed(path, **data)
     return Path(path)
+
+
+def _path_codes(r: PathRun) -> NDArray[np.int8]:
+    """The outcome code of each sample of a path run (:data:`~singav.experiments.simulate.
+    OUTCOMES`).
+    """
+    if r.outcome is not None:
+        return r.outcome
+    return np.where(r.failed, OUTCOMES.index("failed"), 0).astype(np.int8)
 
 
 def _put(data, mode, name, q, qd, K, lam, lin, ang, failed) -> None:
@@ -99,7 +118,8 @@ def _put(data, mode, name, q, qd, K, lam, lin, ang, failed) -> None:
 
 class StoredRuns(NamedTuple):
     """``runs.npz`` loaded back: ``t`` (N,) s, ``q_ref`` (N, 6) rad, ``factors_ref`` (N, 3),
-    ``meta`` (dict) and ``runs[mode][solver][key]`` (arrays, keys :data:`RUN_KEYS`).
+    ``meta`` (dict) and ``runs[mode][solver][key]`` (arrays, keys :data:`RUN_KEYS` and
+    ``outcome``).
     """
 
     t: Array
@@ -133,8 +153,13 @@ def load_runs(path: str | Path) -> StoredRuns:
                            and f"{mode}/{name}/{k}" not in files]
                 if missing:
                     raise ValueError(f"path {str(path)!r}: {mode}/{name} lacks {missing}")
-                runs.setdefault(mode, {})[name] = {
-                    k: shared[k] if k in shared else z[f"{mode}/{name}/{k}"] for k in RUN_KEYS}
+                run = {k: shared[k] if k in shared else z[f"{mode}/{name}/{k}"]
+                       for k in RUN_KEYS}
+                key = f"{mode}/{name}/outcome"
+                run["outcome"] = (z[key] if key in files else
+                                  np.where(run["failed"], OUTCOMES.index("failed"), 0)
+                                  .astype(np.int8))
+                runs.setdefault(mode, {})[name] = run
         return StoredRuns(z["t"], z["q_ref"], z["factors_ref"], meta, runs)
 
 

@@ -64,12 +64,13 @@ def test_direct_jumps_at_the_boundary_in_joints_2_3_5_and_4_6(res):
 def test_direct_wrist_crossing_of_the_reconstructed_path_is_smooth(res):
     """Recorded as it is (unlike the paper's Fig. 4): on a smooth pose path through θ5 = 0 the
     exact joint path is smooth (θ4 follows the path's tangent), so J⁻¹ẋ shows no jump there;
-    only the sample at θ5 = 0 exactly is singular (the direct inverse raises).
+    only the sample at θ5 = 0 exactly is singular (the direct inverse refuses it).
     docs/reproduction.md discusses this."""
     run = res.path_runs["sep-exact"]
     ins = _inside(res)
     out = ~ins.any(axis=1)
-    assert run.failed.sum() == 1 and abs(run.failed_times[0] - 15.4) < 1e-9
+    refused = run.times_of("refused")
+    assert not run.failed.any() and len(refused) == 1 and abs(refused[0] - 15.4) < 1e-9
     assert np.all(_jumps(run.QD, ins[:, 2]) <= 2 * _jumps(run.QD, out) + 1e-12)
 
 
@@ -156,9 +157,10 @@ def test_runs_npz_round_trip(res, tmp_path):
     assert back.meta["scenario"] == "paper" and back.meta["damping"]["preset"] == "paper"
     for name, r in res.path_runs.items():
         b = back.runs["along_path"][name]
-        assert set(b) == set(stored_runs.RUN_KEYS)
+        assert set(b) == {*stored_runs.RUN_KEYS, "outcome"}
         assert np.array_equal(b["qd"], r.QD, equal_nan=True)
-        assert np.array_equal(b["failed"], r.failed)
+        assert np.array_equal(b["failed"], r.no_rates)
+        assert np.array_equal(b["outcome"], r.outcome)
         assert np.array_equal(b["factors"], res.K_ref)
     for name, r in res.loop_runs.items():
         b = back.runs["closed_loop"][name]
