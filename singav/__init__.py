@@ -7,7 +7,10 @@ Pinocchio-based baselines that run on any serial arm. Units: m, rad, s; twists [
 base frame.
 """
 
-from singav import kinematics
+from singav import (
+    _cache,  # noqa: F401 - numba's cache locator of the kernels, before any kernel
+    kinematics,
+)
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
 from singav.arms.from_urdf import from_urdf
