@@ -52,7 +52,7 @@ _C5 = 2.08757232129817482790e-09
 _C6 = -1.13596475577881948265e-11
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def sincos(x: float) -> tuple[float, float]:
     """(sin x, cos x) for |x| ≤ :data:`SINCOS_MAX` rad (module docstring: method, accuracy)."""
     # n = round(x 2/π) (an integer); beyond the range (or NaN) n = 0 so that no out-of-range
@@ -75,3 +75,9 @@ def sincos(x: float) -> tuple[float, float]:
     if m >= 2:
         s = -s
     return s, c
+
+
+#: :func:`sincos` itself (its source), inlined by the compiler where it is called: the batch
+#: loops' block of sines and cosines (:func:`singav.kernels_common.block_sincos`), which the
+#: compiler vectorises only with the body in the loop. A single call calls :func:`sincos`.
+sincos_inline = njit(inline="always")(sincos.py_func)

@@ -12,6 +12,13 @@
 
 * :func:`compiled_for` — a kernel compiled (or loaded from numba's cache) for one explicit
   signature, the first time it is needed (nothing is compiled at import).
+* :func:`interpreted` — a kernel's pure-Python twin (the same source run by the interpreter,
+  every kernel it calls replaced by its twin): for one-off computations at load time (the
+  checks of an arm's chain against Pinocchio, its constant geometry), which then compile
+  nothing. The same IEEE operations and the same C-library sines and cosines give the same
+  numbers, bit for bit (``tests/test_jit.py``); what the interpreter does differently is only
+  raising where a kernel returns inf or NaN (``ZeroDivisionError``, ``ValueError``), so the
+  twins serve input away from such values.
 * :func:`clock_ns` — a monotonic clock in ns inside a kernel (``clock_gettime``), for the
   per-step compute times of the compiled loops.
 * :func:`fma` — the fused multiply-add ``a b + c`` with one rounding (LLVM ``llvm.fma``; the
@@ -21,6 +28,8 @@
 
 from __future__ import annotations
 
+import types as pytypes
+from functools import cache
 from typing import Any
 
 from llvmlite import ir
@@ -53,6 +62,23 @@ def compiled_for(kernel: Dispatcher, signature: Any, frozen: bool = False) -> Di
     if frozen and kernel._can_compile:
         kernel.disable_compile()
     return kernel
+
+
+def interpreted(kernel: Dispatcher) -> Any:
+    """The pure-Python twin of a compiled kernel (module docstring)."""
+    return _twin(kernel.py_func)
+
+
+@cache
+def _twin(func: Any) -> Any:
+    """``func`` with its own globals in which every compiled function it names is its twin."""
+    g = dict(func.__globals__)
+    for name in func.__code__.co_names:
+        value = g.get(name)
+        if isinstance(value, Dispatcher):
+            g[name] = _twin(value.py_func)
+    return pytypes.FunctionType(func.__code__, g, func.__name__, func.__defaults__,
+                                func.__closure__)
 
 
 _CLOCK_MONOTONIC = 1

@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from singav._trig import sincos
+from singav._trig import sincos, sincos_inline
 from singav._validate import ANGLE_MAX, TWIST_MAX
 from singav.reciprocals import EXACT, SINGULAR_TOL, damping, reciprocal
 
@@ -72,27 +72,38 @@ def put6(out, r):
     out[0], out[1], out[2], out[3], out[4], out[5] = r[0], r[1], r[2], r[3], r[4], r[5]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def cross3(a0, a1, a2, b0, b1, b2):
     """The cross product a × b of two 3-vectors given by their components."""
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def row_reciprocal(code, k, eps, lam0, diag, i):
-    """The reciprocal ρ that replaces 1/k_i in a row (eqs. 22-23, reconstructed).
-
-    Writes k into ``diag[i]`` and the damping λ(k) (0 for the exact reciprocal) into
-    ``diag[3 + i]``. ``code`` EXACT/DR/EDR (:mod:`singav.reciprocals`); (eps, lam0) the region
-    half-width and standard damping of k_i (unit of k_i). The exact reciprocal at |k| <
-    :data:`~singav.reciprocals.SINGULAR_TOL` returns inf, which the row reports as status 2.
+@njit(cache=True, error_model="numpy")
+def damped_reciprocal(code, k, eps, lam0):
+    """(ρ, λ): the reciprocal ρ that replaces 1/k (eqs. 22-23, reconstructed) and the damping
+    λ(k) it used (0 for the exact reciprocal), for ``code`` EXACT/DR/EDR
+    (:mod:`singav.reciprocals`) and (eps, lam0) the region half-width and standard damping of
+    k (unit of k). The exact reciprocal at |k| < :data:`~singav.reciprocals.SINGULAR_TOL`
+    returns inf, which the row reports as status 2.
     """
     lam = 0.0 if code == EXACT else damping(k, eps, lam0)
+    if code == EXACT and abs(k) < SINGULAR_TOL:
+        return math.inf, lam  # numerically singular: reported as status 2
+    return reciprocal(code, k, lam), lam
+
+
+@njit(cache=True, inline="always")
+def row_reciprocal(code, k, eps, lam0, diag, i):
+    """The reciprocal ρ that replaces 1/k_i in a row (:func:`damped_reciprocal`), with k written
+    into ``diag[i]`` and the damping λ(k) into ``diag[3 + i]``.
+
+    A small wrapper the compiler inlines, so that :func:`damped_reciprocal` is compiled once for
+    every row index ``i`` (a constant at each call site).
+    """
+    rho, lam = damped_reciprocal(code, k, eps, lam0)
     diag[i] = k
     diag[3 + i] = lam
-    if code == EXACT and abs(k) < SINGULAR_TOL:
-        return math.inf  # numerically singular: reported as status 2
-    return reciprocal(code, k, lam)
+    return rho
 
 
 @njit(cache=True, inline="always")
@@ -132,7 +143,7 @@ def block_sincos(Q, i0, m, nang, c, so, X, S, C):
             for j in range(m):
                 X[k * BLOCK + j] = Q[i0 + j, k]
     for j in range(nang * BLOCK):
-        S[j], C[j] = sincos(X[j])
+        S[j], C[j] = sincos_inline(X[j])
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -12,13 +12,15 @@ singav uses (docs/derivations.md, section 2), chosen to satisfy every property t
 The scalar formulas (:func:`damping`, :func:`reciprocal`, numba ``njit``) are the ones every
 separation kernel inlines, with the reciprocal codes :data:`EXACT`, :data:`DR`, :data:`EDR`;
 the public functions (:func:`dr`, :func:`edr`, :func:`schedule`, :func:`error_coefficient`)
-are numpy ufuncs compiled from them that broadcast over arrays. k and λ share a unit (m for
-k1, k2; 1 for k3); ρ has the inverse unit.
+are numpy ufuncs compiled from them (at their first use) that broadcast over arrays. k and λ
+share a unit (m for k1, k2; 1 for k3); ρ has the inverse unit.
 """
 
 from __future__ import annotations
 
 import math
+from functools import cache
+from typing import Any
 
 import numpy as np
 from numba import njit, vectorize
@@ -104,27 +106,32 @@ def check_damping(eps: float, lam0: float, where: str) -> tuple[float, float]:
     return e, v
 
 
-_sig = ["float64(float64, float64)"]
-
-
-@vectorize(_sig, cache=True)
-def _dr(k, lam):
+def _dr_scalar(k: float, lam: float) -> float:
     return reciprocal(DR, k, lam)
 
 
-@vectorize(_sig, cache=True)
-def _edr(k, lam):
+def _edr_scalar(k: float, lam: float) -> float:
     return reciprocal(EDR, k, lam)
 
 
-@vectorize(["float64(float64, float64, float64)"], cache=True)
-def _schedule(k, eps, lam0):
+def _schedule_scalar(k: float, eps: float, lam0: float) -> float:
     return damping(k, eps, lam0)
+
+
+@cache
+def _ufunc(which: str) -> Any:
+    """The ufunc compiled from the scalar formula ``which``, at its first use (or loaded from
+    numba's cache): ``import singav`` compiles nothing.
+    """
+    if which == "schedule":
+        return vectorize(["float64(float64, float64, float64)"], cache=True)(_schedule_scalar)
+    return vectorize(["float64(float64, float64)"], cache=True)(
+        _dr_scalar if which == "dr" else _edr_scalar)
 
 
 def dr(k: ArrayLike, lam: ArrayLike) -> NDArray[np.float64]:
     """Damped reciprocal ρ_DR = k/(k² + λ²) (eq. 22, reconstructed); 1/k at λ = 0."""
-    return _dr(np.asarray(k, dtype=float), np.asarray(lam, dtype=float))
+    return _ufunc("dr")(np.asarray(k, dtype=float), np.asarray(lam, dtype=float))
 
 
 def edr(k: ArrayLike, lam: ArrayLike) -> NDArray[np.float64]:
@@ -132,13 +139,13 @@ def edr(k: ArrayLike, lam: ArrayLike) -> NDArray[np.float64]:
 
     Evaluated as -expm1(-k²/λ²)/k; ρ_EDR(0) = 0 for λ > 0; exactly 1/k when λ = 0.
     """
-    return _edr(np.asarray(k, dtype=float), np.asarray(lam, dtype=float))
+    return _ufunc("edr")(np.asarray(k, dtype=float), np.asarray(lam, dtype=float))
 
 
 def schedule(k: ArrayLike, eps: ArrayLike, lam0: ArrayLike) -> NDArray[np.float64]:
     """Damping λ(k) = λ0 (1 - (k/ε)²) inside |k| ≤ ε, 0 outside (eq. 23, reconstructed)."""
-    return _schedule(np.asarray(k, dtype=float), np.asarray(eps, dtype=float),
-                     np.asarray(lam0, dtype=float))
+    return _ufunc("schedule")(np.asarray(k, dtype=float), np.asarray(eps, dtype=float),
+                              np.asarray(lam0, dtype=float))
 
 
 def error_coefficient(k: ArrayLike, lam: ArrayLike, reciprocal: str = "edr", *,

@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav.arms.geometry import DIST_TOL
+from singav.jit import interpreted
 
 Array = NDArray[np.float64]
 
@@ -257,7 +258,7 @@ def move(c, o, r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz):
             pz + r20 * tx + r21 * ty + r22 * tz)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def chain_geometry(q, c, Z, P, pw, pe):
     """Joint axes Z (6, 3), joint origins P (6, 3), wrist centre pw (3,), tool point pe (3,).
 
@@ -341,8 +342,18 @@ def chain_fk(q: ArrayLike, c: Array) -> tuple[Array, Array]:
 
 
 def chain_fk_joint6(q: ArrayLike, c: Array) -> tuple[Array, Array]:
-    """Joint 6's chain frame (R (3, 3), p (3,) m) in the base frame at q (rad), compiled."""
-    return _fk(_checked(q, c), c, False)
+    """Joint 6's chain frame (R (3, 3), p (3,) m) in the base frame at q (rad): the compiled
+    chain's formula run by the interpreter (:func:`singav.jit.interpreted`; a one-off of the
+    load, which compiles nothing), the compiled kernel's numbers bit for bit.
+    """
+    return interpreted(_fk)(_checked(q, c), c, False)
+
+
+def chain_tool_py(q: ArrayLike, c: Array) -> tuple[Array, Array]:
+    """:func:`chain_fk` run by the interpreter (:func:`singav.jit.interpreted`), for one-off
+    computations at load; the compiled kernel's numbers bit for bit.
+    """
+    return interpreted(_fk)(_checked(q, c), c, True)
 
 
 def chain_jacobian(q: ArrayLike, c: Array) -> Array:
@@ -395,8 +406,11 @@ def _geometry(q, c):
 
 
 def chain_geometry_py(q: ArrayLike, c: Array) -> tuple[Array, Array, Array, Array]:
-    """:func:`chain_geometry` from Python: (Z (6, 3), P (6, 3), p_w (3,), p_e (3,)) in m."""
-    return _geometry(_checked(q, c), c)
+    """:func:`chain_geometry` from Python: (Z (6, 3), P (6, 3), p_w (3,), p_e (3,)) in m; run by
+    the interpreter (:func:`singav.jit.interpreted`: the geometry of the checks at load and of
+    diagnostics, compiling nothing), the compiled kernel's numbers bit for bit.
+    """
+    return interpreted(_geometry)(_checked(q, c), c)
 
 
 # ----------------------------------------------------------------------------- check at load
@@ -417,6 +431,9 @@ def verify_chain(chain: ChainData, model: pin.Model, n_random: int = 5, seed: in
                  tol: float = VERIFY_TOL) -> ChainCheck:
     """Compare chain FK and Jacobian with Pinocchio at q = 0 and ``n_random`` random q.
 
+    The chain's formulas run by the interpreter (:func:`singav.jit.interpreted`, bit for bit
+    the compiled kernels), so that loading an arm compiles nothing.
+
     Random angles are uniform in [-π, π]. Rotation entries must agree to ``tol``, positions
     and Jacobian entries to ``tol`` (1 m + :attr:`ChainData.length`).
 
@@ -435,8 +452,9 @@ def verify_chain(chain: ChainData, model: pin.Model, n_random: int = 5, seed: in
         q_pin = to_pinocchio(chain, model, q)
         pin.framesForwardKinematics(model, data, q_pin)
         ref = data.oMf[chain.tool_frame_id]
-        R, p = chain_fk(q, chain.data)
-        J = chain_jacobian(q, chain.data)
+        qc = _checked(q, chain.data)  # the kernels' formulas, interpreted: nothing to compile
+        R, p = interpreted(_fk)(qc, chain.data, True)
+        J = interpreted(_jacobian)(qc, chain.data)
         J_ref = pin.computeFrameJacobian(model, data, q_pin, chain.tool_frame_id,
                                          pin.LOCAL_WORLD_ALIGNED)
         J_ref = J_ref[:, [model.joints[j].idx_v for j in chain.joint_ids]]

@@ -4,10 +4,9 @@ For a PUMA-pattern arm read from a URDF whose equivalent DH table is not identif
 (:mod:`singav.arms.puma.dh_identify`), the separation runs on the arm's compiled chain
 (:mod:`singav.arms.chain`): the chain geometry by the shortest route (:func:`_puma_geometry`),
 then the coordinate-free form of docs/derivations.md, section 7. That form is the one
-implementation, :func:`singav.arms.puma._kernels.separated_cf`, compiled a second time from its
-own Python function with ``inline="always"`` (``separated_cf.py_func``: same source, no copy)
-so that it inlines into the chain kernels, fed with the compiled chain geometry instead of a
-Python call to Pinocchio. singav's own arrangement of the paper's separation.
+implementation, :func:`singav.arms.puma._kernels.separated_cf`, called by the chain kernels
+with the compiled chain geometry instead of a Python call to Pinocchio. singav's own
+arrangement of the paper's separation.
 
 The constant array is the chain array followed by the family's constants, described by
 :data:`PUMA_CHAIN` (:class:`PumaChainLayout`).
@@ -71,7 +70,7 @@ PUMA_CHAIN = PumaChainLayout(a2=87, params=88, code=94, variant=95, w3=96, e6=99
 _J = tuple(k * CHAIN.stride for k in range(6))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _puma_geometry(q, c, Z, P, pw, pe):
     """What the coordinate-free form reads, by the shortest route (singav's own arrangement).
 
@@ -120,12 +119,6 @@ def _puma_geometry(q, c, Z, P, pw, pe):
     Z[5, 0], Z[5, 1], Z[5, 2] = z0, z1, z2
 
 
-#: :func:`singav.arms.puma._kernels.separated_cf` itself (its ``py_func``), inlined into the
-#: callers below: a call of the separate compiled function passes eleven arguments, six of them
-#: arrays.
-_separated_cf = njit(inline="always", error_model="numpy")(separated_cf.py_func)
-
-
 @njit(cache=True, inline="always", error_model="numpy")
 def _chain_rates(q, tw, c, out, diag, Z, P, pw, pe):
     """Separated rates of a PUMA-pattern chain: chain geometry, then the coordinate-free form."""
@@ -133,7 +126,7 @@ def _chain_rates(q, tw, c, out, diag, Z, P, pw, pe):
     if not (within6(q, ANGLE_MAX) and within6(tw, TWIST_MAX)):
         return 1
     _puma_geometry(q, c, Z, P, pw, pe)
-    return _separated_cf(Z, P, pw, pe, c[L.a2], tw, c[L.params:L.params + 6], int(c[L.code]),
+    return separated_cf(Z, P, pw, pe, c[L.a2], tw, c[L.params:L.params + 6], int(c[L.code]),
                          int(c[L.variant]), out, diag)
 
 

@@ -128,7 +128,7 @@ def _dh_rates(q, tw, c, diag):
     return _dh_core(trig5(q), tw, c, diag)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _dh_core(t, tw, c, diag):
     """Separated joint rates of a DH arm (eqs. 15-21 and 24; docs/derivations.md, sections 1 and 5).
 
@@ -366,7 +366,7 @@ def _mapped_rates(q, tw, c, diag):
     return _mapped_core((s1, c1, s2, c2, s3, c3, s4, c4, s5, c5), s6, c6, tw, c, diag)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _mapped_core(t, s6, c6, tw, c, diag):
     """The DH closed form (:func:`_dh_core`, unchanged) for a URDF arm identified with a DH
     table (singav's own): θ = s q + o, with t = (sin θ1, cos θ1, ..., sin θ5, cos θ5) and

@@ -29,9 +29,9 @@ from numpy.typing import NDArray
 from singav.arms.chain import (
     VERIFY_TOL,
     ChainData,
-    chain_fk,
     chain_fk_joint6,
     chain_geometry_py,
+    chain_tool_py,
     to_pinocchio,
 )
 from singav.arms.puma import kinematics
@@ -129,7 +129,7 @@ def identify(chain: ChainData, model: pin.Model, n_random: int = 5,
                         _angle(x4, x5, z[4]), 0.0])
     base = _frame(x1, z[0], o1)
     R6, p6 = chain_fk_joint6(np.zeros(6), chain.data)
-    Rt, pt = chain_fk(np.zeros(6), chain.data)
+    Rt, pt = chain_tool_py(np.zeros(6), chain.data)
     tool = _frame(x5, z[5], pw).actInv(pin.SE3(Rt, pt))
     e6 = tool.translation.copy()
     general = not (abs(e6[0]) <= ON_AXIS_TOL and abs(e6[1]) <= ON_AXIS_TOL)

@@ -64,7 +64,7 @@ def _v3(A, i):
     return A[i, 0], A[i, 1], A[i, 2]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ur_cf_rates(Z, P, pw, pe, twist, p, code, out, diag):
     """Separated joint rates of a UR-pattern arm, coordinate-free (singav's extension).
 
@@ -106,7 +106,7 @@ def _perp2(x, a):
     return y0 * y0 + y1 * y1 + y2 * y2
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def ur_core(z1, a, z3, z4, z5, z6, p1, p2, p3, p4, pw, pe, twist, e1, l1, e2, l2, e3, l3, code,
             diag, inv_f, inv_f2, inv_u2, inv_g2):
     """The one formula of the UR separated inverse (singav's extension), on 3-tuples.
@@ -274,7 +274,7 @@ PLANAR = PlanarLayout(m1=0, m2=9, z1=18, p1=21, u2=24, u3=25, s3=27, s4=28, z5=2
                       diag=66, size=72)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _m3(c, o, x, y, z):
     """The 3x3 matrix stored row-major at c[o:o+9] times (x, y, z)."""
     return (c[o] * x + c[o + 1] * y + c[o + 2] * z,
@@ -282,12 +282,12 @@ def _m3(c, o, x, y, z):
             c[o + 6] * x + c[o + 7] * y + c[o + 8] * z)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rz(s, co, x, y, z):
     return co * x - s * y, s * x + co * y, z
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rod(c, o, s, co):
     """A co + B s + C with (A, B, C) at c[o:o+9]: a constant vector turned about a unit axis."""
     return (c[o] * co + c[o + 3] * s + c[o + 6],
@@ -306,7 +306,7 @@ def _planar_rates(q, tw, c, diag):
     return _planar_core(trig5(q), s6, c6, tw, c, diag)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _planar_core(t, s6, c6, tw, c, diag):
     """UR geometry at q in the arm-plane frame W, then :func:`ur_core` (singav's extension).
 
@@ -483,7 +483,7 @@ UR_CHAIN = URChainLayout(params=CHAIN.size, code=CHAIN.size + 6, on_axis=CHAIN.s
 _J = tuple(k * CHAIN.stride for k in range(6))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _ur_geometry(q, c, Z, P, pw, pe):
     """What :func:`ur_cf_rates` reads, by the shortest route (singav's own arrangement).
 

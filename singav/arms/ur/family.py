@@ -28,6 +28,7 @@ where that check fails (:func:`planar_agrees`).
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -65,6 +66,7 @@ from singav.arms.ur.geometry import (
     ur_error_directions,
     ur_rate_bound,
 )
+from singav.jit import interpreted
 from singav.reciprocals import EXACT
 
 if TYPE_CHECKING:
@@ -84,17 +86,31 @@ def planar_agrees(chain: ChainData, q0_geometry: tuple[Array, Array, Array, Arra
     """The planar form's exact rates and factors equal the chain form's (:data:`PLANAR_TOL`,
     1e-12) at q = 0 and ``n_random`` random q with cond of the rates' map modest (factors
     |k_i| > 1e-3 of their unit).
+
+    Both forms run by the interpreter (:func:`singav.jit.interpreted`: the kernels' formulas,
+    their numbers bit for bit), so that the check compiles nothing; a configuration where one
+    raises (an exact reciprocal's division by a zero factor, which a kernel reports as status
+    2) counts as singular, as the kernel's status would.
     """
     cp = planar_constants(*q0_geometry, np.zeros(6), EXACT)
     cc = ur_constants(chain, np.zeros(6), EXACT)
     rng = np.random.default_rng(seed)
     out_p, out_c = np.empty(6), np.empty(6)
+    chain_form, planar_form = interpreted(separated_ur), interpreted(separated_ur_planar)
+
+    def run(form: Callable[..., int], q: Array, tw: Array, c: Array, out: Array) -> int:
+        try:
+            with np.errstate(all="ignore"):  # inf and NaN as in the kernel, silently
+                return form(q, tw, c, out)
+        except (ArithmeticError, ValueError):
+            return 2
+
     tried = 0
     while tried < n_random + 1:
         q = np.zeros(6) if tried == 0 else rng.uniform(-np.pi, np.pi, 6)
         tw = rng.normal(size=6)
-        sc = separated_ur(q, tw, cc, out_c)
-        sp = separated_ur_planar(q, tw, cp, out_p)
+        sc = run(chain_form, q, tw, cc, out_c)
+        sp = run(planar_form, q, tw, cp, out_p)
         kc, kp = cc[UR_CHAIN.diag:UR_CHAIN.diag + 3], cp[PLANAR.diag:PLANAR.diag + 3]
         if sc != 0 or np.min(np.abs(kc)) < 1e-3:
             if tried == 0:
