@@ -12,6 +12,11 @@
 
 * :func:`compiled_for` — a kernel compiled (or loaded from numba's cache) for one explicit
   signature, the first time it is needed (nothing is compiled at import).
+* :func:`inlined` — a kernel's fully inlined twin (its source, and that of every kernel it
+  calls, inlined by numba into the caller): for the batch loops, whose rows run fastest with
+  the whole row in the loop (a single call calls the separately compiled functions, which
+  compiles much faster: numba copies an inlined body at every call site). The same
+  operations, the same numbers bit for bit.
 * :func:`interpreted` — a kernel's pure-Python twin (the same source run by the interpreter,
   every kernel it calls replaced by its twin): for one-off computations at load time (the
   checks of an arm's chain against Pinocchio, its constant geometry), which then compile
@@ -62,6 +67,29 @@ def compiled_for(kernel: Dispatcher, signature: Any, frozen: bool = False) -> Di
     if frozen and kernel._can_compile:
         kernel.disable_compile()
     return kernel
+
+
+def inlined(kernel: Dispatcher) -> Dispatcher:
+    """The fully inlined twin of a compiled kernel (module docstring)."""
+    return _inline_twin(kernel.py_func, kernel.targetoptions.get("error_model", "python"))
+
+
+@cache
+def _inline_twin(func: Any, error_model: str) -> Dispatcher:
+    """``func`` compiled to inline, every compiled function it names replaced by its own
+    inlined twin.
+    """
+    from numba import njit  # the decorator (the module imports numba's types)
+
+    g = dict(func.__globals__)
+    for name in func.__code__.co_names:
+        value = g.get(name)
+        if isinstance(value, Dispatcher):
+            g[name] = _inline_twin(value.py_func,
+                                   value.targetoptions.get("error_model", "python"))
+    twin = pytypes.FunctionType(func.__code__, g, func.__name__, func.__defaults__,
+                                func.__closure__)
+    return njit(inline="always", error_model=error_model)(twin)
 
 
 def interpreted(kernel: Dispatcher) -> Any:

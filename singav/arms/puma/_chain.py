@@ -27,6 +27,7 @@ from singav.arms.chain import CHAIN, ChainData, chain_geometry_py, move, turn
 from singav.arms.geometry import DIST_TOL
 from singav.arms.puma._kernels import DIRECTION, PAPER, separated_cf
 from singav.arms.puma.pattern import check_at
+from singav.jit import inlined
 from singav.kernels_common import within6
 from singav.reciprocals import DR, EDR, EXACT
 
@@ -149,6 +150,10 @@ def separated_chain_puma(q, twist, c, out):
                         s[18:36].reshape((6, 3)), s[36:39], s[39:42])
 
 
+#: The batch loop's row, fully inlined (:func:`singav.jit.inlined`).
+_chain_row = inlined(_chain_rates)
+
+
 @njit(cache=True, error_model="numpy")
 def separated_chain_puma_batch(Q, TWIST, c, OUT, DIAG):
     """Row-wise :func:`separated_chain_puma`; returns the first failing row's status (or 0).
@@ -163,7 +168,7 @@ def separated_chain_puma_batch(Q, TWIST, c, OUT, DIAG):
     pw = np.empty(3)
     pe = np.empty(3)
     for i in range(Q.shape[0]):
-        s = _chain_rates(Q[i], TWIST[i], c, OUT[i], DIAG[i] if full else DIAG[0], Z, P, pw, pe)
+        s = _chain_row(Q[i], TWIST[i], c, OUT[i], DIAG[i] if full else DIAG[0], Z, P, pw, pe)
         if s != 0 and status == 0:
             status = s
     return status

@@ -37,6 +37,7 @@ from numba import njit
 
 from singav._trig import sincos
 from singav._validate import ANGLE_MAX, TWIST_MAX
+from singav.jit import inlined
 from singav.kernels_common import (
     NAN6,
     batch_rows,
@@ -188,6 +189,10 @@ def _dh_core6(t, s6, c6, tw, c, diag):
     return _dh_core(t, tw, c, diag)
 
 
+#: The batch loops' rows, fully inlined (:func:`singav.jit.inlined`).
+_dh_row = inlined(_dh_core6)
+
+
 @njit(cache=True, error_model="numpy")
 def separated_dh(q, twist, c, out):
     """Separated joint rates of a DH arm at one configuration (:func:`_dh_rates`).
@@ -212,7 +217,7 @@ def separated_dh_batch(Q, TWIST, c, OUT, DIAG):
     Q, TWIST, OUT (N, 6); DIAG (N, 6) receives the diagnostics per row, or (1, 6) as scratch
     when they are not wanted (no N-row array to allocate and fill).
     """
-    return batch_rows(Q, TWIST, c, OUT, DIAG, _dh_core6, 5, -1)
+    return batch_rows(Q, TWIST, c, OUT, DIAG, _dh_row, 5, -1)
 
 
 # ----------------------------------------------------------------------------- coordinate-free
@@ -406,6 +411,10 @@ def _mapped_core(t, s6, c6, tw, c, diag):
                 c[S + 4] * r[4], c[S + 5] * r[5])
 
 
+#: The batch loop's row, fully inlined (:func:`singav.jit.inlined`).
+_mapped_row = inlined(_mapped_core)
+
+
 @njit(cache=True, error_model="numpy")
 def separated_dh_mapped(q, twist, c, out):
     """Separated joint rates of a URDF arm identified with a DH table (:func:`_mapped_rates`).
@@ -426,5 +435,5 @@ def separated_dh_mapped(q, twist, c, out):
 @njit(cache=True, error_model="numpy")
 def separated_dh_mapped_batch(Q, TWIST, c, OUT, DIAG):
     """Row-wise :func:`separated_dh_mapped`; returns the first failing row's status (or 0)."""
-    return batch_rows(Q, TWIST, c, OUT, DIAG, _mapped_core,
+    return batch_rows(Q, TWIST, c, OUT, DIAG, _mapped_row,
                       6 if c[MAPPED_C.general] != 0.0 else 5, MAPPED_C.signs)

@@ -45,6 +45,7 @@ from singav import _validate
 from singav._trig import sincos
 from singav._validate import ANGLE_MAX, TWIST_MAX
 from singav.arms.chain import CHAIN, ChainData, move, turn
+from singav.jit import inlined
 from singav.kernels_common import (
     NAN6,
     batch_rows,
@@ -357,6 +358,10 @@ def _planar_core(t, s6, c6, tw, c, diag):
                    diag, c[v], c[v + 1], c[v + 2], c[v + 3])
 
 
+#: The batch loop's row, fully inlined (:func:`singav.jit.inlined`).
+_planar_row = inlined(_planar_core)
+
+
 @njit(cache=True, error_model="numpy")
 def separated_ur_planar(q, twist, c, out):
     """Separated joint rates of a UR-pattern arm in its planar form (singav's extension).
@@ -382,7 +387,7 @@ def separated_ur_planar_batch(Q, TWIST, c, OUT, DIAG):
 
     Q, TWIST, OUT (N, 6); DIAG (N, 6) receives the diagnostics per row, or (1, 6) as scratch.
     """
-    return batch_rows(Q, TWIST, c, OUT, DIAG, _planar_core,
+    return batch_rows(Q, TWIST, c, OUT, DIAG, _planar_row,
                       5 if c[PLANAR.on_axis] != 0.0 else 6, -1)
 
 
@@ -561,6 +566,10 @@ def separated_ur(q, twist, c, out):
                      s[18:36].reshape((6, 3)), s[36:39], s[39:42])
 
 
+#: The batch loop's row, fully inlined (:func:`singav.jit.inlined`).
+_ur_row = inlined(_ur_rates)
+
+
 @njit(cache=True, error_model="numpy")
 def separated_ur_batch(Q, TWIST, c, OUT, DIAG):
     """Row-wise :func:`separated_ur`; returns the first failing row's status (or 0).
@@ -575,7 +584,7 @@ def separated_ur_batch(Q, TWIST, c, OUT, DIAG):
     pw = np.empty(3)
     pe = np.empty(3)
     for i in range(Q.shape[0]):
-        s = _ur_rates(Q[i], TWIST[i], c, OUT[i], DIAG[i] if full else DIAG[0], Z, P, pw, pe)
+        s = _ur_row(Q[i], TWIST[i], c, OUT[i], DIAG[i] if full else DIAG[0], Z, P, pw, pe)
         if s != 0 and status == 0:
             status = s
     return status
