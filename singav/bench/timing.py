@@ -1,15 +1,11 @@
-"""Timing of the solvers: machine facts, single calls, the separation batch, the JIT cost."""
+"""Timing of the solvers: machine facts, single calls from Python, the separation batch."""
 
 from __future__ import annotations
 
 import datetime as _dt
-import json
 import math
 import os
 import platform
-import subprocess
-import sys
-import tempfile
 import time
 from typing import Any
 
@@ -92,17 +88,32 @@ def time_calls(solver: Any, Q: np.ndarray, TWIST: np.ndarray, calls: int, warmup
 
 def bench_single(arm: Any, Q: np.ndarray, TWIST: np.ndarray, calls: dict[str, Any],
                  overhead_ns: float) -> dict[str, dict[str, Any]]:
-    """Every solver of :func:`singav.solvers` on the same rows; ratios to ``"dls"``.
+    """Every solver of :func:`singav.solvers` on the same rows, a Python call each; ratios to
+    ``"dls"``.
 
-    Each solver is timed over ``calls["calls"]`` calls if given, else over its own
-    ``bench_calls`` times ``calls["scale"]`` (at least 30).
+    Python call against Python call: the separation solvers' ``joint_velocity`` (a compiled
+    kernel behind one dispatch), the baselines' with ``backend="reference"`` (Pinocchio's
+    Jacobian and numpy, the code a Python user of these methods runs; ``median_us``), and
+    with their compiled step (``compiled_median_us``: the same dispatch cost as the
+    separation's, so the kernels' own ratio is in :mod:`singav.bench.kernels`). Each solver is
+    timed over ``calls["calls"]`` calls if given, else over its own ``bench_calls`` times
+    ``calls["scale"]`` (at least 30).
     """
     from singav.baselines.registry import solvers
 
     out = {}
     for name, s in solvers(arm, params="paper").items():
         n = calls["calls"] or max(30, round(s.bench_calls * calls["scale"]))
+        backend = getattr(s, "backend", None)
+        if backend == "compiled":
+            compiled = time_calls(s, Q, TWIST, max(30, round(n * 10)), max(50, n // 2),
+                                  overhead_ns)
+            s.backend = "reference"
         out[name] = time_calls(s, Q, TWIST, n, max(50, n // 20), overhead_ns)
+        if backend == "compiled":
+            s.backend = "compiled"
+            out[name]["compiled_median_us"] = compiled["median_us"]
+            out[name]["backend"] = "reference"
     ref = out["dls"]["median_us"]
     for r in out.values():
         r["ratio_to_dls"] = r["median_us"] / ref
@@ -141,47 +152,3 @@ def bench_batch(arm: Any, sizes: tuple[int, ...], seed: int, min_time: float = 0
                     "bytes_per_config_with_diagnostics": BYTES_WITH_DIAGNOSTICS,
                     "bytes_total": n * BYTES_JOINT_VELOCITY})
     return res
-
-
-# ----------------------------------------------------------------------------- JIT
-_JIT_SCRIPT = r"""
-import json, time
-t0 = time.perf_counter()
-import numpy as np
-import singav
-t1 = time.perf_counter()
-arm = singav.load("paper6r")
-s = singav.SeparationSolver(arm, "edr")
-q = np.array([0.3, -0.8, 0.6, 0.4, 0.7, -0.2]); tw = np.array([0.1, 0, 0, 0, 0, 0.1])
-t2 = time.perf_counter()
-s.joint_velocity(q, tw)
-t3 = time.perf_counter()
-s.joint_velocity(q, tw)
-t4 = time.perf_counter()
-s.joint_velocity(np.tile(q, (4, 1)), np.tile(tw, (4, 1)))
-t5 = time.perf_counter()
-print(json.dumps({"import_s": t1 - t0, "first_single_s": t3 - t2, "second_single_s": t4 - t3,
-                  "first_batch_s": t5 - t4}))
-"""
-
-
-def bench_jit() -> dict[str, Any]:
-    """Cold (compile) and cached (load) cost of the kernels, in fresh subprocesses."""
-    with tempfile.TemporaryDirectory(prefix="singav-jit-") as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-        out: dict[str, Any] = {}
-        for label in ("cold", "cached"):
-            t0 = time.perf_counter()
-            r = subprocess.run([sys.executable, "-c", _JIT_SCRIPT], env=env, capture_output=True,
-                               text=True, timeout=300, check=False)
-            wall = time.perf_counter() - t0
-            if r.returncode != 0:
-                out[label] = {"error": r.stderr.strip().splitlines()[-1:]}
-                continue
-            out[label] = {**json.loads(r.stdout.strip().splitlines()[-1]), "process_s": wall}
-    out["method"] = ("fresh interpreter with an empty NUMBA_CACHE_DIR (cold: everything "
-                     "compiled) and then with the cache it wrote (cached); import_s includes "
-                     "the eagerly compiled ufuncs of singav.reciprocals")
-    return out
-
-

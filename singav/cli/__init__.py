@@ -26,7 +26,8 @@ COMMANDS: list[tuple[str, str, str]] = [
      "damping presets vs DLS and the direct inverse on near-miss paths (docs/defaults.md)"),
     ("matched", "matched",
      "compare the SVD-based baselines with EDR at matched smoothness (paper scenario)"),
-    ("bench", "bench", "time every solver side by side; separation batch, JIT, flop counts"),
+    ("bench", "bench", "time every solver side by side (Python calls, kernels, closed loop, "
+     "first call); separation batch, flop counts"),
     ("qp-plugins", "qp_plugins", "time and check every CasADi QP plugin on the baseline QP"),
     ("qp-search", "qp_search", "seeded search for QP inputs the plugin gets wrong near singular"
      " configurations"),

@@ -50,7 +50,7 @@ def _finite6(x):
             and math.isfinite(x[3]) and math.isfinite(x[4]) and math.isfinite(x[5]))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _command(fk, cf, q, i, ref_p, ref_R, ref_tw, noise_p, noise_E, s, R, p, M, M2, w, cmd, EP, EO):
     """The pose error at sample i (EP[i] m, EO[i] rad) and the command cmd (6,) from the
     (measured) pose; returns False where the error is beyond the divergence limits.
