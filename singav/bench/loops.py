@@ -11,12 +11,13 @@ paper scenario's line and settings, 1 kHz) three ways:
   Jacobian and the compiled kernel on it (:class:`_PinocchioPath`, the previous
   ``joint_velocity``).
 
-Steps per second are the run's samples over its wall time (reference sampling included, best
-of the repeats); the three runs are checked to give the same loop bit for bit (the ``before``
-path differs from the others only by the Jacobian's rounding). The cost per step is checked
-to be independent of the path's length (a line 5x as long costs 5x as much), and the memory
-is what the run stores: the arrays of :class:`~singav.experiments.simulate.LoopRun`
-(:data:`BYTES_PER_SAMPLE`).
+Steps per second are the run's samples over its wall time (the run's set-up included; the
+compiled one the best of the repeats); the compiled and the Python runs are checked to give the
+same loop bit for bit (the ``before`` path differs from them only by the Jacobian's
+rounding). The cost per step is compared on the path and on its first tenth (the marginal
+cost of the steps between is the whole path's: constant per step), and the memory is what
+the run stores: the arrays of
+:class:`~singav.experiments.simulate.LoopRun` (:data:`BYTES_PER_SAMPLE`).
 """
 
 from __future__ import annotations
@@ -61,32 +62,35 @@ def _timed(f: Any, repeats: int) -> tuple[float, Any]:
 
 def bench_loops(quick: bool = False, names: tuple[str, ...] = LOOP_SOLVERS) -> dict[str, Any]:
     """Steps per second of each solver's closed loop: compiled, Python, before (module
-    docstring), on the first ``tf`` seconds of the paper scenario's line (2 s quick, 4 s).
+    docstring), along the paper scenario's path (its first 2 s with ``quick``); the compiled
+    loop's cost per step (µs) on the path, on its first tenth, and the marginal cost of the
+    steps between (independent of the length: the same as on the whole path, up to the run's
+    fixed set-up).
     """
     from singav.baselines.registry import solvers
     from singav.experiments import scenarios
     from singav.experiments.simulate import closed_loop
-    from singav.experiments.trajectory import StraightLine
+    from singav.experiments.trajectory import Trajectory
 
     sc = scenarios.get("paper")
     arm = sc.arm()
-    tf = 2.0 if quick else 4.0
-    line = StraightLine(sc.x0, sc.xe, tf, min(sc.ts, tf / 2))
-    long = StraightLine(sc.x0, sc.xe, 5 * tf, min(sc.ts, 5 * tf / 2))
+    full = sc.line().sample(sc.dt)
+    n_long = 2001 if quick else len(full)
+    path = Trajectory(*(np.asarray(x)[:n_long] for x in full))
+    short = Trajectory(*(np.asarray(x)[:max(2, n_long // 10)] for x in full))
     sv = solvers(arm, list(names), params="paper", period=sc.dt)
     reps = 1 if quick else 3
-    out: dict[str, Any] = {"scenario": sc.name, "tf_s": tf, "dt_s": sc.dt,
+    out: dict[str, Any] = {"scenario": sc.name, "tf_s": float(path.t[-1]), "dt_s": sc.dt,
                            "bytes_per_sample": BYTES_PER_SAMPLE}
     for name, s in sv.items():
         before_solver = s if name.startswith("sep-") else _PinocchioPath(s)
-        closed_loop(s, line, sc.q0, dt=sc.dt)  # compile or load the loop and the step
+        closed_loop(s, short, sc.q0)  # compile or load the loop and the step
         before_solver.joint_velocity(sc.q0, np.zeros(6))  # and the kernel on Pinocchio's J
-        tc, rc = _timed(lambda s=s: closed_loop(s, line, sc.q0, dt=sc.dt), reps)
-        tp, rp = _timed(lambda s=s: closed_loop(s, line, sc.q0, dt=sc.dt, engine="python"),
-                        1)
-        tb, _ = _timed(lambda b=before_solver: closed_loop(b, line, sc.q0, dt=sc.dt,
-                                                           engine="python"), 1)
-        tl, _ = _timed(lambda s=s: closed_loop(s, long, sc.q0, dt=sc.dt), reps)
+        tc, rc = _timed(lambda s=s: closed_loop(s, path, sc.q0), reps)
+        tp, rp = _timed(lambda s=s: closed_loop(s, path, sc.q0, engine="python"), 1)
+        tb, _ = _timed(lambda b=before_solver: closed_loop(b, path, sc.q0, engine="python"),
+                       1)
+        ts, rs = _timed(lambda s=s: closed_loop(s, short, sc.q0), reps)
         n = len(rc.t)
         same = all(np.array_equal(a, b, equal_nan=True) for a, b in
                    ((rc.Q, rp.Q), (rc.QD, rp.QD), (rc.pos_err, rp.pos_err)))
@@ -96,5 +100,6 @@ def bench_loops(quick: bool = False, names: tuple[str, ...] = LOOP_SOLVERS) -> d
                      "same_as_python": bool(same), "outcome": rc.outcome,
                      "step_median_us": float(np.median(rc.step_ns)) / 1e3 if rc.step_ns.size
                      else None,
-                     "cost_ratio_5x_path": (tl / (5 * tf / sc.dt + 1)) / (tc / n)}
+                     "us_per_step": tc / n * 1e6, "us_per_step_short": ts / len(rs.t) * 1e6,
+                     "marginal_us_per_step": (tc - ts) / max(n - len(rs.t), 1) * 1e6}
     return out

@@ -199,13 +199,13 @@ def _batch_lines(r: dict[str, Any]) -> list[str]:
 
 
 def _loop_lines(loops: dict[str, Any]) -> list[str]:
-    lines = [f"closed loop, scenario {loops['scenario']!r} (first {loops['tf_s']:g} s, "
+    lines = [f"closed loop, scenario {loops['scenario']!r} ({loops['tf_s']:g} s of its path, "
              f"dt {loops['dt_s']:g} s; {loops['bytes_per_sample']} B stored per sample): "
              "steps per second of the compiled loop, the Python loop, and the Python loop "
              "before the compiled steps (baselines through Pinocchio's Jacobian)"]
     lines.append(f"  {'solver':12} {'compiled':>10} {'python':>9} {'before':>9} "
                  f"{'x before':>9} {'x python':>9} {'step µs':>8} {'same':>5} "
-                 f"{'5x path':>8}")
+                 f"{'µs/step':>8} {'tenth':>7} {'marginal':>8}")
     for name, x in loops.items():
         if not isinstance(x, dict) or "compiled_steps_per_s" not in x:
             continue
@@ -214,9 +214,11 @@ def _loop_lines(loops: dict[str, Any]) -> list[str]:
                      f"{x['python_steps_per_s']:9.0f} {x['before_steps_per_s']:9.0f} "
                      f"{x['speedup_vs_before']:9.1f} {x['speedup_vs_python']:9.1f} "
                      f"{step:>8} {'yes' if x['same_as_python'] else 'NO':>5} "
-                     f"{x['cost_ratio_5x_path']:8.2f}")
-    lines.append("  (same: the compiled loop equals the Python loop bit for bit; 5x path: the "
-                 "cost per step of a line 5x as long over this one's)")
+                     f"{x['us_per_step']:8.2f} {x['us_per_step_short']:7.2f} "
+                     f"{x['marginal_us_per_step']:8.2f}")
+    lines.append("  (same: the compiled loop equals the Python loop bit for bit; µs/step: the "
+                 "compiled run's cost per step on the path, on its first tenth, and of the "
+                 "steps between)")
     return lines
 
 
