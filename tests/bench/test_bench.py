@@ -189,7 +189,7 @@ def test_bench_json_smoke(tmp_path):
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "singav.cli"]
     urdf = tmp_path / "myarm.urdf"
     urdf.write_text((urdf_dir() / "puma560.urdf").read_text())
-    r = subprocess.run([*cmd, "bench", "--json", "--quick", "--no-jit", "--robot", "puma560",
+    r = subprocess.run([*cmd, "bench", "--json", "--quick", "--robot", "puma560",
                         "--urdf", str(urdf), "--tool", "tool"], capture_output=True,
                        text=True, timeout=300, check=False)
     assert r.returncode == 0, r.stderr
@@ -210,6 +210,15 @@ def test_bench_json_smoke(tmp_path):
             assert v["median_us"] > 0 and v["p95_us"] >= v["median_us"] * 0.999
             assert v["ratio_to_dls"] > 0
         assert single["dls"]["ratio_to_dls"] == 1.0
+        # Python call vs Python call: the baselines' reference backend, their compiled step's
+        # call beside; kernel vs kernel for the compiled ones
+        assert single["dls"]["backend"] == "reference" and single["dls"]["compiled_median_us"] > 0
+        k = data["kernels"][arm]
+        assert k["separation"] in single and k["batch_n"] == 10**3
+        for name in ("dls", "selective", "sdls", "jparse", "direct"):
+            assert k[name]["single_ns"] > 0 and k[name]["batch_ns"] > 0
+            assert k[name]["ratio_single"] == pytest.approx(
+                k[name]["single_ns"] / k[k["separation"]]["single_ns"])
         assert [b["n"] for b in data["batch"][arm]] == [10**3, 10**4, 10**5]
         assert all(b["configs_per_s"] > 0 and b["bytes_per_config"] == 144
                    for b in data["batch"][arm])
@@ -226,8 +235,14 @@ def test_bench_json_smoke(tmp_path):
         assert f["svd_flops"] == 4 * 216 + 8 * 216 + 9 * 216
     assert {"cpu", "cores", "python", "numpy", "numba", "pinocchio", "casadi", "date"} <= set(
         data["machine"])
-    # 1 + 2 per arm + 1 (DH batch) + 3 per URDF arm
-    assert data["jit"] is None and len(data["targets"]) == 1 + 2 * 5 + 1 + 3 * 3
+    loops = data["loops"]
+    for name in ("sep-edr", "sep-exact", "dls", "selective", "sdls", "jparse", "direct"):
+        x = loops[name]
+        assert x["compiled"] and x["same_as_python"] and x["compiled_steps_per_s"] > 0
+        assert x["speedup_vs_before"] == pytest.approx(
+            x["compiled_steps_per_s"] / x["before_steps_per_s"])
+    # 1 + 4 per arm + 1 (DH batch) + 3 per URDF arm + 1 per loop solver; no --cold
+    assert data["cold"] is None and len(data["targets"]) == 1 + 4 * 5 + 1 + 3 * 3 + 7
     assert "sep-edr-dir median per call, ur5 (URDF; µs)" in {t["name"] for t in data["targets"]}
     assert all(isinstance(t["pass"], bool) for t in data["targets"])
     urdf_targets = {t["name"]: t for t in data["targets"] if "urdf:myarm" in t["name"]}
@@ -290,3 +305,21 @@ def test_flop_count_of_urdf_kernels(name, kernel, active_inside):
     assert f["inside"]["active"] == active_inside and f["inside"]["function_calls"]["expm1"] == 3
     assert f["outside"]["active"] == [False, False, False]
     assert "expm1" not in f["outside"]["function_calls"]
+
+
+def test_first_call_measurement_runs_fresh_processes():
+    """--cold: a cold (empty cache) then a warm process per arm, wall and CPU time, the
+    in-process breakdown; here for one arm."""
+    from singav.bench.cold import bench_cold
+
+    r = bench_cold(("paper6r",))
+    cold, warm = r["paper6r"]["cold"], r["paper6r"]["warm"]
+    for x in (cold, warm):
+        assert x["wall_s"] > 0 and x["cpu_s"] > 0
+        assert x["wall_s"] >= x["numpy_s"] + x["import_singav_s"] + x["first_call_s"]
+    assert cold["first_call_s"] > warm["first_call_s"]  # compiled, then loaded
+    t = {x["name"]: x for x in evaluate_targets(
+        {"paper6r": {"sep-edr": {"median_us": 1.0}, "dls": {"median_us": 50.0},
+                     "qp": {"median_us": 60.0}}}, {"paper6r": []}, cold=r)}
+    assert t["first call cold, paper6r (wall s)"]["target"] == 2.0
+    assert t["first call warm, paper6r (wall s)"]["value"] == warm["wall_s"]

@@ -20,7 +20,7 @@ EPS = np.array(preset("paper").eps)
 
 @pytest.fixture(scope="module")
 def res():
-    return runner.run("paper", TRIO + ["sep-edr-dir", "dls"], progress=False)
+    return runner.run("paper", TRIO + ["sep-edr-dir", "dls", "sdls", "servo"], progress=False)
 
 
 def _inside(res):
@@ -207,3 +207,35 @@ def test_nearmiss_wrist_peaks_direct_spikes_and_edr_within_bound(tmp_path):
         assert d[f"peak_qd{j}_over_nominal"] > 100
     for n in ("sep-dr", "sep-edr"):
         assert peaks[n]["within_rate_bound"] and peaks[n]["max_share_of_rate_bound"] <= 1.0
+
+
+def test_a_halted_solver_is_reported_halted_not_as_tracking_error(res, tmp_path):
+    """Servo halts at t = 0 (κ(q0) ≈ 417 ≥ 30, MoveIt's hard stop): the closed loop stops
+    there with no error numbers, along the path every sample is halted; the summary, the
+    table and the terminal summary say so, with the reason."""
+    m = res.summary["methods"]["servo"]
+    loop = m["closed_loop"]
+    assert loop["outcome"] == "halted" and loop["outcome_at_s"] == 0.0
+    assert loop["outcome_reason"] == "κ = 417 ≥ 30" and "failed_at_s" not in loop
+    assert "pos_err_peak_mm" not in loop and "max_peak_rate" not in loop
+    path = m["along_path"]
+    assert path["outcome"] == "halted" and path["halted_samples"] == len(res.t)
+    assert path["halt_reason"] == "κ = 417 ≥ 30" and "twist_err_lin_rms_mm_s" not in path
+    outputs.write_outputs(res, tmp_path)
+    row = next(line for line in (tmp_path / "comparison.md").read_text().splitlines()
+               if line.startswith("| servo |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    head = [h for h, _ in outputs.COLUMNS]
+    assert cells[head.index("loop: outcome")] == "halted at 0 s (κ = 417 ≥ 30)"
+    assert cells[head.index("loop: pos err peak (mm)")] == "halted at 0 s (κ = 417 ≥ 30)"
+    assert cells[head.index("path: outcome")].startswith("halted at 0 s (κ = 417 ≥ 30)")
+    assert res.loop_runs["servo"].n_ok == 0 and res.loop_runs["servo"].compiled
+
+
+def test_sdls_steps_at_the_control_period_and_tracks_the_paper_path(res):
+    """One SDLS step per control period (dt = the loop's 1 ms, the path's 1 ms samples):
+    Buss & Kim's γ_max per step; the closed loop tracks the whole paper path to < 1 mm."""
+    m = res.summary["methods"]["sdls"]
+    assert m["parameters"]["dt"] == 1e-3 and "parameters_closed_loop" not in m
+    assert m["closed_loop"]["outcome"] == "tracked"
+    assert m["closed_loop"]["pos_err_peak_mm"] < 1.0

@@ -137,3 +137,25 @@ def test_figure_files_are_non_trivial(name, tmp_path):
                                         for n, r in runs.items()}, K, EPS, p, "x")
     w, h = check_png(p)
     assert w > h * 0.9  # the zoom columns widen the figure
+
+
+def test_halts_and_refusals_are_marked_with_their_reason(monkeypatch, tmp_path):
+    """A halted or refused run gets its own marker (■, ◆) at its time, labelled with the
+    outcome, the time and the reason, in the rate and the error figures."""
+    figs, _ = _capture(monkeypatch)
+    t, K, rng = _synthetic()
+    qd = rng.normal(scale=0.1, size=(len(t), 6))
+    halted = np.full_like(qd, np.nan)
+    stops = {"servo": (0.0, "halted", "κ = 417 ≥ 30"), "direct": (1.2, "refused", "singular")}
+    plots.joint_rate_panels(t, {"servo": halted, "direct": qd}, K, EPS, tmp_path / "a.png",
+                            "x", stops=stops)
+    plots.tracking_error_panels(t, {"servo": (np.full(len(t), np.nan),) * 2,
+                                    "direct": (np.abs(qd[:, 0]), np.abs(qd[:, 1]))}, K, EPS,
+                                tmp_path / "b.png", "x", stops=stops)
+    for fig in figs[-2:]:
+        lines = [ln for ax in fig.axes for ln in ax.get_lines()]
+        labels = {ln.get_label() for ln in lines}
+        assert any("halted at 0 s (κ = 417 ≥ 30) ■" in x for x in labels), labels
+        assert any("refused at 1.2 s (singular) ◆" in x for x in labels)
+        squares = [ln for ln in lines if ln.get_marker() == "s"]
+        assert squares and all(ln.get_xdata()[0] == 0.0 for ln in squares)
