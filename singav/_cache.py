@@ -66,8 +66,9 @@ class KernelCacheLocator(caching.InTreeCacheLocator):
     def __init__(self, py_func: Any, py_file: str) -> None:
         super().__init__(py_func, py_file)
         tag = f"numba-{source_hash()}"
-        if config.CACHE_DIR:
-            self._cache_path = os.path.join(config.CACHE_DIR, f"singav-{tag}",
+        user_dir = getattr(config, "CACHE_DIR", "")  # NUMBA_CACHE_DIR
+        if user_dir:
+            self._cache_path = os.path.join(user_dir, f"singav-{tag}",
                                             self.get_suitable_cache_subpath(py_file))
         else:
             self._cache_path = os.path.join(os.path.dirname(py_file), "__pycache__", tag)

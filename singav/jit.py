@@ -53,7 +53,7 @@ STEP = types.FunctionType(STEP_SIGNATURE)
 FK = types.FunctionType(FK_SIGNATURE)
 
 
-def compiled_for(kernel: Dispatcher, signature: Any, frozen: bool = False) -> Dispatcher:
+def compiled_for(kernel: Any, signature: Any, frozen: bool = False) -> Any:
     """``kernel`` with an overload for ``signature``, compiled or loaded from the cache now if
     it has none (a kernel passed as a first-class function must have it before the call).
 
@@ -64,7 +64,7 @@ def compiled_for(kernel: Dispatcher, signature: Any, frozen: bool = False) -> Di
     """
     if signature.args not in kernel.overloads:
         kernel.compile(signature)
-    if frozen and kernel._can_compile:
+    if frozen and getattr(kernel, "_can_compile", False):
         kernel.disable_compile()
     return kernel
 
@@ -89,7 +89,8 @@ def _inline_twin(func: Any, error_model: str) -> Dispatcher:
                                    value.targetoptions.get("error_model", "python"))
     twin = pytypes.FunctionType(func.__code__, g, func.__name__, func.__defaults__,
                                 func.__closure__)
-    return njit(inline="always", error_model=error_model)(twin)
+    return njit(inline="always", error_model="numpy" if error_model == "numpy" else "python")(
+        twin)
 
 
 def interpreted(kernel: Dispatcher) -> Any:

@@ -36,9 +36,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import singav
-from singav.baselines import DLS, SDLS, DirectInverse, JParse, SelectiveDamping, ServoScaling
 from singav.arms.chain import chain_jacobian
 from singav.arms.compiled import compiled_kinematics
+from singav.baselines import DLS, SDLS, DirectInverse, JParse, SelectiveDamping, ServoScaling
 from singav.baselines import _compiled as C
 from singav.baselines.direct import direct_rates
 from singav.baselines.dls import dls_rates

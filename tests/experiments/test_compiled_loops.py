@@ -34,7 +34,7 @@ def _same_loop(a, b) -> None:
 def test_closed_loop_compiled_equals_python(setting, noise):
     sc, arm, sv = setting
     line = StraightLine(sc.x0, sc.xe, 2.0, 0.5)
-    for name, s in sv.items():
+    for s in sv.values():
         a = closed_loop(s, line, sc.q0, noise=noise, seed=7)
         b = closed_loop(s, line, sc.q0, noise=noise, seed=7, engine="python")
         assert a.compiled and not b.compiled
