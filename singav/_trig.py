@@ -5,7 +5,8 @@ block of rows at a time, :func:`singav.kernels_common.block_sincos`). The C libr
 and ``cos`` are two opaque calls each (about 22 ns per pair on the 2.1 GHz Xeon of
 ``singav bench``), which made the trigonometry three quarters of a batch row. :func:`sincos`
 computes both from one argument reduction and two short polynomials (about 3 ns per pair in a
-loop, which the compiler can vectorise), written out so numba inlines it.
+loop, which the compiler can vectorise), written out so that the compiler can inline it
+(:data:`sincos_inline` in the batch loops' vectorised block).
 
 Method (the textbook one, as in fdlibm): n = round(x·2/π); r = x - n·π/2 with π/2 split into
 four parts, three of 33 bits and a tail (Cody-Waite), so that n·(part) is exact for |n| < 2^20,

@@ -1,7 +1,8 @@
 """The batch loop and the row helpers shared by every compiled separation kernel.
 
 Each arm family writes the separated inverse of its pattern as a *row function*
-``core(t, s6, c6, twist, c, diag) -> (status, rates)`` (numba ``njit``, inlined), with
+``core(t, s6, c6, twist, c, diag) -> (status, rates)`` (numba ``njit``; a single call calls
+it, the batch loops run its fully inlined twin, :func:`singav.jit.inlined`), with
 t = (s1, c1, ..., s5, c5) the sines and cosines of the first five joint angles, (s6, c6) those of
 the sixth, ``c`` the family's constant array and ``diag`` (6,) receiving [k1, k2, k3, λ1, λ2,
 λ3]. This module holds what every family shares around that row:
@@ -10,8 +11,8 @@ the sixth, ``c`` the family's constant array and ``diag`` (6,) receiving [k1, k2
   first, :func:`block_sincos`);
 * the row helpers: :func:`row6` (a row as a tuple), :func:`put6`, :func:`finite6`,
   :func:`within6` (the input test), :func:`cross3`, :func:`trig5`, :func:`block5`;
-* :func:`row_reciprocal` — the reciprocal ρ of eqs. (22)-(23) that replaces 1/k in a row,
-  with k and λ written into the diagnostics.
+* :func:`row_reciprocal` — the reciprocal ρ of eqs. (22)-(23) that replaces 1/k in a row
+  (:func:`damped_reciprocal`), with k and λ written into the diagnostics.
 
 Status codes of every kernel: 0 ok, 1 input that is not finite or beyond the accepted magnitude
 (|q_i| ≤ :data:`singav._validate.ANGLE_MAX`, |twist_i| ≤ :data:`singav._validate.TWIST_MAX`),

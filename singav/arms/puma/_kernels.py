@@ -4,10 +4,10 @@ One formula per form, compiled with numba and shared by the single call and the 
 
 * :func:`_dh_core` — the closed form in frames {3} and {5} (docs/derivations.md, sections 1
   and 5) for an arm with a DH table g = [a1, a2, a3, d3, d4, d6], from the sines and cosines of
-  the joint angles; inlined into the single call :func:`separated_dh` (through
-  :func:`_dh_rates`) and the batch loop :func:`separated_dh_batch`, and (through
-  :func:`_mapped_core`) into :func:`separated_dh_mapped` for a URDF arm with an identified
-  DH table;
+  the joint angles; called by the single call :func:`separated_dh` (through
+  :func:`_dh_rates`) and, through :func:`_mapped_core`, by :func:`separated_dh_mapped` for a
+  URDF arm with an identified DH table; the batch loops run their fully inlined twins
+  (:func:`singav.jit.inlined`: the same source, the same numbers, the row in the loop);
 * :func:`separated_cf` — the coordinate-free form (docs/derivations.md, section 7) from joint
   axes and points of any PUMA-pattern arm.
 
@@ -133,7 +133,7 @@ def _dh_rates(q, tw, c, diag):
 def _dh_core(t, tw, c, diag):
     """Separated joint rates of a DH arm (eqs. 15-21 and 24; docs/derivations.md, sections 1 and 5).
 
-    The one formula of the closed form, inlined into the single call and the batch loop.
+    The one formula of the closed form, shared by the single call and the batch loop.
     t = (s1, c1, ..., s5, c5) the sines and cosines of the joint angles, tw (6,) = [v; w] of
     the tool point in the base frame, c the constants (:data:`DH_C`: DH lengths (m), p =
     [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], reciprocal code EXACT/DR/EDR, variant PAPER/DIRECTION).
