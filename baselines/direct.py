@@ -100,6 +100,9 @@ class DirectInverse(PinocchioSolver):
         self.rcond = rcond
         self.backend = check_backend(backend)
 
+    def _step_spec(self) -> tuple[str, tuple[float, ...]] | None:
+        return ("direct", (self.rcond,)) if self.backend == "compiled" else None
+
     def _solve(self, J: Array, twist: Array, q: Array | None) -> Array:
         if self.backend == "reference":
             return self.with_null_space(direct_rates(J, twist, self.rcond), J, q, True)

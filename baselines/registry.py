@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from typing import Any
 
+from singav import _validate
 from singav.arms.arm import Arm
 from singav.baselines import pink_ik
 from singav.baselines.casadi_qp import CasadiQP
@@ -58,12 +59,29 @@ BASELINES: dict[str, Callable[[Arm], VelocitySolver]] = {
 REDUNDANT = ("task-priority", "manip-grad", "pink")
 
 
-def solver_factories(params: str | DampingParams = "default",
-                     qd0: QD0 = None) -> dict[str, SolverFactory]:
+#: The baselines that step once per control period, by registry name: their factory with the
+#: period (s) (SDLS: Buss & Kim's γ_max bounds the joint change of one update, so ``dt`` is
+#: the control period in closed loop and the sampling step along a path). The harness always
+#: passes it (:func:`solvers`, ``period=``); without it they keep their class defaults.
+PERIODIC: dict[str, Callable[..., VelocitySolver]] = {
+    "sdls": lambda arm, period, **kw: SDLS(arm, dt=period, **kw),
+}
+
+
+def takes_period(name: str) -> bool:
+    """Whether the solver of registry name ``name`` steps once per control period
+    (:data:`PERIODIC`), so that its harness runs pass the period.
+    """
+    return name in PERIODIC
+
+
+def solver_factories(params: str | DampingParams = "default", qd0: QD0 = None,
+                     period: float | None = None) -> dict[str, SolverFactory]:
     """Every solver by registry name: the separation variants with the damping ``params`` (a
     preset name or :class:`~singav.DampingParams`), then the baselines; with the null-space
     task ``qd0`` (rad/s, (n,), or a function of q) for the solvers that take one, the others
-    refusing it by name (``ValueError``).
+    refusing it by name (``ValueError``); with ``period`` (s), the solvers of
+    :data:`PERIODIC` step once per period.
     """
     def separation(reciprocal: str, variant: str) -> SolverFactory:
         def build(arm: Arm) -> VelocitySolver:
@@ -82,8 +100,16 @@ def solver_factories(params: str | DampingParams = "default",
             return cls(arm, **kw)
         return build
 
+    def periodic(name: str, period: float) -> SolverFactory:
+        def build(arm: Arm) -> VelocitySolver:
+            kw: dict[str, Any] = {} if qd0 is None else {"qd0": qd0}
+            return PERIODIC[name](arm, period, **kw)
+        return build
+
     out = {name: separation(r, v) for name, (r, v) in SEPARATION.items()}
     out.update({name: baseline(cls) for name, cls in BASELINES.items()})
+    if period is not None:
+        out.update({name: periodic(name, period) for name in PERIODIC})
     return out
 
 
@@ -137,21 +163,24 @@ def _as_names(names_: str | Iterable[str] | None) -> list[str] | None:
 
 def solvers(arm: Arm, names: str | Iterable[str] | None = None,
             params: str | DampingParams = "default", qd0: QD0 = None,
-            ) -> dict[str, VelocitySolver]:
+            period: float | None = None) -> dict[str, VelocitySolver]:
     """Build every solver (or those in ``names``) for ``arm`` with documented defaults; the
     separation solvers use the damping ``params`` (default: the per-robot "default" preset;
-    "paper" for the paper's own numbers). Without ``names``, only the separation variants the
-    arm's family offers (:func:`offered`; UR arms: ``sep-exact``, ``sep-dr-dir``,
-    ``sep-edr-dir``). ``qd0``: the null-space task of every solver built
-    (:func:`solver_factories`).
+    "paper" for the paper's own numbers); with ``period`` (s, > 0), the solvers that step once
+    per control period (:data:`PERIODIC`: SDLS) step once per ``period``. Without ``names``,
+    only the separation variants the arm's family offers (:func:`offered`; UR arms:
+    ``sep-exact``, ``sep-dr-dir``, ``sep-edr-dir``). ``qd0``: the null-space task of every
+    solver built (:func:`solver_factories`).
 
     Raises:
-        ValueError: for an unknown solver name, listing the known ones, or an ``arm`` that is
-            not a :class:`singav.Arm`.
+        ValueError: for an unknown solver name, listing the known ones, an ``arm`` that is
+            not a :class:`singav.Arm`, or a ``period`` that is not > 0.
     """
     if not isinstance(arm, Arm):
         raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
-    fac = solver_factories(params, qd0)
+    if period is not None:
+        period = _validate.positive(period, "period")
+    fac = solver_factories(params, qd0, period)
     wanted = _as_names(names)
     if wanted is None:  # every solver the arm's family can build (its elbow variants)
         wanted = [n for n in fac if offered(arm, n)]

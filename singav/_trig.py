@@ -5,7 +5,8 @@ block of rows at a time, :func:`singav.kernels_common.block_sincos`). The C libr
 and ``cos`` are two opaque calls each (about 22 ns per pair on the 2.1 GHz Xeon of
 ``singav bench``), which made the trigonometry three quarters of a batch row. :func:`sincos`
 computes both from one argument reduction and two short polynomials (about 3 ns per pair in a
-loop, which the compiler can vectorise), written out so numba inlines it.
+loop, which the compiler can vectorise), written out so that the compiler can inline it
+(:data:`sincos_inline` in the batch loops' vectorised block).
 
 Method (the textbook one, as in fdlibm): n = round(x·2/π); r = x - n·π/2 with π/2 split into
 four parts, three of 33 bits and a tail (Cody-Waite), so that n·(part) is exact for |n| < 2^20,
@@ -52,7 +53,7 @@ _C5 = 2.08757232129817482790e-09
 _C6 = -1.13596475577881948265e-11
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def sincos(x: float) -> tuple[float, float]:
     """(sin x, cos x) for |x| ≤ :data:`SINCOS_MAX` rad (module docstring: method, accuracy)."""
     # n = round(x 2/π) (an integer); beyond the range (or NaN) n = 0 so that no out-of-range
@@ -75,3 +76,9 @@ def sincos(x: float) -> tuple[float, float]:
     if m >= 2:
         s = -s
     return s, c
+
+
+#: :func:`sincos` itself (its source), inlined by the compiler where it is called: the batch
+#: loops' block of sines and cosines (:func:`singav.kernels_common.block_sincos`), which the
+#: compiler vectorises only with the body in the loop. A single call calls :func:`sincos`.
+sincos_inline = njit(inline="always")(sincos.py_func)

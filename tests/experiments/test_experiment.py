@@ -20,7 +20,7 @@ EPS = np.array(preset("paper").eps)
 
 @pytest.fixture(scope="module")
 def res():
-    return runner.run("paper", TRIO + ["sep-edr-dir", "dls"], progress=False)
+    return runner.run("paper", TRIO + ["sep-edr-dir", "dls", "sdls", "servo"], progress=False)
 
 
 def _inside(res):
@@ -64,12 +64,13 @@ def test_direct_jumps_at_the_boundary_in_joints_2_3_5_and_4_6(res):
 def test_direct_wrist_crossing_of_the_reconstructed_path_is_smooth(res):
     """Recorded as it is (unlike the paper's Fig. 4): on a smooth pose path through θ5 = 0 the
     exact joint path is smooth (θ4 follows the path's tangent), so J⁻¹ẋ shows no jump there;
-    only the sample at θ5 = 0 exactly is singular (the direct inverse raises).
+    only the sample at θ5 = 0 exactly is singular (the direct inverse refuses it).
     docs/reproduction.md discusses this."""
     run = res.path_runs["sep-exact"]
     ins = _inside(res)
     out = ~ins.any(axis=1)
-    assert run.failed.sum() == 1 and abs(run.failed_times[0] - 15.4) < 1e-9
+    refused = run.times_of("refused")
+    assert not run.failed.any() and len(refused) == 1 and abs(refused[0] - 15.4) < 1e-9
     assert np.all(_jumps(run.QD, ins[:, 2]) <= 2 * _jumps(run.QD, out) + 1e-12)
 
 
@@ -156,9 +157,10 @@ def test_runs_npz_round_trip(res, tmp_path):
     assert back.meta["scenario"] == "paper" and back.meta["damping"]["preset"] == "paper"
     for name, r in res.path_runs.items():
         b = back.runs["along_path"][name]
-        assert set(b) == set(stored_runs.RUN_KEYS)
+        assert set(b) == {*stored_runs.RUN_KEYS, "outcome"}
         assert np.array_equal(b["qd"], r.QD, equal_nan=True)
-        assert np.array_equal(b["failed"], r.failed)
+        assert np.array_equal(b["failed"], r.no_rates)
+        assert np.array_equal(b["outcome"], r.outcome)
         assert np.array_equal(b["factors"], res.K_ref)
     for name, r in res.loop_runs.items():
         b = back.runs["closed_loop"][name]
@@ -205,3 +207,35 @@ def test_nearmiss_wrist_peaks_direct_spikes_and_edr_within_bound(tmp_path):
         assert d[f"peak_qd{j}_over_nominal"] > 100
     for n in ("sep-dr", "sep-edr"):
         assert peaks[n]["within_rate_bound"] and peaks[n]["max_share_of_rate_bound"] <= 1.0
+
+
+def test_a_halted_solver_is_reported_halted_not_as_tracking_error(res, tmp_path):
+    """Servo halts at t = 0 (κ(q0) ≈ 417 ≥ 30, MoveIt's hard stop): the closed loop stops
+    there with no error numbers, along the path every sample is halted; the summary, the
+    table and the terminal summary say so, with the reason."""
+    m = res.summary["methods"]["servo"]
+    loop = m["closed_loop"]
+    assert loop["outcome"] == "halted" and loop["outcome_at_s"] == 0.0
+    assert loop["outcome_reason"] == "κ = 417 ≥ 30" and "failed_at_s" not in loop
+    assert "pos_err_peak_mm" not in loop and "max_peak_rate" not in loop
+    path = m["along_path"]
+    assert path["outcome"] == "halted" and path["halted_samples"] == len(res.t)
+    assert path["halt_reason"] == "κ = 417 ≥ 30" and "twist_err_lin_rms_mm_s" not in path
+    outputs.write_outputs(res, tmp_path)
+    row = next(line for line in (tmp_path / "comparison.md").read_text().splitlines()
+               if line.startswith("| servo |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    head = [h for h, _ in outputs.COLUMNS]
+    assert cells[head.index("loop: outcome")] == "halted at 0 s (κ = 417 ≥ 30)"
+    assert cells[head.index("loop: pos err peak (mm)")] == "halted at 0 s (κ = 417 ≥ 30)"
+    assert cells[head.index("path: outcome")].startswith("halted at 0 s (κ = 417 ≥ 30)")
+    assert res.loop_runs["servo"].n_ok == 0 and res.loop_runs["servo"].compiled
+
+
+def test_sdls_steps_at_the_control_period_and_tracks_the_paper_path(res):
+    """One SDLS step per control period (dt = the loop's 1 ms, the path's 1 ms samples):
+    Buss & Kim's γ_max per step; the closed loop tracks the whole paper path to < 1 mm."""
+    m = res.summary["methods"]["sdls"]
+    assert m["parameters"]["dt"] == 1e-3 and "parameters_closed_loop" not in m
+    assert m["closed_loop"]["outcome"] == "tracked"
+    assert m["closed_loop"]["pos_err_peak_mm"] < 1.0

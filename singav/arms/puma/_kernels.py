@@ -4,10 +4,10 @@ One formula per form, compiled with numba and shared by the single call and the 
 
 * :func:`_dh_core` — the closed form in frames {3} and {5} (docs/derivations.md, sections 1
   and 5) for an arm with a DH table g = [a1, a2, a3, d3, d4, d6], from the sines and cosines of
-  the joint angles; inlined into the single call :func:`separated_dh` (through
-  :func:`_dh_rates`) and the batch loop :func:`separated_dh_batch`, and (through
-  :func:`_mapped_core`) into :func:`separated_dh_mapped` for a URDF arm with an identified
-  DH table;
+  the joint angles; called by the single call :func:`separated_dh` (through
+  :func:`_dh_rates`) and, through :func:`_mapped_core`, by :func:`separated_dh_mapped` for a
+  URDF arm with an identified DH table; the batch loops run their fully inlined twins
+  (:func:`singav.jit.inlined`: the same source, the same numbers, the row in the loop);
 * :func:`separated_cf` — the coordinate-free form (docs/derivations.md, section 7) from joint
   axes and points of any PUMA-pattern arm.
 
@@ -37,6 +37,7 @@ from numba import njit
 
 from singav._trig import sincos
 from singav._validate import ANGLE_MAX, TWIST_MAX
+from singav.jit import inlined
 from singav.kernels_common import (
     NAN6,
     batch_rows,
@@ -128,11 +129,11 @@ def _dh_rates(q, tw, c, diag):
     return _dh_core(trig5(q), tw, c, diag)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _dh_core(t, tw, c, diag):
     """Separated joint rates of a DH arm (eqs. 15-21 and 24; docs/derivations.md, sections 1 and 5).
 
-    The one formula of the closed form, inlined into the single call and the batch loop.
+    The one formula of the closed form, shared by the single call and the batch loop.
     t = (s1, c1, ..., s5, c5) the sines and cosines of the joint angles, tw (6,) = [v; w] of
     the tool point in the base frame, c the constants (:data:`DH_C`: DH lengths (m), p =
     [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3], reciprocal code EXACT/DR/EDR, variant PAPER/DIRECTION).
@@ -188,6 +189,10 @@ def _dh_core6(t, s6, c6, tw, c, diag):
     return _dh_core(t, tw, c, diag)
 
 
+#: The batch loops' rows, fully inlined (:func:`singav.jit.inlined`).
+_dh_row = inlined(_dh_core6)
+
+
 @njit(cache=True, error_model="numpy")
 def separated_dh(q, twist, c, out):
     """Separated joint rates of a DH arm at one configuration (:func:`_dh_rates`).
@@ -212,7 +217,7 @@ def separated_dh_batch(Q, TWIST, c, OUT, DIAG):
     Q, TWIST, OUT (N, 6); DIAG (N, 6) receives the diagnostics per row, or (1, 6) as scratch
     when they are not wanted (no N-row array to allocate and fill).
     """
-    return batch_rows(Q, TWIST, c, OUT, DIAG, _dh_core6, 5, -1)
+    return batch_rows(Q, TWIST, c, OUT, DIAG, _dh_row, 5, -1)
 
 
 # ----------------------------------------------------------------------------- coordinate-free
@@ -366,7 +371,7 @@ def _mapped_rates(q, tw, c, diag):
     return _mapped_core((s1, c1, s2, c2, s3, c3, s4, c4, s5, c5), s6, c6, tw, c, diag)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _mapped_core(t, s6, c6, tw, c, diag):
     """The DH closed form (:func:`_dh_core`, unchanged) for a URDF arm identified with a DH
     table (singav's own): θ = s q + o, with t = (sin θ1, cos θ1, ..., sin θ5, cos θ5) and
@@ -406,6 +411,10 @@ def _mapped_core(t, s6, c6, tw, c, diag):
                 c[S + 4] * r[4], c[S + 5] * r[5])
 
 
+#: The batch loop's row, fully inlined (:func:`singav.jit.inlined`).
+_mapped_row = inlined(_mapped_core)
+
+
 @njit(cache=True, error_model="numpy")
 def separated_dh_mapped(q, twist, c, out):
     """Separated joint rates of a URDF arm identified with a DH table (:func:`_mapped_rates`).
@@ -426,5 +435,5 @@ def separated_dh_mapped(q, twist, c, out):
 @njit(cache=True, error_model="numpy")
 def separated_dh_mapped_batch(Q, TWIST, c, OUT, DIAG):
     """Row-wise :func:`separated_dh_mapped`; returns the first failing row's status (or 0)."""
-    return batch_rows(Q, TWIST, c, OUT, DIAG, _mapped_core,
+    return batch_rows(Q, TWIST, c, OUT, DIAG, _mapped_row,
                       6 if c[MAPPED_C.general] != 0.0 else 5, MAPPED_C.signs)
