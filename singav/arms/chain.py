@@ -229,7 +229,15 @@ def turn(c, o, q, r00, r01, r02, r10, r11, r12, r20, r21, r22):
     """R <- R R_k Rz(q): the rotation of joint k's chain frame (R_k at c[o:o+9], q in rad).
 
     The third column of R R_k is the joint axis z_k (Rz(q) leaves it unchanged).
+    :func:`turn_sc` with the sine and cosine of q.
     """
+    return turn_sc(c, o, math.sin(q), math.cos(q), r00, r01, r02, r10, r11, r12, r20, r21,
+                   r22)
+
+
+@njit(cache=True, inline="always")
+def turn_sc(c, o, s, co, r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """:func:`turn` from the sine ``s`` and cosine ``co`` of the joint angle (the one formula)."""
     m00, m01, m02 = c[o], c[o + 1], c[o + 2]
     m10, m11, m12 = c[o + 3], c[o + 4], c[o + 5]
     m20, m21, m22 = c[o + 6], c[o + 7], c[o + 8]
@@ -242,7 +250,6 @@ def turn(c, o, q, r00, r01, r02, r10, r11, r12, r20, r21, r22):
     b20 = r20 * m00 + r21 * m10 + r22 * m20
     b21 = r20 * m01 + r21 * m11 + r22 * m21
     b22 = r20 * m02 + r21 * m12 + r22 * m22
-    s, co = math.sin(q), math.cos(q)
     return (co * b00 + s * b01, co * b01 - s * b00, b02,
             co * b10 + s * b11, co * b11 - s * b10, b12,
             co * b20 + s * b21, co * b21 - s * b20, b22)

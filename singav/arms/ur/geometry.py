@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav.arms.geometry import ANGLE_TOL, DIST_TOL, REVOLUTE_MODELS
+from singav.arms.tolerance import Deviation
 from singav.exceptions import PatternError
 
 Array = NDArray[np.float64]
@@ -84,12 +85,15 @@ class URModel(NamedTuple):
         frame_id: Pinocchio id of the tool frame (-1 when checked without one).
         wrist_local: the wrist point in joint 5's frame (m).
         geometry: :class:`URGeometry` at the neutral configuration (with the tool point).
+        deviations: the model's own deviations from the pattern, the worst over the
+            configurations checked (:class:`~singav.arms.tolerance.Deviation`).
     """
 
     joint_ids: tuple[int, ...]
     frame_id: int
     wrist_local: Array
     geometry: URGeometry
+    deviations: tuple[Deviation, ...] = ()
 
 
 class URDampingLengths(NamedTuple):
@@ -102,6 +106,9 @@ class URDampingLengths(NamedTuple):
 
     a2: float
     L: float
+
+
+_HINT = "; singav.from_urdf(..., tolerance=...) accepts a larger deviation"
 
 
 def _perp(x: Array, a: Array) -> Array:
@@ -178,7 +185,7 @@ def check_ur_pattern(Z: ArrayLike, P: ArrayLike, angle_tol: float = ANGLE_TOL,
         if s > angle_tol:
             raise PatternError(
                 f"not a UR-pattern arm: axes 2 and {j + 1} are not parallel, off by {ang:.3g} rad"
-                f" (tolerance {angle_tol:g})")
+                f" (tolerance {angle_tol:g}{_HINT})")
         devs.append(ang)
     pw, dist, sin56 = _closest(P[4], Z[4], P[5], Z[5])
     if sin56 <= angle_tol:
@@ -186,7 +193,7 @@ def check_ur_pattern(Z: ArrayLike, P: ArrayLike, angle_tol: float = ANGLE_TOL,
                            f"{sin56:.3g}, tolerance {angle_tol:g})")
     if dist > dist_tol:
         raise PatternError(f"not a UR-pattern arm: axes 5 and 6 do not meet, they pass {dist:.4g}"
-                           f" m apart (tolerance {dist_tol:g} m)")
+                           f" m apart (tolerance {dist_tol:g} m{_HINT})")
     for label, sin_a in (("z1 × a", np.linalg.norm(np.cross(Z[0], a))),
                          ("z5 × a", np.linalg.norm(np.cross(Z[4], a)))):
         if sin_a <= angle_tol:
@@ -295,6 +302,8 @@ def check_ur_joints(model, joint_ids: tuple[int, ...], angle_tol: float = ANGLE_
             q[k] = rng.uniform(lo, hi) if lo < hi else lo
         configs.append(pinocchio_configuration(model, ids, q))
     ref = ref_local = None
+    worst = [0.0, 0.0]  # parallel axes 2-4 (rad), axes 5 and 6 meeting (m)
+    reach = 0.0
     for q_pin in configs:
         Z, P = axes_and_points(model, data, q_pin, ids)
         pe = None
@@ -302,23 +311,35 @@ def check_ur_joints(model, joint_ids: tuple[int, ...], angle_tol: float = ANGLE_
             pin.updateFramePlacements(model, data)
             pe = data.oMf[frame_id].translation
         g = check_ur_pattern(Z, P, angle_tol, dist_tol, pe=pe)
+        worst = [max(worst[0], g.parallel_dev), max(worst[1], g.wrist_dev)]
         local = data.oMi[ids[4]].actInv(g.pw)
         if ref is None:
             ref, ref_local = g, local
+            # lengths vary with the configuration by up to the angle deviation times the reach
+            reach = float(np.sum(np.linalg.norm(np.diff(P, axis=0), axis=1)))
             continue
-        lengths = ("u2", "u3", "e4") + (("tool_offset",) if frame_id is not None else ())
-        for name in lengths + ("z5p", "z5a", "z56"):
-            tol = dist_tol if name in lengths else angle_tol
-            if abs(getattr(g, name) - getattr(ref, name)) > tol:
-                raise PatternError(f"not a UR-pattern arm: {name} changes with the configuration"
-                                   f" ({getattr(ref, name):.6g} then {getattr(g, name):.6g})")
-        if g.signs != ref.signs:
-            raise PatternError("not a UR-pattern arm: the senses of axes 2-4 change")
+        _check_constant(g, ref, frame_id is not None, dist_tol + angle_tol * reach, angle_tol)
         if np.linalg.norm(local - ref_local) > dist_tol:
             raise PatternError("not a UR-pattern arm: the wrist point moves in joint 5's frame")
-    if ref is None:  # pragma: no cover - the neutral configuration is always checked
-        raise PatternError("not a UR-pattern arm: no configuration checked")
-    return URModel(ids, -1 if frame_id is None else int(frame_id), np.asarray(ref_local), ref)
+    devs = (Deviation("axes 2, 3, 4 parallel", worst[0], "rad"),
+            Deviation("axes 5 and 6 meeting", worst[1], "m"))
+    return URModel(ids, -1 if frame_id is None else int(frame_id), np.asarray(ref_local), ref,
+                   devs)
+
+
+def _check_constant(g: URGeometry, ref: URGeometry, with_tool: bool, len_tol: float,
+                    angle_tol: float) -> None:
+    """The constants of the pattern equal at two configurations (lengths to ``len_tol`` m,
+    cosines to ``angle_tol``) and the senses of axes 2-4 too.
+    """
+    lengths = ("u2", "u3", "e4") + (("tool_offset",) if with_tool else ())
+    for name in lengths + ("z5p", "z5a", "z56"):
+        tol = len_tol if name in lengths else angle_tol
+        if abs(getattr(g, name) - getattr(ref, name)) > tol:
+            raise PatternError(f"not a UR-pattern arm: {name} changes with the configuration"
+                               f" ({getattr(ref, name):.6g} then {getattr(g, name):.6g})")
+    if g.signs != ref.signs:
+        raise PatternError("not a UR-pattern arm: the senses of axes 2-4 change")
 
 
 def ur_error_directions(Z: ArrayLike, P: ArrayLike, pw: ArrayLike,
