@@ -30,6 +30,7 @@ with L = hypot(a3, d4); |thd3| ≤ (B2/a2) hypot(a2 + |a3|, a2 + d4) |v'| ("pape
 from __future__ import annotations
 
 import math
+import warnings
 from typing import NamedTuple, NoReturn
 
 import numpy as np
@@ -39,12 +40,24 @@ from singav import _validate
 from singav.arms.arm import Arm
 from singav.exceptions import PatternError, SingularConfiguration, SolverFailure
 from singav.params import DampingParams, resolve
-from singav.reciprocals import CODES, DR, EDR, EXACT, SINGULAR_TOL, dr, edr, peak_reciprocal
+from singav.reciprocals import (
+    CODES,
+    DR,
+    EDR,
+    EXACT,
+    SINGULAR_TOL,
+    dr,
+    edr,
+    peak_reciprocal,
+    reciprocal,
+)
 
 Array = NDArray[np.float64]
 
 _empty = np.empty
 _ndarray = np.ndarray
+_new_result = tuple.__new__  # a NamedTuple from a tuple, without its Python-level __new__
+_reciprocal = reciprocal.py_func  # eq. (22) in Python: one formula, no compiled call per solve
 _F64 = np.dtype(np.float64)
 
 
@@ -130,10 +143,16 @@ class SeparationSolver:
         self._code = CODES[reciprocal]
         self._p = self.params.as_array()
         self._scratch = np.empty((1, 6))  # diagnostics of a batch that does not return them
+        self._eps_list = list(self.params.eps)
         #: the compiled separated inverse serving the solver (the family's)
         self.form = arm.family.separated(arm, self._code, variant, self._p)
+        if self._code != EXACT:
+            for msg in arm.family.damping_warnings(arm, self.params):
+                warnings.warn(msg, stacklevel=2)
         self._kernel, self._batch_kernel, self._c = (self.form.single, self.form.batch,
                                                      self.form.constants)
+        #: views of the diagnostics a single call leaves in the constants (k, λ)
+        self._diag_views = (self._c[-6:-3], self._c[-3:])
 
     def __repr__(self) -> str:
         return (f"SeparationSolver({self.arm.name!r}, reciprocal={self.reciprocal!r}, "
@@ -164,12 +183,12 @@ class SeparationSolver:
             where, qi, ti = "", q, twist
         else:
             where, qi, ti = f" (row {row})", q[row], twist[row]
-        if self._code == EXACT:
+        if self._code == EXACT and self._family.singular_at(self.arm, qi):
             k = np.asarray(self.arm.factors(qi))
-            if np.min(np.abs(k)) < SINGULAR_TOL:
-                raise SingularConfiguration(
-                    f"{self.arm.name}: exact reciprocal at a singular configuration{where} "
-                    f"q = {qi} (factors {k})")
+            raise SingularConfiguration(
+                f"{self.arm.name}: exact reciprocal at a singular configuration{where} "
+                f"q = {qi} (factors {k}; the Jacobian's smallest pivot is below "
+                f"{SINGULAR_TOL:g})")
         raise SolverFailure(f"{self.name} on {self.arm.name}: non-finite joint rates{where} at "
                             f"q = {qi}, twist = {ti} (status {status})")
 
@@ -238,6 +257,14 @@ class SeparationSolver:
 
         Accepts (6,) or (N, 6) like :meth:`joint_velocity`; fields then gain a leading N axis.
         """
+        if (type(q) is _ndarray and type(twist) is _ndarray and q.dtype is _F64
+                and twist.dtype is _F64 and q.ndim == 1 and twist.ndim == 1):
+            out = _empty(6)
+            st = self._kernel(q, twist, self._c, out)  # status 3: not (6,) vectors
+            if st == 0:
+                return self._single_result(out)
+            if st != 3:
+                self._raise(st, q, twist)
         q = _validate.vector_or_batch(q, 6, "q")
         twist = _validate.vector_or_batch(twist, 6, "twist")
         single = q.ndim == 1
@@ -254,6 +281,21 @@ class SeparationSolver:
         if single:
             return SeparationResult(*(f[0] for f in res))
         return res
+
+    def _single_result(self, qd: Array) -> SeparationResult:
+        """The result of a single call from the diagnostics [k1, k2, k3, λ1, λ2, λ3] its kernel
+        left in c[-6:] (η = 1 - k ρ, eq. 25, by :func:`singav.reciprocals.reciprocal`).
+        """
+        kv, lv = self._diag_views
+        active, eta = np.zeros(3, dtype=bool), np.zeros(3)
+        if self._code != EXACT:
+            k, lam = kv.tolist(), lv.tolist()
+            for i, e in enumerate(self._eps_list):
+                if abs(k[i]) <= e:
+                    active[i] = True
+                    if lam[i] > 0.0:
+                        eta[i] = 1.0 - k[i] * _reciprocal(self._code, k[i], lam[i])
+        return _new_result(SeparationResult, (qd, kv.copy(), lv.copy(), active, eta))
 
     # ------------------------------------------------------------------ bounds
     def reciprocal_bounds(self) -> Array:

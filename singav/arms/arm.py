@@ -111,6 +111,20 @@ class Arm:
         fam = "None" if self.family is None else repr(self.family.name)
         return f"Arm({self.name!r}, family={fam}, urdf={self.urdf_path.name})"
 
+    def describe(self) -> dict[str, Any]:
+        """What serves the arm, as a dict: name, URDF, family and form, the nominal arm's
+        parameters and the true arm's deviations from the pattern, and, for an arm off the
+        pattern, the accuracy measured at load (:meth:`ArmFamily.describe`).
+        """
+        out: dict[str, Any] = {"name": self.name, "urdf": str(self.urdf_path),
+                               "n_joints": self.n_joints}
+        if self.family is None:
+            out["family"] = None
+            return out
+        out["description"] = self.family.description
+        out.update(self.family.describe(self))
+        return out
+
     def _family(self) -> ArmFamily:
         """The arm's family; :class:`~singav.PatternError` naming why if it has none."""
         if self.family is None:

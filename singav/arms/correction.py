@@ -354,3 +354,21 @@ def ul_rate_bound(mbar: Array, rbar: Array, B: Array, fac: tuple[int, ...],
     out = np.zeros(6)
     out[list(perm)] = xf
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def row_matrix(q, c, rows):
+    """W(q) (6, 6): the family's normalised rows applied to unit tool twists, r = W twist
+    (for the error directions W⁻¹ e_i; q in rad, c a family's constants).
+    """
+    w = np.empty(WORK)
+    W = np.empty((6, 6))
+    tw = np.zeros(6)
+    true_geometry(trig6(q), c, w[GEOM:MAT])
+    for j in range(6):
+        for k in range(6):
+            tw[k] = 1.0 if k == j else 0.0
+        rows(w[GEOM:MAT], c, tw, w[MAT:RHS], w[RHS:WORK])
+        for i in range(6):
+            W[i, j] = w[RHS + i]
+    return W

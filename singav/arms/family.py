@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from typing import TYPE_CHECKING, ClassVar, NamedTuple
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -36,11 +36,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav.arms import singular, tracking
+from singav.arms.tolerance import Tolerance
 from singav.exceptions import PatternError
+from singav.reciprocals import SINGULAR_TOL
 from singav.spatial import check_rotations, wrap
 
 if TYPE_CHECKING:
     from singav.arms.arm import Arm
+    from singav.params import DampingParams
 
 Array = NDArray[np.float64]
 
@@ -111,9 +114,13 @@ class ArmFamily(ABC):
         return self.name
 
     @classmethod
-    def detect(cls, model: pin.Model, joint_ids: tuple[int, ...]) -> ArmFamily:
+    def detect(cls, model: pin.Model, joint_ids: tuple[int, ...],
+               tolerance: Tolerance | None = None) -> ArmFamily:
         """The family serving a Pinocchio model whose joints ``joint_ids`` (base to tool) have
-        the family's pattern, for :data:`singav.arms.from_urdf.URDF_FAMILIES`.
+        the family's pattern within ``tolerance`` (:mod:`singav.arms.tolerance`; default
+        :data:`~singav.arms.tolerance.DEFAULT_TOLERANCE`), for
+        :data:`singav.arms.from_urdf.URDF_FAMILIES`: the nominal form when the deviation is
+        within :data:`~singav.arms.tolerance.EXACT`, else the family's true-arm form.
 
         Raises:
             PatternError: naming the condition that fails; by default, that the family is not
@@ -178,6 +185,35 @@ class ArmFamily(ABC):
         """
         raise ValueError(f"{arm.name}: error directions are not derived for the {self.name} "
                          "family")
+
+    def singular_at(self, arm: Arm, q: ArrayLike) -> bool:
+        """Whether the arm's Jacobian is singular at q, as the exact reciprocal sees it: here
+        a factor below :data:`~singav.reciprocals.SINGULAR_TOL` (true arms: a pivot of the
+        true Jacobian).
+        """
+        return bool(np.min(np.abs(self.factors(arm, q))) < SINGULAR_TOL)
+
+    def damping_warnings(self, arm: Arm, params: DampingParams) -> list[str]:
+        """Reasons the damping ``params`` may not do what they promise on this arm (one line
+        each); none by default (true arms: regions narrower than the model's deviation).
+        """
+        return []
+
+    def describe(self, arm: Arm) -> dict[str, Any]:
+        """What serves the arm and how far it is from the family's exact pattern (for
+        ``Arm.describe`` and ``singav robots``): here the family, its form, its named
+        parameters and the model's own deviations (``deviations`` where the family records
+        them).
+        """
+        out: dict[str, Any] = {"family": self.name, "form": "nominal (exact pattern)"}
+        params = self.parameters(arm)
+        if params:
+            out["nominal"] = params
+        devs = getattr(self, "deviations", ())
+        if devs:
+            out["deviation"] = [{"condition": d.condition, "value": d.value, "unit": d.unit}
+                                for d in devs]
+        return out
 
     def ik(self, arm: Arm, pose: pin.SE3, q_ref: ArrayLike | None = None) -> Array:
         """IK solutions, shape (n, 6): here the one that Newton's method on the Pinocchio model

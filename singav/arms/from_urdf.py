@@ -26,6 +26,8 @@ from singav.arms.arm import Arm
 from singav.arms.family import ArmFamily
 from singav.arms.puma import PumaCoordinateFree
 from singav.arms.ur import URCoordinateFree
+from singav.arms.tolerance import Tolerance
+from singav.arms.tolerance import tolerance as tolerance_from
 from singav.arms.urdf_check import serial_chain
 from singav.exceptions import PatternError
 
@@ -34,8 +36,10 @@ from singav.exceptions import PatternError
 URDF_FAMILIES: list[type[ArmFamily]] = [PumaCoordinateFree, URCoordinateFree]
 
 
-def detect_family(model: pin.Model, joint_ids: tuple[int, ...]) -> ArmFamily:
-    """The first family of :data:`URDF_FAMILIES` that accepts the model.
+def detect_family(model: pin.Model, joint_ids: tuple[int, ...],
+                  tolerance: Tolerance | None = None) -> ArmFamily:
+    """The first family of :data:`URDF_FAMILIES` that accepts the model within the tolerance
+    (:mod:`singav.arms.tolerance`; default ``DEFAULT_TOLERANCE``).
 
     Raises:
         PatternError: naming, for each family, the condition that fails.
@@ -43,7 +47,7 @@ def detect_family(model: pin.Model, joint_ids: tuple[int, ...]) -> ArmFamily:
     reasons = []
     for fam in URDF_FAMILIES:
         try:
-            return fam.detect(model, joint_ids)
+            return fam.detect(model, joint_ids, tolerance)
         except PatternError as exc:
             reasons.append(f"{fam.name}: {exc}")
     raise PatternError("no arm family can separate this arm; " + "; ".join(reasons))
@@ -63,7 +67,8 @@ def urdf_velocity_limits(model: pin.Model, joint_ids: tuple[int, ...]) -> np.nda
 
 
 def from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
-              qd_max: ArrayLike | None = None) -> Arm:
+              qd_max: ArrayLike | None = None,
+              tolerance: float | tuple[float, float] | None = None) -> Arm:
     """Build an :class:`~singav.Arm` from a URDF whose arm fits one of :data:`URDF_FAMILIES`.
 
     Args:
@@ -73,6 +78,12 @@ def from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
         name: robot name (default: the URDF's).
         qd_max: joint velocity limits (rad/s, six finite values > 0) replacing the URDF's;
             default the URDF's, ``inf`` for a joint without one (absent or 0).
+        tolerance: the largest deviation from a family's pattern accepted: one number (rad
+            and m) or (angle rad, distance m); default (0.01 rad, 0.01 m), which accepts
+            factory calibrations (:mod:`singav.arms.tolerance`). Within 1e-10 the nominal
+            arm's kernel serves the arm; beyond, the true arm is served through the nominal
+            separation (docs/derivations.md, section 8) and ``arm.describe()`` reports the
+            deviation and the accuracy measured at load.
 
     Raises:
         ValueError: naming the joint or frame and the condition: wrong type of argument,
@@ -84,9 +95,10 @@ def from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
     """
     if name is not None and not isinstance(name, str):
         raise ValueError(f"name must be a str or None, got {type(name).__name__}")
+    tol = tolerance_from(tolerance)
     serial = serial_chain(path, tool_frame)
     model = serial.model
-    family = detect_family(model, serial.joint_ids)
+    family = detect_family(model, serial.joint_ids, tol)
     if qd_max is None:
         qd_max = urdf_velocity_limits(model, serial.joint_ids)
     return Arm(name or model.name, model, tool_frame, Path(serial.path), family=family,

@@ -33,6 +33,7 @@ from singav.arms.correction import (
     corrected_batch,
     corrected_single,
     lever,
+    row_matrix,
     twist_at,
 )
 from singav.kernels_common import cross3
@@ -174,3 +175,9 @@ def true_constants(chain: ChainData, h: float, a2: float, c3sq: float, p: ArrayL
     c[L.params:L.params + 6] = p
     c[L.code] = code
     return c
+
+
+@njit(cache=True, error_model="numpy")
+def puma_row_matrix(q, c):
+    """W(q) of the PUMA rows (:func:`singav.arms.correction.row_matrix`)."""
+    return row_matrix(q, c, puma_rows)

@@ -94,23 +94,38 @@ def _frame(x: Array, z: Array, o: Array) -> pin.SE3:
 
 
 def identify(chain: ChainData, model: pin.Model, n_random: int = 5,
-             seed: int = 0) -> DHIdentification:
+             seed: int = 0, *, ortho_tol: float = ORTHO_TOL, wrist: Array | None = None,
+             check: bool = True) -> DHIdentification:
     """The equivalent DH table of a PUMA-pattern chain, checked against Pinocchio.
+
+    Args:
+        chain: the arm's compiled chain.
+        model: its Pinocchio model.
+        n_random: random configurations of the check besides q = 0.
+        seed: their seed.
+        ortho_tol: the largest |cos| of a right angle (and |sin| of the parallel axes 2, 3)
+            accepted.
+        wrist: the wrist centre at q = 0 (m, base frame); default the chain's wrist point.
+        check: whether a disagreement with Pinocchio beyond VERIFY_TOL is refused; with
+            ``check=False`` (the *nominal* table of an arm off the pattern) ``error`` holds
+            the disagreement.
 
     Raises:
         IdentificationFailed: naming the condition that fails (a right angle of the table, an
             offset the table does not have, or a disagreement with Pinocchio).
     """
     Z, P, pw, _ = chain_geometry_py(np.zeros(6), chain.data)
+    if wrist is not None:
+        pw = np.asarray(wrist, dtype=float)
     sig = np.ones(6)
     sig[2] = 1.0 if Z[1] @ Z[2] > 0 else -1.0
     z = Z * sig[:, None]
     for label, err in (("z1 ⊥ z2", z[0] @ z[1]), ("z3 ⊥ z4", z[2] @ z[3]),
                        ("z4 ⊥ z5", z[3] @ z[4]), ("z5 ⊥ z6", z[4] @ z[5]),
                        ("z2 ∥ z3", np.linalg.norm(np.cross(z[1], z[2])))):
-        if abs(err) > ORTHO_TOL:
+        if abs(err) > ortho_tol:
             raise IdentificationFailed(f"{label} fails by {abs(err):.3g} (tolerance "
-                                       f"{ORTHO_TOL:g}): no DH table of the PUMA pattern")
+                                       f"{ortho_tol:g}): no DH table of the PUMA pattern")
     x1 = _unit(np.cross(z[1], z[0]))
     o1, f2 = _closest(P[0], z[0], P[1], z[1])
     a1 = float((f2 - o1) @ x1)
@@ -140,7 +155,7 @@ def identify(chain: ChainData, model: pin.Model, n_random: int = 5,
     except ValueError as exc:
         raise IdentificationFailed(str(exc)) from None
     ident = DHIdentification(dh, sig, offsets, base, tool, general, e6, 0.0)
-    err = _verify(ident, chain, model, n_random, seed)
+    err = _verify(ident, chain, model, n_random, seed, check)
     return ident._replace(error=err)
 
 
@@ -160,7 +175,7 @@ def _dh_tool(ident: DHIdentification, q: Array) -> tuple[pin.SE3, Array]:
 
 
 def _verify(ident: DHIdentification, chain: ChainData, model: pin.Model, n_random: int,
-            seed: int) -> float:
+            seed: int, check: bool = True) -> float:
     data = model.createData()
     rng = np.random.default_rng(seed)
     scale = 1.0 + chain.length
@@ -177,7 +192,7 @@ def _verify(ident: DHIdentification, chain: ChainData, model: pin.Model, n_rando
                 float(np.max(np.abs(T.translation - ref.translation))) / scale,
                 float(np.max(np.abs(J - J_ref))) / scale)
         worst = max(worst, *errs)
-        if not max(errs) <= VERIFY_TOL:
+        if check and not max(errs) <= VERIFY_TOL:
             raise IdentificationFailed(
                 f"the identified DH table disagrees with Pinocchio by {max(errs):.3g} at "
                 f"q = {q} (tolerance {VERIFY_TOL:g})")

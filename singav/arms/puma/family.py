@@ -57,7 +57,10 @@ from singav.arms.puma._kernels import (
 )
 from singav.arms.puma.dh_identify import DHIdentification, IdentificationFailed, identify
 from singav.arms.puma.kinematics import DH
+from singav.arms.puma.bounds import bound_geometry, cf_rate_bound
 from singav.arms.puma.pattern import PumaPattern, check_pattern
+from singav.arms.puma.true_arm import PumaTrue
+from singav.arms.tolerance import DEFAULT_TOLERANCE, Deviation, Tolerance, exact
 from singav.arms.puma.tracking import track_closed_form
 from singav.reciprocals import EDR
 
@@ -209,10 +212,27 @@ class PumaCoordinateFree(ArmFamily):
         """One line for listings."""
         return "PUMA pattern, coordinate-free form from the URDF, compiled (derivations section 7)"
 
+    @property
+    def deviations(self) -> tuple[Deviation, ...]:
+        """The model's own deviations from the pattern (within :data:`~singav.arms.tolerance.EXACT`)."""
+        return self.pattern.deviations
+
     @classmethod
-    def detect(cls, model: pin.Model, joint_ids: tuple[int, ...]) -> PumaCoordinateFree:
-        """The family of a model with the PUMA pattern (``PatternError`` naming what fails)."""
-        return cls(check_pattern(model, joint_ids))
+    def detect(cls, model: pin.Model, joint_ids: tuple[int, ...],
+               tolerance: Tolerance | None = None) -> ArmFamily:
+        """The family of a model with the PUMA pattern within the tolerance (default
+        :data:`~singav.arms.tolerance.DEFAULT_TOLERANCE`): this form when its deviations are
+        within :data:`~singav.arms.tolerance.EXACT`, else the true arm's
+        (:class:`~singav.arms.puma.true_arm.PumaTrue`).
+
+        Raises:
+            PatternError: naming the condition furthest beyond the tolerance.
+        """
+        tol = DEFAULT_TOLERANCE if tolerance is None else tolerance
+        pattern = check_pattern(model, joint_ids, tol=tol)
+        if exact(list(pattern.deviations)):
+            return cls(pattern)
+        return PumaTrue(pattern, tol)
 
     def attach(self, arm: Arm) -> None:
         """Fold the arm's chain, verify it against Pinocchio (1e-10) and keep it.
@@ -294,9 +314,12 @@ class PumaCoordinateFree(ArmFamily):
         return SeparatedForm(single, batch, c, PUMA_CHAIN.params)
 
     def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:
-        """Not derived: ``ValueError``."""
-        raise ValueError(f"{arm.name}: the joint-rate bound is derived for DH arms with d6 = 0 "
-                         "only (docs/derivations.md)")
+        """The coordinate-free bound (:func:`singav.arms.puma.bounds.cf_rate_bound`; any tool
+        point), valid for the chain's and the identified table's kernels alike.
+        """
+        chain = self._data(arm)
+        Z, P, pw, pe = chain_geometry_py(np.zeros(6), chain.data)
+        return cf_rate_bound(bound_geometry(Z, P, pw, pe), twist, B, variant)
 
     def sizing(self, arm: Arm) -> Sizing:
         """(a2, the wrist centre's distance from axis 3) (m), from the checked geometry."""

@@ -35,6 +35,7 @@ from singav.arms.correction import (
     corrected_batch,
     corrected_single,
     lever,
+    row_matrix,
     twist_at,
 )
 from singav.kernels_common import cross3
@@ -179,3 +180,9 @@ def true_constants(chain: ChainData, h: float, z5p: float, u2: float, u3: float,
     c[L.params:L.params + 6] = p
     c[L.code] = code
     return c
+
+
+@njit(cache=True, error_model="numpy")
+def ur_row_matrix(q, c):
+    """W(q) of the UR rows (:func:`singav.arms.correction.row_matrix`)."""
+    return row_matrix(q, c, ur_rows)

@@ -56,6 +56,7 @@ from singav.arms.ur._kernels import (
     ur_constants,
     ur_factors,
 )
+from singav.arms.tolerance import DEFAULT_TOLERANCE, Deviation, Tolerance, exact
 from singav.arms.ur.geometry import (
     URGeometry,
     URModel,
@@ -64,6 +65,7 @@ from singav.arms.ur.geometry import (
     ur_error_directions,
     ur_rate_bound,
 )
+from singav.arms.ur.true_arm import URTrue
 from singav.reciprocals import EXACT
 
 if TYPE_CHECKING:
@@ -133,10 +135,27 @@ class URCoordinateFree(ArmFamily):
         """One line for listings."""
         return "UR pattern, coordinate-free form from the URDF (singav's extension, docs/ur.md)"
 
+    @property
+    def deviations(self) -> tuple[Deviation, ...]:
+        """The model's own deviations from the pattern (within :data:`~singav.arms.tolerance.EXACT`)."""
+        return self.pattern.deviations
+
     @classmethod
-    def detect(cls, model: pin.Model, joint_ids: tuple[int, ...]) -> URCoordinateFree:
-        """The family of a model with the UR pattern (``PatternError`` naming what fails)."""
-        return cls(check_ur_joints(model, tuple(joint_ids)))
+    def detect(cls, model: pin.Model, joint_ids: tuple[int, ...],
+               tolerance: Tolerance | None = None) -> ArmFamily:
+        """The family of a model with the UR pattern within the tolerance (default
+        :data:`~singav.arms.tolerance.DEFAULT_TOLERANCE`): this form when its deviations are
+        within :data:`~singav.arms.tolerance.EXACT`, else the true arm's
+        (:class:`~singav.arms.ur.true_arm.URTrue`).
+
+        Raises:
+            PatternError: naming the condition that fails and by how much.
+        """
+        tol = DEFAULT_TOLERANCE if tolerance is None else tolerance
+        pattern = check_ur_joints(model, tuple(joint_ids), tol.angle, tol.distance)
+        if exact(list(pattern.deviations)):
+            return cls(pattern)
+        return URTrue(pattern, tol)
 
     # ------------------------------------------------------------------ the arm's chain
     def _chain(self, arm: Arm) -> tuple[ChainData, URGeometry]:

@@ -73,7 +73,8 @@ def test_from_urdf_detects_ur_and_still_puma():
 
 
 def test_from_urdf_refuses_with_each_familys_condition(tmp_path):
-    """A UR5 with axis 4 tilted by 1e-3 rad fits neither pattern; both reasons are named."""
+    """A UR5 with axis 4 tilted by 1e-3 rad: within a 1e-6 tolerance it fits neither pattern
+    and both reasons are named; within the default (0.01) it is a true UR arm."""
     text = singav.arms.catalogue.ur_urdf_path("ur5").read_text()
     marker = '<joint name="wrist_1_joint" type="revolute">'
     assert marker in text
@@ -81,8 +82,12 @@ def test_from_urdf_refuses_with_each_familys_condition(tmp_path):
     tail = tail.replace('<axis xyz="0 1 0"/>', '<axis xyz="0 0.9999995 0.001"/>', 1)
     bad = tmp_path / "ur5_tilted.urdf"
     bad.write_text(head + marker + tail)
-    with pytest.raises(PatternError, match=r"puma: .*; ur: .*axes 2 and 4 are not parallel"):
-        singav.from_urdf(bad, "tool0")
+    with pytest.raises(PatternError, match=r"puma: .*; ur: .*axes 2 and 4 are not parallel.*"
+                                           r"tolerance=\.\.\."):
+        singav.from_urdf(bad, "tool0", tolerance=1e-6)
+    arm = singav.from_urdf(bad, "tool0")
+    assert arm.family.name == "ur" and arm.describe()["form"].startswith("true arm")
+    assert arm.describe()["deviation"][0]["value"] == pytest.approx(1e-3, rel=1e-3)
 
 
 def test_kinematics_equal_pinocchio():
