@@ -25,6 +25,7 @@ from PIL import Image
 import singav
 from singav.arms.files import urdf_dir
 from singav.arms.geometry import axes_and_points
+from singav.arms.dh_table import DHTable, load_table, table_urdf
 from singav.arms.ur import check_ur_model, ur_factors
 
 
@@ -349,6 +350,205 @@ def configurations_with_factors(r: Rig, rng, which: tuple[int, ...], eps: np.nda
 SUBSETS = [(0,), (1,), (2,), (0, 1), (0, 2), (1, 2), (0, 1, 2)]
 
 
+# ----------------------------------------------------------------------------- real arms
+# URDFs written the way vendors and ROS packages write them (the numbers: the published tables
+# of singav/data/dh_tables.json and the ROS-Industrial / vendor description packages they cite;
+# TM5-900: TechmanRobotInc/tmr_ros2 tm_description/urdf/tm5-900-nominal.urdf; Doosan M1013:
+# DoosanRobotics/doosan-robot2 dsr_description2/xacro/macro.m1013.white.xacro; Yaskawa GP8:
+# ros-industrial/motoman motoman_gp8_support/urdf/gp8_macro.xacro).
+def vendor_urdf(name: str, joints: list[tuple[str, str, str]], tools: list[tuple[str, str]],
+                types: dict[int, str] | None = None, extra: str = "") -> str:
+    """URDF text: joints k = 1.. as (origin xyz, origin rpy, axis) strings, a chain base_link →
+    link_1 → … → link_n, then fixed frames ``tools`` (name, "xyz|rpy") each below the previous
+    (the first below link_n); ``types`` retypes joint k (1-based)."""
+    types = types or {}
+    n = len(joints)
+    out = ['<?xml version="1.0"?>', f'<robot name="{name}">', '  <link name="base_link"/>']
+    out += [f'  <link name="link_{k + 1}"/>' for k in range(n)]
+    out += [f'  <link name="{t}"/>' for t, _ in tools]
+    for k, (xyz, rpy, axis) in enumerate(joints):
+        kind = types.get(k + 1, "revolute")
+        parent = "base_link" if k == 0 else f"link_{k}"
+        lim = ('<limit lower="-3.1" upper="3.1" velocity="3.0" effort="100"/>'
+               if kind in ("revolute", "prismatic") else '<limit velocity="3.0" effort="100"/>')
+        out.append(f'  <joint name="joint_{k + 1}" type="{kind}"><parent link="{parent}"/>'
+                   f'<child link="link_{k + 1}"/><origin xyz="{xyz}" rpy="{rpy}"/>'
+                   f'<axis xyz="{axis}"/>{lim}</joint>')
+    parent = f"link_{n}"
+    for t, origin in tools:
+        xyz, rpy = origin.split("|")
+        out.append(f'  <joint name="{parent}-{t}" type="fixed"><parent link="{parent}"/>'
+                   f'<child link="{t}"/><origin xyz="{xyz}" rpy="{rpy}"/></joint>')
+        parent = t
+    out += [extra, "</robot>", ""]
+    return "\n".join(out)
+
+
+_D90 = repr(math.pi / 2)
+#: ROS-Industrial style (every link frame aligned with base_link at q = 0, axes along ±x/±y/±z).
+ROS_I = {
+    "kuka_kr6_r900": ([("0 0 0.400", "0 0 0", "0 0 -1"), ("0.025 0 0", "0 0 0", "0 1 0"),
+                       ("0.455 0 0", "0 0 0", "0 1 0"), ("0 0 0.035", "0 0 0", "-1 0 0"),
+                       ("0.420 0 0", "0 0 0", "0 1 0"), ("0.080 0 0", "0 0 0", "-1 0 0")],
+                      [("tool0", f"0 0 0|0 {_D90} 0")]),
+    "abb_irb120": ([("0 0 0", "0 0 0", "0 0 1"), ("0 0 0.29", "0 0 0", "0 1 0"),
+                    ("0 0 0.27", "0 0 0", "0 1 0"), ("0 0 0.07", "0 0 0", "1 0 0"),
+                    ("0.302 0 0", "0 0 0", "0 1 0"), ("0.072 0 0", "0 0 0", "1 0 0")],
+                   [("flange", "0 0 0|0 0 0"), ("tool0", f"0 0 0|0 {_D90} 0")]),
+    "fanuc_lrmate200id": ([("0 0 0.330", "0 0 0", "0 0 1"), ("0.050 0 0", "0 0 0", "0 1 0"),
+                           ("0 0 0.330", "0 0 0", "0 -1 0"), ("0 0 0.035", "0 0 0", "-1 0 0"),
+                           ("0.335 0 0", "0 0 0", "0 -1 0"), ("0.080 0 0", "0 0 0", "-1 0 0")],
+                          [("tool0", f"0 0 0|{math.pi!r} {-math.pi / 2!r} 0")]),
+    "staubli_tx2_60": ([("0 0 0.375", "0 0 0", "0 0 1"), ("0 0 0", "0 0 0", "0 1 0"),
+                        ("0 0.02 0.29", "0 0 0", "0 1 0"), ("0 0 0", "0 0 0", "0 0 1"),
+                        ("0 0 0.31", "0 0 0", "0 1 0"), ("0 0 0.07", "0 0 0", "0 0 1")],
+                       [("flange", f"0 0 0|0 {-math.pi / 2!r} 0"),
+                        ("tool0", f"0 0 0|0 {_D90} 0")]),
+    "yaskawa_gp8": ([("0 0 0.330", "0 0 0", "0 0 1"), ("0.040 0 0", "0 0 0", "0 1 0"),
+                     ("0 0 0.345", "0 0 0", "0 -1 0"), ("0.340 0 0.040", "0 0 0", "-1 0 0"),
+                     ("0 0 0", "0 0 0", "0 -1 0"), ("0 0 0", "0 0 0", "-1 0 0")],
+                    [("flange", "0.080 0 0|0 0 0"),
+                     ("tool0", f"0 0 0|{math.pi!r} {-math.pi / 2!r} 0")]),
+}
+#: Vendor files that write π/2 rounded (as printed in the source files cited above).
+ROUNDED = {
+    "tm5_900": ([("0 0 0.1451", "0 0 0", "0 0 1"), ("0 0 0", "-1.570796 -1.570796 0", "0 0 1"),
+                 ("0.429 0 0", "0 0 0", "0 0 1"), ("0.4115 0 -0.1222", "0 0 1.570796", "0 0 1"),
+                 ("0 -0.106 0", "1.570796 0 0", "0 0 1"), ("0 -0.1144 0", "1.570796 0 0",
+                                                           "0 0 1")],
+                [("flange", "0 0 0|0 0 0")]),
+    "doosan_m1013": ([("0 0 0.1525", "0 0 0", "0 0 1"), ("0 0.0345 0", "0 -1.571 -1.571", "0 0 1"),
+                      ("0.62 0 0", "0 0 1.571", "0 0 1"), ("0 -0.559 0", "1.571 0 0", "0 0 1"),
+                      ("0 0 0", "-1.571 0 0", "0 0 1"), ("0 -0.121 0", "1.571 0 0", "0 0 1")],
+                     [("tool0", "0 0 0|0 0 0")]),
+}
+
+
+def round_rpy(text: str, digits: int) -> str:
+    """The URDF text with every origin's rpy value rounded to ``digits`` decimals (as vendor
+    files print π/2: 1.5708, 1.571)."""
+    import re
+
+    def fix(m: re.Match) -> str:
+        vals = " ".join(f"{round(float(v), digits):.{digits}f}".rstrip("0").rstrip(".") or "0"
+                        for v in m.group(1).split())
+        return f'rpy="{vals}"'
+
+    return re.sub(r'rpy="([^"]*)"', fix, text)
+
+
+def calibrated_table(name: str, seed: int, delta: float = 2e-3) -> DHTable:
+    """A shipped vendor table with every DH parameter moved by up to ``delta`` (rad and m),
+    uniformly at random: a factory calibration."""
+    t = load_table(name)
+    rng = np.random.default_rng(seed)
+
+    def moved(v):
+        return np.asarray(v) + rng.uniform(-delta, delta, 6)
+
+    return DHTable(t.convention, moved(t.a), moved(t.alpha), moved(t.d), moved(t.theta_offset),
+                   t.direction, t.base_frame, t.tool_frame, name=f"{name}_calibrated")
+
+
+def ur_ros2_urdf(table: DHTable) -> str:
+    """A UR arm the way the ROS 2 UR description writes it from a (calibrated) standard DH
+    table: base_link turned by π to base_link_inertia, joint i's origin Tx(a_{i-1})
+    Rx(α_{i-1}) Tz(d_i) Rz(θ_off,i) as 'x y z roll pitch yaw' printed to ten digits, flange and
+    tool0 as ur_macro.xacro turns them."""
+    def origin(M: pin.SE3) -> tuple[str, str]:
+        rpy = pin.rpy.matrixToRpy(M.rotation)
+        return (" ".join(f"{v:.10g}" for v in M.translation),
+                " ".join(f"{v:.10g}" for v in rpy))
+
+    joints = []
+    prev = pin.SE3.Identity()
+    for i in range(6):
+        M = (prev * pin.SE3(np.eye(3), np.array([0.0, 0.0, table.d[i]]))
+             * pin.SE3(pin.rpy.rpyToMatrix(0.0, 0.0, table.theta_offset[i]), np.zeros(3)))
+        joints.append((*origin(M), "0 0 1"))
+        prev = (pin.SE3(np.eye(3), np.array([table.a[i], 0.0, 0.0]))
+                * pin.SE3(pin.rpy.rpyToMatrix(table.alpha[i], 0.0, 0.0), np.zeros(3)))
+    xyz, rpy = origin(prev * table.tool_frame)
+    text = vendor_urdf(table.name, joints, [
+        ("wrist_3_end", f"{xyz}|{rpy}"), ("flange", f"0 0 0|0 {-math.pi / 2!r} {-math.pi / 2!r}"),
+        ("tool0", f"0 0 0|{math.pi / 2!r} 0 {math.pi / 2!r}")])
+    # base_link → base_link_inertia (Rz(π)) → the arm
+    return text.replace('<joint name="joint_1" type="revolute"><parent link="base_link"/>',
+                        '<link name="base_link_inertia"/><joint name="base_link-inertia" '
+                        'type="fixed"><parent link="base_link"/><child link="base_link_inertia"/>'
+                        f'<origin xyz="0 0 0" rpy="0 0 {math.pi!r}"/></joint>\n'
+                        '  <joint name="joint_1" type="revolute"><parent link="base_link_inertia"/>')
+
+
+def _ceiling(text: str) -> str:
+    """The arm hung from a ceiling: a root link ``world`` 2.5 m above, turned by π about x."""
+    return text.replace('<link name="base_link"/>', '<link name="world"/><link name="base_link"/>'
+                        '<joint name="ceiling" type="fixed"><parent link="world"/><child '
+                        f'link="base_link"/><origin xyz="0.3 -0.2 2.5" rpy="{math.pi!r} 0 0.4"/>'
+                        '</joint>', 1)
+
+
+def _seven(name: str) -> str:
+    joints, tools = ROS_I[name]
+    return vendor_urdf(name + "_7dof", joints + [("0.05 0 0", "0 0 0", "1 0 0")], tools)
+
+
+def _case(text: str, tool: str, kind: str, match: str = "") -> tuple[str, str, str, str]:
+    return text, tool, kind, match
+
+
+def real_arm_cases() -> dict[str, tuple[str, str, str, str]]:
+    """The test set of URDFs: name → (text, tool frame, "exact" | "true" | "refused", the
+    refusal's message pattern)."""
+    c = {}
+    for name, (joints, tools) in ROS_I.items():
+        c[f"{name}_ros_i"] = _case(vendor_urdf(name, joints, tools), "tool0", "exact")
+    c["ur5e_dh"] = _case(table_urdf(load_table("ur5e"), qd_max=[3.0] * 6), "tool", "exact")
+    c["ur5e_ros2_default"] = _case(ur_ros2_urdf(load_table("ur5e")), "tool0", "exact")
+    c["ur5e_ros2_calibrated"] = _case(ur_ros2_urdf(calibrated_table("ur5e", 1)), "tool0",
+                                      "true")
+    c["kuka_kr6_calibrated"] = _case(table_urdf(calibrated_table("kuka_kr6_r900", 2),
+                                                qd_max=[3.0] * 6), "tool", "true")
+    c["fanuc_lrmate_calibrated"] = _case(table_urdf(calibrated_table("fanuc_lrmate200id", 3),
+                                                    qd_max=[3.0] * 6), "tool", "true")
+    stb = table_urdf(load_table("staubli_tx2_60"), qd_max=[3.0] * 6)
+    for digits, label in ((4, "1.5708"), (3, "1.571"), (6, "1.570796")):
+        c[f"staubli_tx2_60_rounded_{label}"] = _case(round_rpy(stb, digits), "tool", "true")
+    for name, (joints, tools) in ROUNDED.items():  # the TM5's rounding keeps the UR pattern
+        c[name] = _case(vendor_urdf(name, joints, tools), tools[-1][0],
+                        "exact" if name == "tm5_900" else "true")
+    erd = singav.arms.catalogue.ur_urdf_path("ur5").read_text()
+    c["ur5_ros_i_rounded_1.5708"] = _case(erd.replace("1.570796325", "1.5708"), "tool0",
+                                          "exact")
+    c["abb_irb120_ceiling"] = _case(_ceiling(vendor_urdf("abb_irb120", *ROS_I["abb_irb120"])),
+                                    "tool0", "exact")
+    j, _ = ROS_I["fanuc_lrmate200id"]
+    c["fanuc_off_axis_tcp"] = _case(vendor_urdf("fanuc_tcp", j, [("tcp", "0.12 0.03 -0.02|0.3 "
+                                                                  "-0.2 0.5")]), "tcp", "exact")
+    j, t = ROS_I["kuka_kr6_r900"]
+    c["kuka_continuous_wrist"] = _case(vendor_urdf("kuka_cont", j, t, types={4: "continuous",
+                                                                           6: "continuous"}),
+                                       "tool0", "exact")
+    c["kuka_7_joints"] = _case(_seven("kuka_kr6_r900"), "tool0", "refused",
+                               r"expected 6 revolute or continuous joints .* found 7")
+    c["gantry_prismatic"] = _case(vendor_urdf("gantry", [("0 0 0.5", "0 0 0", "1 0 0")]
+                                              + ROS_I["abb_irb120"][0][:5], [("tool0",
+                                                                              "0 0 0|0 0 0")],
+                                              types={1: "prismatic"}),
+                                  "tool0", "refused", r"prismatic joint 1 \('joint_1'\)")
+    j, t = ROS_I["abb_irb120"]
+    offset = j[:4] + [("0.302 0.06 0", "0 0 0", "0 1 0")] + j[5:]
+    c["abb_wrist_offset_6cm"] = _case(vendor_urdf("abb_offset", offset, t), "tool0", "refused",
+                                      r"puma: not a spherical wrist.*tolerance 0\.01 m; singav"
+                                      r"\.from_urdf\(\.\.\., tolerance=\.\.\.\).*ur: ")
+    j, t = ROS_I["fanuc_lrmate200id"]
+    tilted = j[:2] + [("0 0 0.330", "0.05 0 0", "0 -1 0")] + j[3:]
+    c["fanuc_axis3_tilted_3deg"] = _case(vendor_urdf("fanuc_tilt", tilted, t), "tool0",
+                                         "refused", r"puma: not a PUMA-pattern arm: z2 ∥ z3 "
+                                                    r"fails by 0\.05 rad.*tolerance=")
+    return c
+
+
 # ----------------------------------------------------------------------------- figures, browser
 def check_png(path, min_bytes: int = 20_000, min_size=(800, 400)) -> tuple[int, int]:
     """A figure file worth opening: exists, not tiny, at least ``min_size`` pixels."""
@@ -418,3 +618,37 @@ def png_pixels(data: bytes) -> np.ndarray:
     from PIL import Image
 
     return np.asarray(Image.open(io.BytesIO(data)).convert("RGB")).astype(int)
+
+
+def singular_points(arm: singav.Arm, rng: np.random.Generator, n: int,
+                    joints: tuple[int, ...] = (1, 2, 4)) -> list[np.ndarray]:
+    """``n`` configurations where det J (Pinocchio's) changes sign between adjacent floats of
+    one joint (chosen among ``joints``, 0-based): on the true arm's singular surfaces."""
+    def det(q):
+        return np.linalg.det(arm.pin_jacobian(q))
+
+    out: list[np.ndarray] = []
+    while len(out) < n:
+        q = arm.random_configurations(1, rng)[0]
+        j = int(rng.choice(joints))
+        xs = np.linspace(-np.pi, np.pi, 33)
+        ds = []
+        for x in xs:
+            q[j] = x
+            ds.append(det(q))
+        flips = np.flatnonzero(np.sign(ds[:-1]) != np.sign(ds[1:]))
+        if not len(flips):
+            continue
+        lo, hi, s_lo = xs[flips[0]], xs[flips[0] + 1], np.sign(ds[flips[0]])
+        while True:
+            mid = 0.5 * (lo + hi)
+            if mid in (lo, hi):
+                break
+            q[j] = mid
+            if np.sign(det(q)) == s_lo:
+                lo = mid
+            else:
+                hi = mid
+        q[j] = lo
+        out.append(q.copy())
+    return out

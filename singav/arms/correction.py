@@ -356,7 +356,7 @@ def ul_rate_bound(mbar: Array, rbar: Array, B: Array, fac: tuple[int, ...],
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def row_matrix(q, c, rows):
     """W(q) (6, 6): the family's normalised rows applied to unit tool twists, r = W twist
     (for the error directions W⁻¹ e_i; q in rad, c a family's constants).

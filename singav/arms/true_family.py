@@ -99,6 +99,8 @@ class TrueArmFamily(ArmFamily):
         self.chain: ChainData | None = None
         self.check: ChainCheck | None = None
         self.report: TrueArmReport | None = None
+        #: the warnings of :meth:`attach` (named presets narrower than the deviation)
+        self.load_warnings: list[str] = []
         self._fc: Array | None = None
 
     # ------------------------------------------------------------------ subclass hooks
@@ -150,6 +152,7 @@ class TrueArmFamily(ArmFamily):
             except ValueError:  # "default" without velocity limits
                 continue
             for msg in self.damping_warnings(arm, params):
+                self.load_warnings.append(msg)
                 warnings.warn(msg, stacklevel=4)
 
     def _measure(self, arm: Arm) -> TrueArmReport:
@@ -282,4 +285,5 @@ class TrueArmFamily(ArmFamily):
             out["accuracy"] = {"exact_vs_solve": r.exact_error, "nominal_vs_solve":
                                r.nominal_error, "configurations": r.n_configurations,
                                "max_cond": r.max_cond}
+        out["warnings"] = list(self.load_warnings)
         return out
