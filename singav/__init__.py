@@ -10,8 +10,8 @@ base frame.
 from singav import kinematics
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
+from singav.arms.from_dh import from_dh
 from singav.arms.from_urdf import from_urdf
-from singav.arms.puma.from_dh import from_dh
 from singav.arms.puma.kinematics import DH
 from singav.exceptions import (
     PatternError,

@@ -23,9 +23,9 @@ from example_robot_data.robots_loader import getModelPath
 from PIL import Image
 
 import singav
+from singav.arms.dh_table import DHTable, load_table, table_urdf
 from singav.arms.files import urdf_dir
 from singav.arms.geometry import axes_and_points
-from singav.arms.dh_table import DHTable, load_table, table_urdf
 from singav.arms.ur import check_ur_model, ur_factors
 
 
@@ -475,9 +475,11 @@ def ur_ros2_urdf(table: DHTable) -> str:
     # base_link → base_link_inertia (Rz(π)) → the arm
     return text.replace('<joint name="joint_1" type="revolute"><parent link="base_link"/>',
                         '<link name="base_link_inertia"/><joint name="base_link-inertia" '
-                        'type="fixed"><parent link="base_link"/><child link="base_link_inertia"/>'
+                        'type="fixed"><parent link="base_link"/>'
+                        '<child link="base_link_inertia"/>'
                         f'<origin xyz="0 0 0" rpy="0 0 {math.pi!r}"/></joint>\n'
-                        '  <joint name="joint_1" type="revolute"><parent link="base_link_inertia"/>')
+                        '  <joint name="joint_1" type="revolute">'
+                        '<parent link="base_link_inertia"/>')
 
 
 def _ceiling(text: str) -> str:

@@ -20,9 +20,9 @@ One folder per family: :mod:`singav.arms.puma` (the paper's PUMA pattern) and
 from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
+from singav.arms.from_dh import from_dh
 from singav.arms.from_urdf import URDF_FAMILIES, from_urdf
 from singav.arms.puma import PumaCoordinateFree, PumaDH
-from singav.arms.puma.from_dh import from_dh
 
 __all__ = [
     "URDF_FAMILIES",

@@ -168,11 +168,13 @@ def table_urdf(table: DHTable, q_min: ArrayLike | None = None, q_max: ArrayLike 
 
     Joint i's origin is the fixed part F_i of :meth:`DHTable.fixed_parts` and its axis
     direction_i · z, so the URDF's joint vector is the controller's q. Limits in rad and rad/s
-    (default ±π and no velocity limit, written 0).
+    (default ±π and no velocity limit; ``inf`` or 0: none, written 0).
     """
     lo = np.full(6, -math.pi) if q_min is None else _validate.vector(q_min, 6, "q_min")
     hi = np.full(6, math.pi) if q_max is None else _validate.vector(q_max, 6, "q_max")
-    vel = np.zeros(6) if qd_max is None else _validate.vector(qd_max, 6, "qd_max")
+    vel = np.zeros(6) if qd_max is None else np.asarray(qd_max, dtype=float)
+    if vel.shape != (6,) or np.any(np.isnan(vel)) or np.any(vel < 0):
+        raise ValueError(f"qd_max must hold six values ≥ 0 (rad/s; inf: none), got {qd_max!r}")
     if any(ch in table.name + tool_name for ch in '<>&"\''):
         raise ValueError("name and tool_name must not contain <>&\"'")
     F = table.fixed_parts()

@@ -25,9 +25,9 @@ from numpy.typing import ArrayLike
 from singav.arms.arm import Arm
 from singav.arms.family import ArmFamily
 from singav.arms.puma import PumaCoordinateFree
-from singav.arms.ur import URCoordinateFree
 from singav.arms.tolerance import Tolerance
 from singav.arms.tolerance import tolerance as tolerance_from
+from singav.arms.ur import URCoordinateFree
 from singav.arms.urdf_check import serial_chain
 from singav.exceptions import PatternError
 

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+from pathlib import Path
 
-__all__ = ["cylinder", "float_literal", "xyz_literal"]
+from singav.utils.private_files import cache_dir, write_private
+
+__all__ = ["cylinder", "float_literal", "write_generated", "xyz_literal"]
 
 
 def float_literal(x: float) -> str:
@@ -41,3 +46,24 @@ def cylinder(start: tuple[float, float, float] | list[float],
         f"    <visual>{origin}{geom}<material name=\"{colour_name}\"/></visual>",
         f"    <collision>{origin}{geom}</collision>",
     ]
+
+
+def write_generated(text: str, name: str, urdf_out: str | os.PathLike | None) -> Path:
+    """Write a generated URDF: to ``urdf_out`` (its folder must exist; an identical file is
+    left alone), or by default to a file named by its content in the user's private cache
+    folder ``from-dh`` (:mod:`singav.utils.private_files`). Returns the path.
+
+    Raises:
+        ValueError: naming ``urdf_out`` if it is not a path in an existing folder.
+    """
+    if urdf_out is None:
+        digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+        return write_private(cache_dir("from-dh"), f"{name}-{digest}.urdf", text.encode())
+    if not isinstance(urdf_out, str | os.PathLike):
+        raise ValueError(f"urdf_out must be a str or os.PathLike, got {type(urdf_out).__name__}")
+    path = Path(urdf_out)
+    if not path.parent.is_dir():
+        raise ValueError(f"urdf_out: no directory {path.parent}")
+    if not path.is_file() or path.read_text() != text:
+        path.write_text(text)
+    return path

@@ -55,13 +55,13 @@ from singav.arms.puma._kernels import (
     separated_dh_mapped,
     separated_dh_mapped_batch,
 )
+from singav.arms.puma.bounds import bound_geometry, cf_rate_bound
 from singav.arms.puma.dh_identify import DHIdentification, IdentificationFailed, identify
 from singav.arms.puma.kinematics import DH
-from singav.arms.puma.bounds import bound_geometry, cf_rate_bound
 from singav.arms.puma.pattern import PumaPattern, check_pattern
+from singav.arms.puma.tracking import track_closed_form
 from singav.arms.puma.true_arm import PumaTrue
 from singav.arms.tolerance import DEFAULT_TOLERANCE, Deviation, Tolerance, exact
-from singav.arms.puma.tracking import track_closed_form
 from singav.reciprocals import EDR
 
 if TYPE_CHECKING:
@@ -214,7 +214,9 @@ class PumaCoordinateFree(ArmFamily):
 
     @property
     def deviations(self) -> tuple[Deviation, ...]:
-        """The model's own deviations from the pattern (within :data:`~singav.arms.tolerance.EXACT`)."""
+        """The model's own deviations from the pattern (within
+        :data:`~singav.arms.tolerance.EXACT`).
+        """
         return self.pattern.deviations
 
     @classmethod

@@ -9,12 +9,10 @@ reference and the baselines' kinematics) is built from the URDF that
 
 from __future__ import annotations
 
-import hashlib
 import math
 import os
 from collections.abc import Mapping
 from numbers import Real
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -25,7 +23,7 @@ from singav.arms.arm import Arm
 from singav.arms.puma.family import PumaDH
 from singav.arms.puma.kinematics import DH
 from singav.arms.puma.urdf_gen import urdf_xml
-from singav.utils.private_files import cache_dir, write_private
+from singav.arms.urdf_text import write_generated
 
 _LENGTHS = ("a1", "a2", "a3", "d3", "d4", "d6")
 
@@ -106,18 +104,7 @@ def from_dh(dh: DH | Mapping[str, float], q_min: ArrayLike | None = None,
     # velocity 0 in the URDF for "no limit" (read back as none by singav.from_urdf)
     text = urdf_xml(name, table, tuple(lo), tuple(hi),
                     tuple(v if math.isfinite(v) else 0.0 for v in vel))
-    if urdf_out is None:
-        digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-        path = write_private(cache_dir("from-dh"), f"{name}-{digest}.urdf", text.encode())
-    else:
-        if not isinstance(urdf_out, str | os.PathLike):
-            raise ValueError(f"urdf_out must be a str or os.PathLike, got "
-                             f"{type(urdf_out).__name__}")
-        path = Path(urdf_out)
-        if not path.parent.is_dir():
-            raise ValueError(f"urdf_out: no directory {path.parent}")
-        if not path.is_file() or path.read_text() != text:
-            path.write_text(text)
+    path = write_generated(text, name, urdf_out)
     model = pin.buildModelFromXML(text)
     return Arm(name, model, "tool", path, family=PumaDH(table), q_min=lo, q_max=hi,
                qd_max=vel)

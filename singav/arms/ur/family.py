@@ -44,6 +44,7 @@ from singav.arms.chain import (
     verify_chain,
 )
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
+from singav.arms.tolerance import DEFAULT_TOLERANCE, Deviation, Tolerance, exact
 from singav.arms.ur._kernels import (
     PLANAR,
     UR_CHAIN,
@@ -56,7 +57,6 @@ from singav.arms.ur._kernels import (
     ur_constants,
     ur_factors,
 )
-from singav.arms.tolerance import DEFAULT_TOLERANCE, Deviation, Tolerance, exact
 from singav.arms.ur.geometry import (
     URGeometry,
     URModel,
@@ -137,7 +137,9 @@ class URCoordinateFree(ArmFamily):
 
     @property
     def deviations(self) -> tuple[Deviation, ...]:
-        """The model's own deviations from the pattern (within :data:`~singav.arms.tolerance.EXACT`)."""
+        """The model's own deviations from the pattern (within
+        :data:`~singav.arms.tolerance.EXACT`).
+        """
         return self.pattern.deviations
 
     @classmethod

@@ -321,6 +321,8 @@ def check_ur_joints(model, joint_ids: tuple[int, ...], angle_tol: float = ANGLE_
         _check_constant(g, ref, frame_id is not None, dist_tol + angle_tol * reach, angle_tol)
         if np.linalg.norm(local - ref_local) > dist_tol:
             raise PatternError("not a UR-pattern arm: the wrist point moves in joint 5's frame")
+    if ref is None:  # pragma: no cover - the neutral configuration is always checked
+        raise PatternError("not a UR-pattern arm: no configuration checked")
     devs = (Deviation("axes 2, 3, 4 parallel", worst[0], "rad"),
             Deviation("axes 5 and 6 meeting", worst[1], "m"))
     return URModel(ids, -1 if frame_id is None else int(frame_id), np.asarray(ref_local), ref,

@@ -152,7 +152,7 @@ class URTrue(TrueArmFamily):
         super().__init__(pattern.deviations, tolerance)
         self.pattern = pattern
         self._geom: URBoundGeometry | None = None
-        self._args: tuple[float, ...] = ()
+        self._args = (0.0, 1.0, 1.0, 1.0, 1.0, 1.0)  # h, |z5p|, |u2|, |u3|, s3, s4
         self._nc: Array | None = None
 
     def _prepare(self, arm: Arm, chain: ChainData) -> None:
@@ -167,7 +167,8 @@ class URTrue(TrueArmFamily):
 
     def _constants(self, p: Array, code: int) -> Array:
         assert self.chain is not None
-        return true_constants(self.chain, *self._args, p, code)
+        h, z5p, u2, u3, s3, s4 = self._args
+        return true_constants(self.chain, h, z5p, u2, u3, s3, s4, p, code)
 
     def _row_matrix(self, q: Array) -> Array:
         assert self._fc is not None
