@@ -21,8 +21,10 @@ joint rates solve M q̇ = r (:func:`corrected_rates`, compiled):
    separation's order, last factor first (a UL factorisation): each pivot u_i, in the unit of
    its factor, is a *true factor*; its reciprocal is the paper's (eqs. 22-23, reconstructed)
    ρ(u_i, λ(u_i)), exactly 1/u_i outside its region;
-3. with no region active (always in exact mode) K is solved by LU with partial pivoting
-   instead: q̇ is then the exact solution of the true system, backward stable; a pivot below
+3. with no region active (always in exact mode) the same UL elimination with the exact
+   reciprocals gives the exact solution while every pivot is at least :data:`UL_SAFE` (its
+   multipliers, deviation-sized entries over the pivots, stay below 1); below, K is solved by
+   LU with partial pivoting, backward stable, and a pivot below
    :data:`~singav.reciprocals.SINGULAR_TOL` means a singular true Jacobian (status 2);
 4. the regular rates follow: q̇_R = M_RR⁻¹ (r_R - M_RS q̇_S).
 
@@ -115,22 +117,26 @@ def lever(g, j):
 # ----------------------------------------------------------------------------- elimination
 @njit(cache=True, inline="always", error_model="numpy")
 def _lu3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
-    """LU without pivoting of the regular block (unit diagonal up to the deviation)."""
-    l10, l20 = a10 / a00, a20 / a00
+    """LU without pivoting of the regular block (unit diagonal up to the deviation): the
+    factors, with the pivots' reciprocals, and the pivots.
+    """
+    i00 = 1.0 / a00
+    l10, l20 = a10 * i00, a20 * i00
     u11, u12 = a11 - l10 * a01, a12 - l10 * a02
-    l21 = (a21 - l20 * a01) / u11
+    i11 = 1.0 / u11
+    l21 = (a21 - l20 * a01) * i11
     u22 = a22 - l20 * a02 - l21 * u12
-    return a00, a01, a02, l10, l20, u11, u12, l21, u22
+    return (i00, a01, a02, l10, l20, i11, u12, l21, 1.0 / u22), (a00, u11, u22)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _solve3(f, b0, b1, b2):
-    """X = A⁻¹ b with the factors of :func:`_lu3`."""
-    a00, a01, a02, l10, l20, u11, u12, l21, u22 = f
+    """x = A⁻¹ b with the factors of :func:`_lu3`."""
+    i00, a01, a02, l10, l20, i11, u12, l21, i22 = f
     y1 = b1 - l10 * b0
-    x2 = (b2 - l20 * b0 - l21 * y1) / u22
-    x1 = (y1 - u12 * x2) / u11
-    return (b0 - a01 * x1 - a02 * x2) / a00, x1, x2
+    x2 = (b2 - l20 * b0 - l21 * y1) * i22
+    x1 = (y1 - u12 * x2) * i11
+    return (b0 - a01 * x1 - a02 * x2) * i00, x1, x2
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -163,31 +169,38 @@ def _lupp_solve3(k, b):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _damped_ul(k, b, code, p, diag, fac):
-    """Step 2: the damped UL elimination of K (9-tuple) and r' (3-tuple), last factor first.
+def _ul(k, b, code, p, fac):
+    """Step 2: the UL elimination of K (9-tuple) and r' (3-tuple), last factor first, with
+    each pivot's reciprocal (the exact 1/u_i in exact mode, ρ(u_i, λ(u_i)) otherwise).
 
-    Writes each pivot u_i and λ_i into diag (slot fac[i]); returns (active, x_S).
+    Returns (pivots u, dampings λ, whether a region is active, the singular rates x_S).
     """
     k00, k01, k02, k10, k11, k12, k20, k21, k22 = k
     b0, b1, b2 = b
     f0, f1, f2 = fac
-    lam2 = damping(k22, p[2 * f2], p[2 * f2 + 1])
+    exact = code == EXACT
+    lam2 = 0.0 if exact else damping(k22, p[2 * f2], p[2 * f2 + 1])
     rho2 = reciprocal(code, k22, lam2)
     g0, g1 = k02 * rho2, k12 * rho2  # eliminate column 2 from rows 0, 1
     k00, k01, b0 = k00 - g0 * k20, k01 - g0 * k21, b0 - g0 * b2
     k10, k11, b1 = k10 - g1 * k20, k11 - g1 * k21, b1 - g1 * b2
-    lam1 = damping(k11, p[2 * f1], p[2 * f1 + 1])
+    lam1 = 0.0 if exact else damping(k11, p[2 * f1], p[2 * f1 + 1])
     rho1 = reciprocal(code, k11, lam1)
     g0 = k01 * rho1  # eliminate column 1 from row 0
     k00, b0 = k00 - g0 * k10, b0 - g0 * b1
-    lam0 = damping(k00, p[2 * f0], p[2 * f0 + 1])
+    lam0 = 0.0 if exact else damping(k00, p[2 * f0], p[2 * f0 + 1])
     rho0 = reciprocal(code, k00, lam0)
-    diag[f0], diag[f1], diag[f2] = k00, k11, k22
-    diag[3 + f0], diag[3 + f1], diag[3 + f2] = lam0, lam1, lam2
     x0 = rho0 * b0
     x1 = rho1 * (b1 - k10 * x0)
     x2 = rho2 * (b2 - k20 * x0 - k21 * x1)
-    return (lam0 > 0.0 or lam1 > 0.0 or lam2 > 0.0), (x0, x1, x2)
+    return ((k00, k11, k22), (lam0, lam1, lam2), (lam0 > 0.0 or lam1 > 0.0 or lam2 > 0.0),
+            (x0, x1, x2))
+
+
+#: Pivots (unit of the factor) from which the UL elimination serves the exact solution too:
+#: its multipliers, K_ij/u_j with K_ij of the size of the deviation, stay below 1 (stable);
+#: below, LU with partial pivoting.
+UL_SAFE = 0.01
 
 
 @njit(cache=True, error_model="numpy")
@@ -198,8 +211,8 @@ def corrected_rates(M, r, code, p, diag, out, fac, perm):
     [ε1, λ0_1, ...], code the reciprocal; diag receives the diagnostics. Returns the status:
     0 ok, 2 non-finite rates or a singular true Jacobian (exact path).
     """
-    f = _lu3(M[14], M[16], M[17], M[26], M[28], M[29], M[32], M[34], M[35])
-    umin = min(abs(f[0]), abs(f[5]), abs(f[8]))
+    f, piv = _lu3(M[14], M[16], M[17], M[26], M[28], M[29], M[32], M[34], M[35])
+    umin = min(abs(piv[0]), abs(piv[1]), abs(piv[2]))
     # Y_b = M_RR⁻¹ M_R,s_b for the singular columns s_b = 0, 1, 3; y = M_RR⁻¹ r_R
     y00, y01, y02 = _solve3(f, M[12], M[24], M[30])
     y10, y11, y12 = _solve3(f, M[13], M[25], M[31])
@@ -217,15 +230,15 @@ def corrected_rates(M, r, code, p, diag, out, fac, perm):
          M[21] - c0 * y20 - c1 * y21 - c2 * y22)
     rs = (r[0] - a0 * z0 - a1 * z1 - a2 * z2, r[1] - b0 * z0 - b1 * z1 - b2 * z2,
           r[3] - c0 * z0 - c1 * z1 - c2 * z2)
-    active = False
-    xs = (0.0, 0.0, 0.0)
-    if code != EXACT:
-        active, xs = _damped_ul(k, rs, code, p, diag, fac)
-    else:
+    u, lam, active, xs = _ul(k, rs, code, p, fac)
+    if code == EXACT:  # the nominal factors measured on the true arm
         diag[fac[0]], diag[fac[1]], diag[fac[2]] = k[0], k[4], k[8]
         diag[3], diag[4], diag[5] = 0.0, 0.0, 0.0
-    if not active:  # the exact solution of the true system
-        xs, pmin = _lupp_solve3(k, rs)
+    else:
+        diag[fac[0]], diag[fac[1]], diag[fac[2]] = u
+        diag[3 + fac[0]], diag[3 + fac[1]], diag[3 + fac[2]] = lam
+    if not active and not min(abs(u[0]), abs(u[1]), abs(u[2])) >= UL_SAFE:
+        xs, pmin = _lupp_solve3(k, rs)  # near a singular surface: partial pivoting
         if min(umin, pmin) < SINGULAR_TOL:
             for i in range(6):
                 out[i] = math.nan
