@@ -10,6 +10,11 @@ Generic (every family):
   (:data:`URDF_FAMILIES`, the family registry);
 * :mod:`~singav.arms.urdf_check`, :mod:`~singav.arms.chain`, :mod:`~singav.arms.geometry` —
   the URDF checks, the compiled serial chain (fold and verify), axes and tolerances;
+* :mod:`~singav.arms.tolerance`, :mod:`~singav.arms.correction`,
+  :mod:`~singav.arms.true_family` — an arm off its pattern within the tolerance: its
+  deviations, the nominal separation on its true Jacobian (compiled), its family form;
+* :mod:`~singav.arms.dh_table`, :mod:`~singav.arms.from_dh` — vendor DH tables as printed
+  and ``singav.from_dh``;
 * :mod:`~singav.arms.singular`, :mod:`~singav.arms.tracking` — bisection onto singular
   surfaces and Newton IK tracking, the defaults of every family.
 

@@ -131,7 +131,7 @@ def _lu3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _solve3(f, b0, b1, b2):
-    """x = A⁻¹ b with the factors of :func:`_lu3`."""
+    """The solution of A x = b from the factors of :func:`_lu3`."""
     i00, a01, a02, l10, l20, i11, u12, l21, i22 = f
     y1 = b1 - l10 * b0
     x2 = (b2 - l20 * b0 - l21 * y1) * i22
