@@ -185,10 +185,11 @@ class SeparationSolver:
             where, qi, ti = f" (row {row})", q[row], twist[row]
         if self._code == EXACT and self._family.singular_at(self.arm, qi):
             k = np.asarray(self.arm.factors(qi))
+            why = "" if np.min(np.abs(k)) < SINGULAR_TOL else (
+                f"; the true Jacobian's smallest pivot is below {SINGULAR_TOL:g}")
             raise SingularConfiguration(
                 f"{self.arm.name}: exact reciprocal at a singular configuration{where} "
-                f"q = {qi} (factors {k}; the Jacobian's smallest pivot is below "
-                f"{SINGULAR_TOL:g})")
+                f"q = {qi} (factors {k}){why}")
         raise SolverFailure(f"{self.name} on {self.arm.name}: non-finite joint rates{where} at "
                             f"q = {qi}, twist = {ti} (status {status})")
 
