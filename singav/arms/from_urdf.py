@@ -30,6 +30,8 @@ from singav.arms.arm import Arm
 from singav.arms.family import ArmFamily
 from singav.arms.locking import describe_locked
 from singav.arms.puma import PumaCoordinateFree
+from singav.arms.tolerance import Tolerance
+from singav.arms.tolerance import tolerance as tolerance_from
 from singav.arms.ur import URCoordinateFree
 from singav.arms.urdf_check import serial_chain
 from singav.exceptions import PatternError
@@ -40,8 +42,10 @@ from singav.exceptions import PatternError
 URDF_FAMILIES: list[type[ArmFamily]] = [PumaCoordinateFree, URCoordinateFree]
 
 
-def detect_family(model: pin.Model, joint_ids: tuple[int, ...]) -> ArmFamily:
-    """The first family of :data:`URDF_FAMILIES` that accepts the model.
+def detect_family(model: pin.Model, joint_ids: tuple[int, ...],
+                  tolerance: Tolerance | None = None) -> ArmFamily:
+    """The first family of :data:`URDF_FAMILIES` that accepts the model within the tolerance
+    (:mod:`singav.arms.tolerance`; default ``DEFAULT_TOLERANCE``).
 
     A family is tried only on arms of its own number of joints
     (:attr:`~singav.arms.family.ArmFamily.n_joints`).
@@ -56,7 +60,7 @@ def detect_family(model: pin.Model, joint_ids: tuple[int, ...]) -> ArmFamily:
                            f"{len(joint_ids)}")
             continue
         try:
-            return fam.detect(model, joint_ids)
+            return fam.detect(model, joint_ids, tolerance)
         except PatternError as exc:
             reasons.append(f"{fam.name}: {exc}")
     raise PatternError("; ".join(reasons))
@@ -77,17 +81,18 @@ def urdf_velocity_limits(model: pin.Model, joint_ids: tuple[int, ...]) -> np.nda
 
 def from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
               qd_max: ArrayLike | None = None, *, locked: Mapping[str, float] | None = None,
-              require_family: bool = False) -> Arm:
+              require_family: bool = False,
+              tolerance: float | tuple[float, float] | None = None) -> Arm:
     """Build an :class:`~singav.Arm` from a URDF: any serial arm of n ≥ 6 revolute joints.
 
-    The first family of :data:`URDF_FAMILIES` whose geometric conditions hold serves the arm
-    (its separated inverse, singular factors, closed forms); where none does, the arm is
-    *baseline-only*: every baseline runs on it (they need only its Jacobian), and one line
-    (logged, :data:`LOG`, once per file and process) says why, the condition each family found
-    failing (also
-    :attr:`Arm.no_family_reason`, and the message of :class:`~singav.SeparationSolver` on it).
-    Joints off the path from the root link to the tool frame (a gripper, joints below the tool
-    frame, a branch) are locked, with one line saying which (:mod:`singav.arms.locking`).
+    The first family of :data:`URDF_FAMILIES` whose geometric conditions hold within
+    ``tolerance`` serves the arm (its separated inverse, singular factors, closed forms); where
+    none does, the arm is *baseline-only*: every baseline runs on it (they need only its
+    Jacobian), and one line (logged, :data:`LOG`, once per file and process) says why, the
+    condition each family found failing (also :attr:`Arm.no_family_reason`, and the message of
+    :class:`~singav.SeparationSolver` on it). Joints off the path from the root link to the
+    tool frame (a gripper, joints below the tool frame, a branch) are locked, with one line
+    saying which (:mod:`singav.arms.locking`).
 
     Args:
         path: URDF file.
@@ -101,6 +106,12 @@ def from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
         require_family: refuse, with each family's failed condition (a
             :class:`~singav.PatternError`), an arm that no family separates, instead of
             building it baseline-only.
+        tolerance: the largest deviation from a family's pattern accepted: one number (rad
+            and m) or (angle rad, distance m); default (0.01 rad, 0.01 m), which accepts
+            factory calibrations (:mod:`singav.arms.tolerance`). Within 1e-10 the nominal
+            arm's kernel serves the arm; beyond, the true arm is served through the nominal
+            separation (docs/derivations.md, section 8) and ``arm.describe()`` reports the
+            deviation and the accuracy measured at load.
 
     Raises:
         ValueError: naming the joint or frame and the first condition that fails: wrong type of
@@ -111,7 +122,7 @@ def from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
             which condition fails and by how much.
     """
     return build_from_urdf(path, tool_frame, name, qd_max, locked=locked,
-                           require_family=require_family, announce=True)
+                           require_family=require_family, tolerance=tolerance, announce=True)
 
 
 #: The logger of the lines ``from_urdf`` writes (joints locked, baseline-only arms); without a
@@ -131,12 +142,14 @@ def _say(level: int, file: Path, line: str) -> None:
 def build_from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None = None,
                     qd_max: ArrayLike | None = None, *,
                     locked: Mapping[str, float] | None = None, require_family: bool = False,
+                    tolerance: float | tuple[float, float] | None = None,
                     announce: bool = True) -> Arm:
     """:func:`from_urdf`, with the lines it writes at WARNING level (``announce``) or at INFO
     (the catalogue's arms, whose locked joints and family are listed by ``singav robots``).
     """
     if name is not None and not isinstance(name, str):
         raise ValueError(f"name must be a str or None, got {type(name).__name__}")
+    tol = tolerance_from(tolerance)
     serial = serial_chain(path, tool_frame, locked)
     model = serial.model
     label = name or model.name
@@ -144,7 +157,7 @@ def build_from_urdf(path: str | os.PathLike, tool_frame: str, name: str | None =
     if serial.locked:
         _say(level, serial.path, describe_locked(serial.locked, label))
     try:
-        family: ArmFamily | None = detect_family(model, serial.joint_ids)
+        family: ArmFamily | None = detect_family(model, serial.joint_ids, tol)
         reason = None
     except PatternError as exc:
         if require_family:

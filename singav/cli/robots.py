@@ -1,9 +1,12 @@
-"""``singav robots``: the known arms, their joints, family or baseline-only and why; details."""
+"""``singav robots``: the known arms (or one URDF), their joints, family or baseline-only and
+why; details: nominal vs true, limits, factors at a pose.
+"""
 
 from __future__ import annotations
 
 import argparse
 import textwrap
+from typing import Any
 
 #: Width of the listing (columns).
 WIDTH = 100
@@ -17,6 +20,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    default=[0.3, -0.8, 0.6, 0.4, 0.7, -0.2],
                    help="with --details: joint configuration (rad) of the six-joint arms at "
                    "which to print k1, k2, k3")
+    p.add_argument("--urdf", default=None, metavar="PATH",
+                   help="describe the arm of this URDF instead (with --tool)")
+    p.add_argument("--tool", default=None, metavar="FRAME", help="tool frame of the --urdf arm")
+    p.add_argument("--tolerance", type=float, default=None, metavar="RAD_M",
+                   help="accepted deviation from the pattern for --urdf (rad and m; default "
+                        "0.01)")
 
 
 def listing(arms: list) -> list[str]:
@@ -35,6 +44,28 @@ def listing(arms: list) -> list[str]:
     return lines
 
 
+def describe_lines(d: dict[str, Any]) -> list[str]:
+    """Indented lines of an :meth:`singav.Arm.describe` dict: form, nominal arm, deviations,
+    accuracy measured at load.
+    """
+    out = [f"  form: {d.get('form', 'no family')} (kernel {d.get('kernel', '-')})"]
+    if d.get("nominal"):
+        out.append("  nominal: " + " ".join(f"{k}={v:.6g}" for k, v in d["nominal"].items()))
+    for dev in d.get("deviation", []):
+        tol = f" (tolerance {dev['tolerance']:g})" if "tolerance" in dev else ""
+        out.append(f"  true vs nominal: {dev['condition']} off by {dev['value']:.3g} "
+                   f"{dev['unit']}{tol}")
+    if "factor_deviation" in d:
+        out.append("  factor deviation: " + ", ".join(
+            f"{k} {v:.3g}" for k, v in d["factor_deviation"].items()))
+    if "accuracy" in d:
+        a = d["accuracy"]
+        out.append(f"  accuracy at load ({a['configurations']} configurations, cond(J) ≤ "
+                   f"{a['max_cond']:.3g}): exact vs np.linalg.solve {a['exact_vs_solve']:.2g} "
+                   f"relative; the nominal arm alone {a['nominal_vs_solve']:.2g}")
+    return out
+
+
 def _details(arm, q) -> None:
     import numpy as np
 
@@ -44,6 +75,9 @@ def _details(arm, q) -> None:
     if table:
         print(f"  {arm.family.parameters_label}: "
               + " ".join(f"{k}={v}" for k, v in table.items()))
+    for line in describe_lines(arm.describe()) if arm.family is not None else []:
+        if not line.startswith("  nominal:"):
+            print(line)
     print("  q_min (deg): " + " ".join(f"{v:7.1f}" for v in np.degrees(arm.q_min)))
     print("  q_max (deg): " + " ".join(f"{v:7.1f}" for v in np.degrees(arm.q_max)))
     print("  qd_max (rad/s): " + " ".join(f"{v:5.2f}" for v in arm.qd_max))
@@ -56,17 +90,23 @@ def _details(arm, q) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Print the listing of every robot; with ``--details``, each one's model, limits and
-    factors at ``--q``.
+    """Print the listing of every robot; with ``--details``, each one's model, limits, nominal
+    vs true arm and factors at ``--q``; with ``--urdf PATH --tool FRAME``, the details of that
+    arm alone.
     """
     import numpy as np
 
     import singav
 
+    if (args.urdf is None) != (args.tool is None):
+        raise ValueError("--urdf PATH and --tool FRAME go together")
+    q = np.array(args.q)
+    if args.urdf is not None:
+        _details(singav.from_urdf(args.urdf, args.tool, tolerance=args.tolerance), q)
+        return 0
     arms = [singav.load(name) for name in singav.robots()]
     print("\n".join(listing(arms)))
     if args.details:
-        q = np.array(args.q)
         for arm in arms:
             _details(arm, q)
     return 0

@@ -19,7 +19,10 @@ from singav.arms.chain import (
 from singav.arms.compiled import compiled_kinematics
 from singav.jit import FK_SIGNATURE, compiled_for, interpreted
 
-ARMS = singav.robots()
+#: The compiled chain and kernels serve the six-joint arms (seven-joint arms run Pinocchio's
+#: Jacobian and the Python loops); the compiled FK comes from a family.
+ARMS = [name for name in singav.robots() if singav.load(name).n_joints == 6]
+FAMILY_ARMS = [name for name in ARMS if singav.load(name).family is not None]
 
 
 def _configurations(arm: singav.Arm, n: int, seed: int) -> np.ndarray:
@@ -30,7 +33,7 @@ def _configurations(arm: singav.Arm, n: int, seed: int) -> np.ndarray:
     return Q
 
 
-@pytest.mark.parametrize("name", ARMS)
+@pytest.mark.parametrize("name", FAMILY_ARMS)
 def test_compiled_fk_is_the_python_fk_bit_for_bit(name):
     arm = singav.load(name)
     fk = compiled_kinematics(arm).fk
@@ -85,3 +88,13 @@ def test_interpreted_chain_is_the_compiled_chain(name):
                    zip(_geometry(q, c), interpreted(_geometry)(q, c), strict=True))
         assert chain_fk_kernel(q, c, R, p) == 0
         assert np.array_equal(R, interpreted(_fk)(q, c, True)[0])
+
+
+def test_seven_joint_arms_have_no_compiled_chain():
+    """A seven-joint arm has neither compiled chain nor compiled FK (the Python loops and
+    Pinocchio's Jacobian serve it), so nothing six-joint runs on it."""
+    for name in singav.robots():
+        arm = singav.load(name)
+        if arm.n_joints != 6:
+            ck = compiled_kinematics(arm)
+            assert ck.chain is None and ck.fk is None, name
