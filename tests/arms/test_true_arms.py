@@ -11,6 +11,7 @@ names the blocker. The URDFs: tests/helpers.py, ``real_arm_cases``.
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
@@ -51,7 +52,10 @@ def test_refusals_name_the_blocker(name, tmp_path):
     path = tmp_path / f"{name}.urdf"
     path.write_text(text)
     with pytest.raises(ValueError, match=match):
-        singav.from_urdf(path, tool)
+        singav.from_urdf(path, tool, require_family=True)
+    if "prismatic" not in match:  # a joint type no method serves is refused either way
+        arm = singav.from_urdf(path, tool)  # else baseline-only, with the same reason
+        assert arm.family is None and re.search(match, arm.no_family_reason)
 
 
 @pytest.mark.parametrize("name", ACCEPTED)
@@ -170,7 +174,7 @@ def test_tolerance_bounds_the_deviation(tmp_path):
     with pytest.raises(singav.PatternError, match=r"puma: not a PUMA-pattern arm: .* fails by "
                                                   r"[0-9.e-]+ rad \(tolerance 0\.0001 rad; "
                                                   r"singav\.from_urdf\(\.\.\., tolerance="):
-        singav.from_urdf(path, tool, tolerance=1e-4)
+        singav.from_urdf(path, tool, tolerance=1e-4, require_family=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         arm = singav.from_urdf(path, tool, tolerance=(0.005, 0.003))
