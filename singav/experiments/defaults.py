@@ -75,7 +75,7 @@ class SquaredScheduleEDR:
         out = np.empty(6)
         st = self._kernel(q, twist, self._c, out)
         if st:
-            self._base._raise(st, q)
+            self._base._raise(st, q, twist)
         return out
 
 

@@ -111,3 +111,14 @@ def test_squared_schedule_prototype():
             n_in += 1
             assert abs(b[3]) * (1 - 1e-12) <= abs(a[3]) <= abs(d[3]) * (1 + 1e-12)
     assert n_out > 20 and n_in > 20
+
+
+def test_squared_schedule_prototype_names_a_bad_input():
+    """A non-finite twist reaches the kernel's status path and comes back as the validators'
+    ValueError naming the argument (not a TypeError from a missing argument)."""
+    import singav
+    from singav.experiments.defaults import SquaredScheduleEDR
+
+    sq = SquaredScheduleEDR(singav.load("paper6r"))
+    with pytest.raises(ValueError, match="twist"):
+        sq.joint_velocity([0.3, -0.8, 0.6, 0.4, 0.7, -0.2], [np.nan, 0, 0, 0, 0, 0])
