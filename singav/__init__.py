@@ -12,7 +12,7 @@ from singav import (
     kinematics,
 )
 from singav.arms.arm import Arm
-from singav.arms.catalogue import load, robots
+from singav.arms.catalogue import RobotURDF, load, robot_urdf, robots
 from singav.arms.from_dh import from_dh
 from singav.arms.from_urdf import from_urdf
 from singav.arms.puma.kinematics import DH
@@ -48,6 +48,7 @@ __all__ = [
     "DampingParams",
     "Arm",
     "PatternError",
+    "RobotURDF",
     "SeparationResult",
     "SeparationSolver",
     "SingavError",
@@ -60,6 +61,7 @@ __all__ = [
     "from_urdf",
     "kinematics",
     "load",
+    "robot_urdf",
     "robots",
     "rotation_zyx",
     "solver_factories",

@@ -23,7 +23,7 @@ One folder per family: :mod:`singav.arms.puma` (the paper's PUMA pattern) and
 """
 
 from singav.arms.arm import Arm
-from singav.arms.catalogue import load, robots
+from singav.arms.catalogue import RobotURDF, load, robot_urdf, robots
 from singav.arms.family import ArmFamily, SeparatedForm, Sizing
 from singav.arms.from_dh import from_dh
 from singav.arms.from_urdf import URDF_FAMILIES, from_urdf
@@ -35,9 +35,11 @@ __all__ = [
     "ArmFamily",
     "PumaCoordinateFree",
     "PumaDH",
+    "RobotURDF",
     "SeparatedForm",
     "Sizing",
     "from_dh",
+    "robot_urdf",
     "from_urdf",
     "load",
     "robots",

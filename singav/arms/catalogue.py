@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
+from typing import NamedTuple
 
 import pinocchio as pin
 
@@ -133,3 +134,47 @@ def load(name: str) -> Arm:
     if name not in _LOADERS:
         raise ValueError(f"unknown robot {name!r}; known robots: {', '.join(robots())}")
     return _LOADERS[name]()
+
+
+class RobotURDF(NamedTuple):
+    """Where a named robot's URDF is (:func:`robot_urdf`).
+
+    Attributes:
+        path: the URDF file (singav's own ``urdf/`` folder or its installed copy, or the file
+            inside the example-robot-data wheel).
+        tool_frame: the frame of that file singav uses as the tool frame
+            (``singav.from_urdf(path, tool_frame)``).
+    """
+
+    path: Path
+    tool_frame: str
+
+
+def _catalogue_urdf(name: str) -> tuple[Path, str]:
+    if name in DH_ROBOTS:
+        return urdf_dir() / f"{name}.urdf", "tool"
+    if name == "jaco2":
+        return jaco2_urdf_path(), JACO2_TOOL
+    if name in UR_URDFS:
+        return ur_urdf_path(name), UR_TOOL
+    if name == "z1":
+        return ur_urdf_path("z1"), Z1_TOOL
+    return baseline_arm_path(name), BASELINE_ARMS[name][1]
+
+
+def robot_urdf(name: str) -> RobotURDF:
+    """The URDF file and tool frame of the named robot ``name`` (see :func:`robots`).
+
+    The files of example-robot-data's arms (``jaco2``, ``ur3``, ``ur5``, ``ur10``, ``z1``,
+    ``panda``, ``xarm7``, ``bravo7``) are those inside its installed wheel (no download), the
+    others singav's own. ``singav.from_urdf(*robot_urdf(name))`` builds the arm from the file
+    alone (the Z1's tool frame is the file's ``gripperStator``, which :func:`load` copies as
+    ``tool``).
+
+    Raises:
+        ValueError: for a name that is not a known robot's, listing the known ones.
+    """
+    if not isinstance(name, str) or name not in _LOADERS:
+        raise ValueError(f"unknown robot {name!r}; known robots: {', '.join(robots())}")
+    path, tool = _catalogue_urdf(name)
+    return RobotURDF(path, tool)
