@@ -88,10 +88,8 @@ def solver_factories(params: str | DampingParams = "default", qd0: QD0 = None,
             if qd0 is not None:
                 raise ValueError(f"sep-{reciprocal} (SeparationSolver) does not support a "
                                  "null-space task: qd0 must be None")
-            own = (reciprocal == "exact" and arm.family is not None
-                   and variant not in arm.family.variants)
             return SeparationSolver(arm, reciprocal=reciprocal, params=params,
-                                    variant=None if own else variant)
+                                    variant=_family_variant(arm, reciprocal, variant))
         return build
 
     def baseline(cls: Callable[..., VelocitySolver]) -> SolverFactory:
@@ -111,6 +109,27 @@ def solver_factories(params: str | DampingParams = "default", qd0: QD0 = None,
     if period is not None:
         out.update({name: periodic(name, period) for name in PERIODIC})
     return out
+
+
+def _family_variant(arm: Arm, reciprocal: str, variant: str) -> str | None:
+    """The :class:`SeparationSolver` variant of registry entry (``reciprocal``, ``variant``)
+    on ``arm``: ``variant`` where the arm's family offers it; else None (the family's first
+    variant) for the exact reciprocal (its rates do not depend on the variant) and for the
+    family-neutral names ``sep-dr``, ``sep-edr`` (variant "paper": the paper's DR / EDR
+    method in the arm's own form, e.g. the direction form on UR arms).
+
+    Raises:
+        ValueError: for a variant-specific name (``-dir``) the family does not offer, naming
+            the family-neutral one.
+    """
+    fam = arm.family
+    if fam is None or variant in fam.variants:
+        return variant
+    if reciprocal == "exact" or variant == "paper":
+        return None
+    raise ValueError(f"sep-{reciprocal}-dir: the {fam.name} family has no {variant!r} variant "
+                     f"(it offers {list(fam.variants)}); use sep-{reciprocal}, its "
+                     f"{reciprocal.upper()} form")
 
 
 def offered(arm: Arm, name: str) -> bool:
@@ -169,7 +188,10 @@ def solvers(arm: Arm, names: str | Iterable[str] | None = None,
     "paper" for the paper's own numbers); with ``period`` (s, > 0), the solvers that step once
     per control period (:data:`PERIODIC`: SDLS) step once per ``period``. Without ``names``,
     only the separation variants the arm's family offers (:func:`offered`; UR arms:
-    ``sep-exact``, ``sep-dr-dir``, ``sep-edr-dir``). ``qd0``: the null-space task of every
+    ``sep-exact``, ``sep-dr-dir``, ``sep-edr-dir``). By name, ``sep-dr`` and ``sep-edr`` are
+    family-neutral: the DR / EDR separation in the family's first variant (the paper's on
+    PUMA arms, the direction form on UR arms, where they equal ``sep-dr-dir``,
+    ``sep-edr-dir``). ``qd0``: the null-space task of every
     solver built (:func:`solver_factories`).
 
     Raises:

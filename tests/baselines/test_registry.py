@@ -177,3 +177,24 @@ def test_solve_jacobian_never_returns_non_finite_rates(paper6r, name, backend):
             assert str(exc)
         else:
             assert np.all(np.isfinite(qd))
+
+
+def test_family_neutral_separation_names_build_the_arms_own_form(puma560):
+    ur5 = singav.load("ur5")
+    built = singav.solvers(ur5, ["sep-edr", "sep-dr", "sep-edr-dir", "sep-dr-dir", "dls"])
+    rng = np.random.default_rng(7)
+    q = rng.uniform(-np.pi, np.pi, (200, 6))
+    q[:100, 4] = rng.uniform(-0.02, 0.02, 100)  # half of them inside the wrist region
+    twist = rng.normal(size=(200, 6))
+    for neutral in ("sep-edr", "sep-dr"):
+        s, own = built[neutral], built[neutral + "-dir"]
+        assert s.variant == "direction" and s.reciprocal == own.reciprocal
+        np.testing.assert_array_equal(s.joint_velocity(q, twist), own.joint_velocity(q, twist))
+    assert list(singav.solvers(ur5))[:3] == ["sep-exact", "sep-dr-dir", "sep-edr-dir"]
+    assert {singav.solvers(puma560, [n])[n].variant for n in ("sep-edr", "sep-dr")} == {"paper"}
+
+
+def test_variant_name_a_family_lacks_is_refused_naming_the_neutral_one(puma560, monkeypatch):
+    monkeypatch.setattr(type(puma560.family), "variants", ("paper",))
+    with pytest.raises(ValueError, match=r"no 'direction' variant .*use sep-edr, its EDR form"):
+        singav.solvers(puma560, ["sep-edr-dir"])
