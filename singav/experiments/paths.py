@@ -43,6 +43,8 @@ _H = 1e-6  # finite-difference step (rad) of the factor gradient
 #: Relative tolerance of min |k| = miss, and the secant steps allowed to reach it.
 MISS_TOL = 1e-8
 MISS_ITERATIONS = 40
+#: Joint motion (rad) of q_star off q_singular above which :class:`SingularLine` says why.
+MOVED_NOTE = 0.1
 
 
 class SingularLine(NamedTuple):
@@ -56,6 +58,11 @@ class SingularLine(NamedTuple):
         factor: index (0, 1, 2 for k1, k2, k3) of the factor that vanishes at q*.
         miss: min |k| along the line, in the factor's unit (0: through q*).
         q_star: the configuration (rad) on the line at t*.
+        moved: max over the joints of |q_star - q_singular| (rad, wrapped to (-π, π]): 0 for a
+            line through q*; for a near miss, how far the configuration on the line moved off
+            the one given (:data:`MOVED_NOTE` and ``note``).
+        note: why q_star differs from q_singular by more than :data:`MOVED_NOTE` rad, naming
+            the joints; "" otherwise.
     """
 
     line: StraightLine
@@ -64,6 +71,8 @@ class SingularLine(NamedTuple):
     factor: int
     miss: float
     q_star: Array
+    moved: float = 0.0
+    note: str = ""
 
 
 def _pose_jacobian(arm: Arm, q: Array) -> Array:
@@ -158,7 +167,9 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
 
     Returns:
         The line, its start configuration q0 on the branch through q* (IK continued from q*
-        back to t = 0), t*, the factor and the miss.
+        back to t = 0), t*, the factor, the miss, the configuration on the line at t*, and
+        how far (and why) it moved off ``q_singular`` (a near miss at a wrist singularity
+        turns joints 4 and 6 by up to about π/2; ``moved``, ``note``).
 
     Raises:
         ValueError: if q_singular is not singular, or an argument is out of range (named).
@@ -179,7 +190,27 @@ def line_through(arm: Arm, q_singular: ArrayLike, direction: ArrayLike | None = 
     except UnreachablePose as exc:
         raise UnreachablePose(f"{arm.name}: the line leaves the workspace (or the joint "
                               f"limits) on the branch of q_singular: {exc}") from None
-    return SingularLine(line, q0, t_star, j, miss, q_line)
+    moved, note = _moved(q, q_line, j)
+    return SingularLine(line, q0, t_star, j, miss, q_line, moved, note)
+
+
+def _moved(q: Array, q_line: Array, j: int) -> tuple[float, str]:
+    """How far the configuration on a near-miss line moved off ``q_singular`` (the fields
+    ``moved`` and ``note`` of :class:`SingularLine`).
+    """
+    dq = np.abs(spatial.wrap(q_line - q))
+    moved = float(dq.max())
+    if moved <= MOVED_NOTE:
+        return moved, ""
+    joints = ", ".join(str(i + 1) for i in np.flatnonzero(dq > MOVED_NOTE))
+    i = int(np.argmax(dq))
+    return moved, (
+        f"q_star moved {moved:.3g} rad off q_singular (joint {i + 1}: {q[i]:.3g} -> "
+        f"{q_line[i]:.3g} rad; joints moved by more than {MOVED_NOTE:g} rad: {joints}): a "
+        f"line missing the {_FACTORS[j]} singularity is moved off fk(q_singular) along the "
+        "tool twist the Jacobian loses there, a pose the arm reaches near q_singular only "
+        "with those joints turned (at a wrist, its bend axis turns towards the lost "
+        "rotation); miss = 0 gives a line through q_singular itself")
 
 
 def _line_settings(arm: Arm, q: Array, direction: ArrayLike | None, miss: float, tf: float,

@@ -233,6 +233,28 @@ def test_line_through_misses_by_the_given_factor(name, q, miss):
     assert np.all(np.sign(k) == np.sign(k[0]))  # no crossing: th5 keeps its sign
 
 
+Q_WRIST_UR5 = np.array([0.3, -1.0, 1.2, 0.4, 0.0, 0.2])  # UR5's wrist: k3 = s5 = 0
+
+
+@pytest.mark.parametrize("miss", [0.0, 0.01])
+def test_line_through_says_how_far_q_star_moved_and_why(miss):
+    from singav.experiments.paths import MOVED_NOTE
+
+    arm = singav.load("ur5")
+    sl = line_through(arm, Q_WRIST_UR5, miss=miss, tf=4.0, ts=0.5)
+    dq = np.abs(singav.spatial.wrap(sl.q_star - Q_WRIST_UR5))
+    assert sl.moved == pytest.approx(dq.max(), abs=1e-15)
+    if miss == 0.0:  # through q*: nothing moved, nothing to say
+        assert sl.moved == 0.0 and sl.note == ""
+        return
+    # a near miss of the wrist turns its bend axis (joint 4 here, 0.4 -> about 2.05 rad)
+    assert dq[3] > 1.0 and sl.moved > MOVED_NOTE
+    i = int(np.argmax(dq))
+    moved = ", ".join(str(j + 1) for j in np.flatnonzero(dq > MOVED_NOTE))
+    assert f"joint {i + 1}: {Q_WRIST_UR5[i]:.3g} -> {sl.q_star[i]:.3g} rad" in sl.note
+    assert f"more than {MOVED_NOTE:g} rad: {moved})" in sl.note and "k3 singularity" in sl.note
+
+
 def test_line_through_direction_and_time_are_the_users():
     arm = singav.load("puma560")
     D = np.array([0.2, -0.1, 0.3, 0.05, 0.02, -0.03])
