@@ -6,20 +6,48 @@ from __future__ import annotations
 
 import argparse
 import textwrap
+from pathlib import Path
 from typing import Any
 
 #: Width of the listing (columns).
 WIDTH = 100
+#: The pose (rad) of ``--details`` without ``--q``, brought within each arm's limits
+#: (:func:`pose_within_limits`).
+DEFAULT_Q = (0.3, -0.8, 0.6, 0.4, 0.7, -0.2)
+#: Fraction of a joint's range kept free at each end when a default angle is brought inside.
+LIMIT_MARGIN = 0.1
+
+
+def pose_within_limits(q, q_min, q_max):
+    """``q`` (rad) within the joint limits [q_min, q_max]: each angle outside them shifted by
+    whole turns into them if that lands inside, else clipped to the range less
+    :data:`LIMIT_MARGIN` of it at each end. Returns (q, the 0-based indices changed).
+    """
+    import numpy as np
+
+    q = np.array(q, dtype=float)
+    changed = []
+    for i, (lo, hi) in enumerate(zip(q_min, q_max, strict=True)):
+        if lo <= q[i] <= hi:
+            continue
+        changed.append(i)
+        turned = q[i] + 2.0 * np.pi * np.ceil((lo - q[i]) / (2.0 * np.pi))
+        if lo <= turned <= hi:
+            q[i] = turned
+        else:
+            m = LIMIT_MARGIN * (hi - lo)
+            q[i] = float(np.clip(q[i], lo + m, hi - m))
+    return q, changed
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav robots``."""
     p.add_argument("--details", action="store_true",
                    help="also each arm's file, parameters, limits and singular factors at --q")
-    p.add_argument("--q", type=float, nargs=6, metavar="RAD",
-                   default=[0.3, -0.8, 0.6, 0.4, 0.7, -0.2],
+    p.add_argument("--q", type=float, nargs=6, metavar="RAD", default=None,
                    help="with --details: joint configuration (rad) of the six-joint arms at "
-                   "which to print k1, k2, k3")
+                   "which to print k1, k2, k3 (default: (0.3, -0.8, 0.6, 0.4, 0.7, -0.2) "
+                   "brought within each arm's joint limits)")
     p.add_argument("--urdf", default=None, metavar="PATH",
                    help="describe the arm of this URDF instead (with --tool)")
     p.add_argument("--tool", default=None, metavar="FRAME", help="tool frame of the --urdf arm")
@@ -70,7 +98,8 @@ def _details(arm, q) -> None:
     import numpy as np
 
     desc = arm.family.description if arm.family is not None else "baseline only"
-    print(f"{arm.name}: {arm.urdf_path} ({desc})")
+    print("\n".join(textwrap.wrap(f"{arm.name}: {desc}", WIDTH, subsequent_indent="    ")))
+    print(f"  file: {Path(arm.urdf_path).resolve()}")
     table = arm.family.parameters(arm) if arm.family is not None else {}
     if table:
         print(f"  {arm.family.parameters_label}: "
@@ -84,9 +113,18 @@ def _details(arm, q) -> None:
     if arm.family is None:
         print("  no singular factors (no family separates it); its measure is sigma6 of J")
         return
+    if q is None:
+        q, changed = pose_within_limits(DEFAULT_Q, arm.q_min, arm.q_max)
+        where = (f" (the default pose with joint(s) {', '.join(str(i + 1) for i in changed)} "
+                 "brought within the limits)" if changed else "")
+    else:
+        outside = np.flatnonzero((q < arm.q_min) | (q > arm.q_max))
+        where = (f" (outside the joint limits at joint(s) "
+                 f"{', '.join(str(i + 1) for i in outside)})" if outside.size else "")
     k = arm.factors(q)
-    print(f"  at q = {np.array2string(q, precision=3)} rad: k1 = {k[0]:+.4f} m, "
-          f"k2 = {k[1]:+.4f} m, k3 = {k[2]:+.4f}")
+    print("\n".join(textwrap.wrap(f"at q = {np.array2string(q, precision=3)} rad{where}:",
+                                   WIDTH, initial_indent="  ", subsequent_indent="    ")))
+    print(f"    k1 = {k[0]:+.4f} m, k2 = {k[1]:+.4f} m, k3 = {k[2]:+.4f}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -100,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
 
     if (args.urdf is None) != (args.tool is None):
         raise ValueError("--urdf PATH and --tool FRAME go together")
-    q = np.array(args.q)
+    q = None if args.q is None else np.array(args.q)
     if args.urdf is not None:
         _details(singav.from_urdf(args.urdf, args.tool, tolerance=args.tolerance), q)
         return 0
