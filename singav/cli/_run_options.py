@@ -156,12 +156,21 @@ def print_report(s: dict[str, Any], out: Path, total: float) -> None:
         print(_wrap(f"{s['scenario']['name']} on {s['robot']} (damping "
                     f"{s['damping']['preset']}): min |k2| = {abs(ev['boundary_k2_m']):.2e} m at "
                     f"{ev['boundary_touch_s']:.3f} s; min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm; "
-                    f"wrist crossings (θ5 = 0) at {crossings[0]}; shoulder crossings (k1 = 0) "
-                    f"at {crossings[1]}"))
+                    f"wrist crossings (θ5 = 0) at {crossings[0]}{_k3_min(ev)}; shoulder "
+                    f"crossings (k1 = 0) at {crossings[1]}"))
     print(compact_table(s))
     print(f"(empty: not applicable; full table in {out / 'comparison.md'})")
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())
     print(_wrap(f"stages: {stages}; total {total:.1f} s"))
+
+
+def _k3_min(ev: dict[str, Any]) -> str:
+    """The wrist's closest approach (min |k3| = |sin θ5| and when) for a path that does not
+    cross it; "" for one that does (or a summary written before it was recorded).
+    """
+    if ev["wrist_crossings_s"] or "k3_min" not in ev:
+        return ""
+    return f" (min |k3| = {ev['k3_min']:.3g} at {ev['k3_min_at_s']:.3f} s)"
 
 
 def run_scenario(scenario: Any, args: argparse.Namespace, out: Path, command: str) -> int:

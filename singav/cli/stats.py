@@ -30,10 +30,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the lines, write stats.json / stats.md and print the table."""
+    """Run the lines, write stats.json / stats.md and print the table (<= 100 columns)."""
     from singav.arms.catalogue import robots
     from singav.baselines.registry import names as solver_names
-    from singav.experiments.statistics import markdown, random_line_stats, write
+    from singav.experiments.statistics import random_line_stats, terminal_table, write
     from singav.params import presets
     from singav.utils.outdir import Output, summary_line
 
@@ -45,6 +45,6 @@ def run(args: argparse.Namespace) -> int:
                                   args.params, progress=True,
                                   miss=None if args.miss is None else tuple(args.miss))
         write(stats, o.path)
-    print(markdown(stats))
+    print(terminal_table(stats), end="")
     print(summary_line(o.files))
     return 0

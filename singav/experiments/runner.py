@@ -337,10 +337,12 @@ def _events(ev, t: Array, sigma6: Array) -> dict[str, Any]:
         return {"sigma6_min": float(sigma6[i]), "sigma6_min_s": float(t[i]),
                 "wrist_crossings_s": []}
     wrist = [float(x) for x in ev.wrist_crossings]
+    i3 = int(np.argmin(np.abs(ev.factors[:, 2])))
     return {"boundary_touch_s": ev.boundary_time, "boundary_k2_m": ev.boundary_k2,
             "wrist_cross_s": wrist[0] if wrist else -1.0, "wrist_crossings_s": wrist,
             "k1_min_m": ev.k1_min, "shoulder_crossings_s":
-            [float(x) for x in ev.shoulder_crossings]}
+            [float(x) for x in ev.shoulder_crossings],
+            "k3_min": float(abs(ev.factors[i3, 2])), "k3_min_at_s": float(t[i3])}
 
 
 def _describe(s) -> dict[str, Any]:

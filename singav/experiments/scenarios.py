@@ -25,6 +25,7 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Any, NamedTuple
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
@@ -332,13 +333,25 @@ def _file_arm(path: Path, data: dict[str, Any]) -> tuple[str, dict[str, Any]]:
         if not urdf.is_file():
             raise ValueError(f"{path}: 'urdf' {data['urdf']!r}: no file at {urdf}")
         construction.update(urdf=str(urdf), tool_frame=data["tool_frame"])
-        return data.get("name", urdf.stem), construction
+        return _urdf_robot_name(urdf), construction
     if "tool_frame" in data:
         raise ValueError(f"{path}: 'tool_frame' goes with 'urdf', not 'robot'")
     robot = data["robot"]
     if robot not in robots():
         raise ValueError(f"{path}: 'robot' {robot!r} unknown; known: {', '.join(robots())}")
     return robot, construction
+
+
+def _urdf_robot_name(urdf: Path) -> str:
+    """The robot's own name in a URDF (its ``<robot name=...>``, as :func:`singav.from_urdf`
+    names the arm), else the file's stem; not the scenario's name.
+    """
+    try:
+        for _, elem in ElementTree.iterparse(urdf, events=("start",)):
+            return elem.get("name") or urdf.stem  # the root element
+    except (ElementTree.ParseError, OSError):
+        pass  # from_urdf names the fault when the arm is built
+    return urdf.stem
 
 
 def _file_q0(path: Path, data: dict[str, Any], arm: Arm, line: StraightLine,

@@ -115,6 +115,44 @@ def markdown(stats: dict[str, Any]) -> str:
     return "\n".join(out) + "\n"
 
 
+#: Short headers of :data:`COLUMNS` for the terminal (same order), with their legend.
+SHORT = ["peak med", "peak p90", "jump med", "jump p90", "lin err", "ang err", "failed"]
+SHORT_LEGEND = ("peak/jump: peak joint rate and largest sample-to-sample jump (rad/s), median "
+                "and 90th percentile over the lines; lin/ang err: median RMS twist error in the "
+                "singular regions (mm/s, deg/s); failed: lines with a failed sample")
+
+
+def terminal_table(stats: dict[str, Any], width: int = 100) -> str:
+    """The statistics for the terminal: the table of :func:`markdown` with short headers,
+    aligned, every line at most ``width`` columns (the columns split over several tables if
+    they do not fit), and a legend; stats.md keeps the full headers.
+    """
+    import textwrap
+
+    keys = [k for _, k in COLUMNS]
+    names = list(stats["solvers"])
+    cells = [[f"{stats['solvers'][n][k]:.4g}" if k in stats["solvers"][n] else "—"
+              for k in keys] for n in names]
+    first = max(len(x) for x in ["method", *names])
+    col = [max(len(SHORT[j]), *(len(r[j]) for r in cells)) for j in range(len(keys))]
+    groups, cur, used = [], [], first
+    for j in range(len(keys)):  # as many columns per table as fit the width
+        if cur and used + 2 + col[j] > width:
+            groups.append(cur)
+            cur, used = [], first
+        cur.append(j)
+        used += 2 + col[j]
+    groups.append(cur)
+    head = markdown(stats).split("\n", 1)[0].replace("`", "")
+    out = textwrap.wrap(head, width)
+    for g in groups:
+        out.append("")
+        out.append("  ".join(["method".ljust(first)] + [SHORT[j].rjust(col[j]) for j in g]))
+        out += ["  ".join([n.ljust(first)] + [r[j].rjust(col[j]) for j in g])
+                for n, r in zip(names, cells, strict=True)]
+    return "\n".join(out + [""] + textwrap.wrap(SHORT_LEGEND, width)) + "\n"
+
+
 def write(stats: dict[str, Any], out: Path) -> None:
     """stats.json and stats.md into ``out``."""
     out.mkdir(parents=True, exist_ok=True)

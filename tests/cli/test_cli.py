@@ -210,7 +210,7 @@ def test_scenario_file_with_a_urdf_and_tool_frame(tmp_path):
                   tool_frame="tool", **keys)
     sc = scenarios.load_file(path)
     arm = sc.arm()
-    assert arm.name == "my-puma" and sc.available()
+    assert arm.name == sc.robot == "puma560" and sc.name == "my-puma" and sc.available()
     ref = scenarios.get("puma-wrist-elbow")
     for q in ref.track()[1][::2000]:  # the URDF arm is the shipped PUMA 560
         np.testing.assert_allclose(arm.fk(q).homogeneous, ref.arm().fk(q).homogeneous,

@@ -50,4 +50,20 @@ def test_stats_cli_on_a_ur_arm(tmp_path, capsys):
     assert data["robot"] == "ur5" and data["n_lines"] == 3 and data["skipped"] == 0
     assert sorted(data["kinds"]) == ["elbow", "shoulder", "wrist"]
     assert data["solvers"]["sep-edr-dir"]["lines_failed"] == 0
-    assert "| sep-edr-dir |" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert any(line.split()[:1] == ["sep-edr-dir"] for line in out.splitlines())
+    assert max(len(line) for line in out.splitlines()) <= 100
+
+
+def test_terminal_table_fits_the_width_and_keeps_every_cell(stats):
+    md_rows = {r.split("|")[1].strip(): [c.strip() for c in r.split("|")[2:-1]]
+               for r in statistics.markdown(stats).splitlines()[4:]}
+    for width in (100, 60):
+        text = statistics.terminal_table(stats, width=width)
+        assert max(len(line) for line in text.splitlines()) <= width
+        rows: dict[str, list[str]] = {}
+        for line in text.splitlines():
+            if line.split()[:1] and line.split()[0] in md_rows:
+                rows.setdefault(line.split()[0], []).extend(line.split()[1:])
+        assert rows == md_rows  # the same cells as stats.md, split over tables if need be
+    assert len(statistics.terminal_table(stats, width=60).split("\nmethod")) > 2
