@@ -1,5 +1,6 @@
-"""Your own URDF arm: example-robot-data's Kinova Jaco2, a line through its wrist singularity
-(q5 = π: axes 4 and 6 aligned), EDR vs DLS in a closed loop, a plot of rates and errors.
+"""Your own URDF arm: example-robot-data's Kinova Jaco2, a line near its wrist singularity
+(q5 = π: axes 4 and 6 aligned), EDR vs DLS in a closed loop (position and orientation error,
+peak rate against the limit, which solver wins which), a plot of rates and errors.
 
 Run: python examples/own_urdf_arm.py [OUT_DIR]   (or SINGAV_EXAMPLES_OUT; default out/examples)
 """
@@ -13,8 +14,8 @@ import matplotlib
 import numpy as np
 
 import singav
-from singav.arms.catalogue import jaco2_urdf_path
 from singav.experiments import closed_loop, line_through
+from singav.experiments.loop_report import report
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -23,8 +24,8 @@ out = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("SINGAV_EXAMPLES
                                                                   "out/examples"))
 out.mkdir(parents=True, exist_ok=True)
 
-urdf = jaco2_urdf_path()  # any URDF file of a PUMA-pattern arm; here the one the wheel ships
-arm = singav.from_urdf(urdf, "j2s6s200_end_effector")
+urdf, tool = singav.robot_urdf("jaco2")  # any PUMA-pattern URDF; here example-robot-data's
+arm = singav.from_urdf(urdf, tool)
 q_star = np.array([0.2, 3.6, 1.2, -1.0, math.pi, 0.5])
 print(arm, "factors at q*:", np.round(arm.factors(q_star), 6))
 sl = line_through(arm, q_star, miss=0.005, tf=4.0, ts=0.5)
@@ -35,8 +36,7 @@ fig, ax = plt.subplots(2, 1, figsize=(6, 4.5), sharex=True)
 for name, run in runs.items():
     ax[0].plot(run.t, np.linalg.norm(run.QD, axis=1), label=name)
     ax[1].semilogy(run.t, np.maximum(run.pos_err, 1e-12) * 1e3, label=name)
-    print(f"{name:8s} peak |qd| {np.nanmax(np.linalg.norm(run.QD, axis=1)):.3f} rad/s, max "
-          f"position error {np.nanmax(run.pos_err) * 1e3:.4f} mm, failed at {run.failed_at}")
+print(report(runs, arm.qd_max))  # position and orientation error, peak rate vs limit, who wins
 ax[0].set(ylabel="|qd| (rad/s)", title="Jaco2 (URDF): line 0.005 off its wrist singularity")
 ax[1].set(xlabel="t (s)", ylabel="position error (mm)")
 ax[0].legend()

@@ -1,5 +1,6 @@
 """Quickstart: load an arm, solve one twist with diagnostics, then make your own arm from its DH
-table, run a line near its wrist-singular pose and compare EDR with DLS in a closed loop.
+table, run a line near its wrist-singular pose and compare EDR with DLS in a closed loop:
+position and orientation error, peak rate against the limit, and which solver wins which.
 
 Run: python examples/quickstart.py [OUT_DIR]   (or set SINGAV_EXAMPLES_OUT; default out/examples)
 """
@@ -12,6 +13,7 @@ import numpy as np
 
 import singav
 from singav.experiments import closed_loop, line_through
+from singav.experiments.loop_report import report
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("SINGAV_EXAMPLES_OUT",
                                                                   "out/examples"))
@@ -31,9 +33,7 @@ q_star = [0.3, -0.5, 0.4, 1.3, 0.0, -0.2]
 sl = line_through(mine, q_star, miss=0.002, tf=4.0, ts=0.5)  # min |k3| = 0.002 at ~2 s
 runs = {name: closed_loop(s, sl.line, sl.q0)
         for name, s in singav.solvers(mine, ["sep-exact", "sep-edr", "dls"]).items()}
-for name, run in runs.items():
-    print(f"{name:8s} peak |qd| {np.nanmax(np.abs(run.QD)):.3f} rad/s, "
-          f"max position error {np.nanmax(run.pos_err) * 1e3:.3f} mm, failed at {run.failed_at}")
+print(report(runs, mine.qd_max))  # position and orientation error, peak rate vs limit, who wins
 
 import matplotlib  # noqa: E402
 

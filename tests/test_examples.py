@@ -18,6 +18,9 @@ EXAMPLES = {
     "factor_map.py": "factor_map.png",
 }
 
+#: The examples comparing solvers in a closed loop: they print singav.experiments.loop_report.
+VERDICT = ("quickstart.py", "own_urdf_arm.py", "teleoperation.py")
+
 
 def test_every_example_is_listed():
     assert sorted(p.name for p in (ROOT / "examples").glob("*.py")) == sorted(EXAMPLES)
@@ -40,3 +43,9 @@ def test_example_runs_and_writes_its_output(script, tmp_path):
     else:
         assert b"<html" in data[:2000].lower() and len(data) > 100_000
     assert "Traceback" not in r.stderr and "Warning" not in r.stderr, r.stderr
+    if script in VERDICT:  # position and orientation error, peak rate vs limit, who wins
+        lines = r.stdout.splitlines()
+        assert sum(" mm, " in ln and " deg; peak |qd| " in ln and "'s limit; " in ln
+                   for ln in lines) >= 2, r.stdout
+        assert any(ln.startswith("smallest: position ") and "; orientation " in ln
+                   and "; peak rate vs limit " in ln for ln in lines), r.stdout
