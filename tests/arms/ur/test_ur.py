@@ -231,8 +231,10 @@ def test_variants_and_registry():
     assert [n for n in built if n.startswith("sep-")] == ["sep-exact", "sep-dr-dir",
                                                           "sep-edr-dir"]
     assert all(s.name == n for n, s in built.items())
-    with pytest.raises(ValueError, match="direction"):
-        singav.solvers(a, ["sep-edr"])
+    # the family-neutral names build the family's own (direction) form
+    neutral = singav.solvers(a, ["sep-edr", "sep-dr"])
+    assert [(s.reciprocal, s.variant) for s in neutral.values()] == [("edr", "direction"),
+                                                                     ("dr", "direction")]
     # PUMA arms keep every variant, and sep-exact its "paper" form
     p = singav.solvers(singav.load("paper6r"))
     assert [n for n in p if n.startswith("sep-")] == ["sep-exact", "sep-dr", "sep-edr",
