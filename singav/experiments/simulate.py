@@ -44,6 +44,7 @@ from singav import _validate
 from singav.arms.compiled import compiled_kinematics
 from singav.exceptions import SingavError, SingularConfiguration
 from singav.experiments import loop_kernels as K
+from singav.experiments.plant import DynamicPlant, PlantRecord, PlantSettings
 from singav.experiments.trajectory import DT, StraightLine, Trajectory
 from singav.jit import FK_SIGNATURE, compiled_for
 from singav.solver import HALTED, CompiledStep, VelocitySolver, compiled_step_of, halt_reason
@@ -60,6 +61,9 @@ OUTCOMES = ("tracked", "halted", "refused", "failed")
 TRACKED, HALTED_OUTCOME, REFUSED, FAILED = range(4)
 #: Values of ``engine``.
 ENGINES = ("auto", "python", "compiled")
+#: Values of ``plant``: the commanded rates integrated exactly (the paper's simulation), or a
+#: joint-velocity controller on the arm's rigid-body model (:mod:`singav.experiments.plant`).
+PLANTS = ("kinematic", "dynamic")
 #: What a solver may raise and the loops report (refusal or failure) instead of propagating.
 _REPORTED = (SingavError, ArithmeticError, np.linalg.LinAlgError)
 
@@ -244,6 +248,9 @@ class LoopRun(NamedTuple):
     the stop (None: tracked to the end) and ``reason`` why; ``failed_at`` (s) the time of a
     failure (None for the other outcomes) and ``error`` the message of a failure or
     refusal; ``compiled`` whether the compiled loop ran. Rows from the stop on are NaN.
+    ``plant`` the dynamic plant's record (:class:`~singav.experiments.plant.PlantRecord`;
+    None on the kinematic plant); on the dynamic plant ``QD`` is the velocity reference, the
+    actual rates are ``plant.QD``.
     """
 
     name: str
@@ -260,6 +267,7 @@ class LoopRun(NamedTuple):
     outcome_at: float | None = None
     reason: str | None = None
     compiled: bool = False
+    plant: PlantRecord | None = None
 
     @property
     def stopped_at(self) -> float | None:
@@ -309,6 +317,8 @@ def closed_loop(
     tf: float | None = None,
     qd_max: ArrayLike | None = None,
     engine: str = "auto",
+    plant: str = "kinematic",
+    plant_settings: PlantSettings | None = None,
 ) -> LoopRun:
     """Resolved-rate control from ``q0`` (rad) along ``path``, Euler-integrated every ``dt``.
 
@@ -338,20 +348,37 @@ def closed_loop(
             arm's family a compiled FK (not for a twist callback), else the Python loop;
             ``"python"``; ``"compiled"`` (refused where it is not available). Both loops give
             the same run.
+        plant: ``"kinematic"``: q += q̇ dt (the paper's simulation); ``"dynamic"``: q̇ is the
+            reference of a joint-velocity controller driving the arm's rigid-body model with
+            torque, acceleration and position limits (:mod:`singav.experiments.plant`; the
+            Python loop).
+        plant_settings: the dynamic plant's settings
+            (:class:`~singav.experiments.plant.PlantSettings`; default its defaults).
 
     Raises:
         ValueError: for a path of another type, a bad ``dt``, ``tf``, ``qd_max``, gain,
-            noise or ``engine``, naming the argument.
+            noise, ``engine`` or ``plant``, naming the argument.
+        MissingInertias: on the dynamic plant, for an arm without link inertias.
     """
     arm = solver.arm
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    if plant not in PLANTS:
+        raise ValueError(f"plant must be one of {PLANTS}, got {plant!r}")
+    if plant == "dynamic" and engine == "compiled":
+        raise ValueError("engine='compiled' runs the kinematic plant only; the dynamic plant "
+                         "runs the Python loop")
     q = _validate.vector(q0, arm.n_joints, "q0").copy()
     if dt is not None:
         dt = _validate.positive(dt, "dt")
     kp, ko, sp, so, qd_max = _loop_settings(arm, gain, noise, qd_max)
     t, ref, callback, dt = _loop_clock(path, dt, tf)
     compiled = None
+    if plant == "dynamic":
+        dyn = DynamicPlant(arm, q, dt, len(t), plant_settings)
+        return _closed_loop_python(solver, t, ref, callback, q,
+                                   _Settings(dt, kp, ko, sp, so, limit, qd_max, diverge, seed),
+                                   dyn)
     if engine != "python" and callback is None and arm.n_joints == 6:
         fk = compiled_kinematics(arm).fk
         step = compiled_step_of(solver)
@@ -391,8 +418,11 @@ def _stop_fields(outcome: str, at: float | None, why: str | None) -> dict:
 
 
 def _closed_loop_python(solver: VelocitySolver, t: Array, ref: Trajectory | None,
-                        callback: Callable | None, q: Array, s: _Settings) -> LoopRun:
-    """The Python loop of :func:`closed_loop`."""
+                        callback: Callable | None, q: Array, s: _Settings,
+                        dyn: DynamicPlant | None = None) -> LoopRun:
+    """The Python loop of :func:`closed_loop`; with ``dyn`` the commanded rates drive the
+    dynamic plant instead of being integrated.
+    """
     arm = solver.arm
     n_joints = arm.n_joints
     rng = np.random.default_rng(s.seed)
@@ -455,9 +485,13 @@ def _closed_loop_python(solver: VelocitySolver, t: Array, ref: Trajectory | None
         if s.limit:
             qd, lim[i] = limit_rates(qd, s.qd_max)
         QD[i] = qd
-        q = q + qd * s.dt
+        if dyn is None:
+            q = q + qd * s.dt
+        else:
+            q = dyn.step(qd)
     m = n if at is None else i
-    return LoopRun(solver.name, t, Q, QD, ep, eo, lim, step[:m], **_stop_fields(outcome, at, why))
+    return LoopRun(solver.name, t, Q, QD, ep, eo, lim, step[:m], **_stop_fields(outcome, at, why),
+                   plant=None if dyn is None else dyn.record(m))
 
 
 def _diverged(ep: float, eo: float) -> str:
