@@ -23,6 +23,16 @@ COMPACT = [
     ("loop outcome", "loop: outcome"),
     ("step µs", "step median (µs)"),
 ]
+#: On the dynamic plant: the loop's columns and the plant's.
+COMPACT_PLANT = [
+    ("loop peak rad/s", "loop: peak rate (rad/s)"),
+    ("pos RMS mm", "loop: pos err RMS (mm)"),
+    ("loop outcome", "loop: outcome"),
+    ("τ/τmax", "dyn: peak τ/τmax"),
+    ("τ sat s", "dyn: τ saturated (s)"),
+    ("at limit s", "dyn: at a position limit (s)"),
+    ("peak q̈", "dyn: peak q̈ (rad/s²)"),
+]
 
 
 def add_force_argument(p: argparse.ArgumentParser) -> None:
@@ -51,6 +61,10 @@ def add_run_arguments(p: argparse.ArgumentParser, default_out: Path | None) -> N
     p.add_argument("--seed", type=seed, default=0, help="seed of the measurement noise")
     p.add_argument("--workers", type=positive_int, default=None,
                    help="processes (default: one per core)")
+    p.add_argument("--plant", choices=("kinematic", "dynamic"), default="kinematic",
+                   help="closed loop: integrate the commanded rates (kinematic, the paper's) "
+                   "or drive a joint-velocity controller on the arm's rigid-body model with "
+                   "torque, acceleration and position limits (dynamic, docs/plant.md)")
 
 
 def check_run_names(args: argparse.Namespace) -> None:
@@ -80,11 +94,12 @@ def compact_table(summary: dict[str, Any]) -> str:
     from singav.experiments import outputs
 
     header = [c for c, _ in outputs.columns(summary)]
-    idx = [header.index(full) for _, full in COMPACT]
+    compact = COMPACT_PLANT if any(h.startswith("dyn: ") for h in header) else COMPACT
+    idx = [header.index(full) for _, full in compact]
     all_rows = outputs.table_rows(summary, missing="")
     na = [r for r in all_rows if r[1].startswith("n/a")]  # not applicable to the arm
     rows = [[r[0]] + [_compact(r[i]) for i in idx] for r in all_rows if r not in na]
-    head = ["solver"] + [c for c, _ in COMPACT]
+    head = ["solver"] + [c for c, _ in compact]
     widths = [max(len(x) for x in col) for col in zip(head, *rows, strict=False)]
     lines = ["  ".join(x.rjust(w) if j else x.ljust(w) for j, (x, w) in
                        enumerate(zip(r, widths, strict=True))) for r in [head, *rows]]
@@ -125,8 +140,11 @@ def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
     """
     from singav.experiments import outputs, runner
 
+    loop: dict[str, Any] = {"noise": tuple(args.noise), "seed": args.seed}
+    if getattr(args, "plant", "kinematic") == "dynamic":
+        loop["plant"] = "dynamic"
     res = runner.run(sc, args.solvers, progress=not args.quiet, workers=args.workers,
-                     loop={"noise": tuple(args.noise), "seed": args.seed}, params=args.params)
+                     loop=loop, params=args.params)
     s = outputs.write_outputs(res, folder)
     if not args.no_animation:
         t1 = time.perf_counter()

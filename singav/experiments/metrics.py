@@ -140,3 +140,44 @@ def finite_tree(x: Any) -> bool:
     if isinstance(x, (float, np.floating)):
         return bool(np.isfinite(x))
     return True
+
+
+def plant_metrics(plant: Any, qd_ref: ArrayLike, dt: float) -> dict[str, Any]:
+    """Metrics of a dynamic-plant record (:class:`singav.experiments.plant.PlantRecord`) with
+    the velocity references ``qd_ref`` (rad/s, the run's ``QD``) of its rows, every ``dt`` (s):
+    peak and RMS torque per joint (N m) and the largest peak over the limit (τ/τ_max); time
+    (s) with some torque saturated, with the acceleration command clipped, with some joint at
+    a position limit; the joints at a limit and when; end stops (substeps a joint passed its
+    limit); peak |q̈| (rad/s²) per joint and overall; the actual peak rate and the velocity
+    tracking error |q̇_ref - q̇| (rad/s, norm over the joints) peak and RMS.
+    """
+    tau = np.asarray(plant.tau, float)
+    n = len(tau)
+    if n == 0:
+        return {}
+    peak = np.abs(tau).max(axis=0)
+    tau_max = np.asarray(plant.tau_max, float)
+    ratio = np.where(np.isfinite(tau_max), peak / tau_max, 0.0)
+    qdd = np.asarray(plant.qdd_peak, float).max(axis=0)
+    err = np.linalg.norm(np.asarray(qd_ref, float)[:n] - np.asarray(plant.QD, float), axis=1)
+    return {
+        "tau_peak_Nm": [_f(x) for x in peak],
+        "tau_rms_Nm": [_f(x) for x in np.sqrt(np.mean(tau ** 2, axis=0))],
+        "tau_peak_ratio": _f(ratio.max()),
+        "tau_peak_ratio_joint": int(np.argmax(ratio)) + 1,
+        "tau_max_Nm": [_f(x) if np.isfinite(x) else "inf" for x in tau_max],
+        "torque_saturated_s": _f(np.any(plant.saturated, axis=1).sum() * dt),
+        "torque_saturated_joints": [int(j) + 1 for j in np.flatnonzero(plant.saturated.any(0))],
+        "accel_limited_s": _f(np.any(plant.accel_limited, axis=1).sum() * dt),
+        "position_limit_s": _f(np.any(plant.at_limit, axis=1).sum() * dt),
+        "position_limits": plant.describe_limits() or "none",
+        "end_stops": int(plant.end_stops),
+        "qdd_peak_rad_s2": [_f(x) for x in qdd],
+        "max_qdd_peak": _f(qdd.max()),
+        "qdd_max_rad_s2": [_f(x) for x in plant.qdd_max],
+        "actual_peak_rate": _f(np.abs(plant.QD).max()),
+        "rate_err_peak_rad_s": _f(err.max()),
+        "rate_err_rms_rad_s": rms(err),
+        "integration_step_s": _f(plant.h),
+        "inertias": plant.source,
+    }

@@ -61,11 +61,26 @@ SIGMA_COLUMNS[3:3] = [
 ]
 
 
+#: The columns of a run on the dynamic plant (:mod:`singav.experiments.plant`), after the others.
+PLANT_COLUMNS = [
+    ("dyn: peak τ/τmax", ("closed_loop", "plant", "tau_peak_ratio")),
+    ("dyn: τ saturated (s)", ("closed_loop", "plant", "torque_saturated_s")),
+    ("dyn: at a position limit (s)", ("closed_loop", "plant", "position_limit_s")),
+    ("dyn: peak q̈ (rad/s²)", ("closed_loop", "plant", "max_qdd_peak")),
+    ("dyn: q̈ limited (s)", ("closed_loop", "plant", "accel_limited_s")),
+    ("dyn: rate err RMS (rad/s)", ("closed_loop", "plant", "rate_err_rms_rad_s")),
+]
+
+
 def columns(summary: dict[str, Any]) -> list:
     """The table columns of a run: :data:`COLUMNS`, or :data:`SIGMA_COLUMNS` for an arm without
-    a family (its summary's events give σ6).
+    a family (its summary's events give σ6); on the dynamic plant :data:`PLANT_COLUMNS` too.
     """
-    return SIGMA_COLUMNS if "sigma6_min" in summary["events"] else COLUMNS
+    cols = SIGMA_COLUMNS if "sigma6_min" in summary["events"] else COLUMNS
+    if summary.get("closed_loop_settings", {}).get("plant") == "dynamic":
+        cols = cols + PLANT_COLUMNS
+    return cols
+
 def _short(why: str | None) -> str:
     """A reason for a table cell: the halt's own text, an exception's name and the start of
     its message, a divergence's first words.
@@ -98,6 +113,8 @@ def _cell(m: dict, key, missing: str = "—") -> str:
     if key[1] == "outcome":
         return outcome_cell(m, key[0])
     v = m.get(key[0], {}).get(key[1])
+    if len(key) > 2:  # a nested metric (the dynamic plant's)
+        v = v.get(key[2]) if isinstance(v, dict) else None
     if v is None:
         stopped = outcome_cell(m, key[0])  # no numbers: say why, not "not applicable"
         return stopped if stopped != "tracked" and _no_numbers(m, key[0]) else missing

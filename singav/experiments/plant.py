@@ -54,6 +54,23 @@ KV = 100.0
 ACCEL_TIME = 0.05
 
 
+def plant_description(dt: float, settings: PlantSettings | None = None) -> dict[str, Any]:
+    """The dynamic plant's scheme and settings at the control period ``dt`` (s), JSON-safe
+    (the run summary's ``plant``).
+    """
+    s = settings or PlantSettings()
+    return {"controller": "computed torque (Pinocchio RNEA) with a PI loop on the joint rate, "
+                          "anti-windup while a torque saturates",
+            "integrator": "semi-implicit Euler on Pinocchio's ABA, torque held over the period",
+            "control_period_s": float(dt), "integration_step_s": float(dt) / s.substeps,
+            "kv_1_s": float(s.kv), "ki_1_s2": float(s.kv ** 2 / 4.0 if s.ki is None else s.ki),
+            "accel_limit": (f"q̇_max / {ACCEL_TIME:g} s" if s.qdd_max is None
+                            else "given"),
+            "position_limits": "reference clamped to the rate that stops the joint at its "
+                               "limit (|q̇| <= sqrt(2 a_max d)); inelastic end stop beyond",
+            "torque_limits": "URDF effort or singav/data/dynamics.json"}
+
+
 class MissingInertias(SingavError, ValueError):
     """An arm whose links have no inertias to simulate its dynamics with."""
 

@@ -31,6 +31,7 @@ from singav.experiments.measures import (
     region_names,
     separable,
 )
+from singav.experiments.plant import plant_description
 from singav.experiments.simulate import (
     FAILED,
     TRACKED,
@@ -149,6 +150,8 @@ def _loop_metrics(run: LoopRun, arm, eps) -> dict[str, Any]:
             m.update({f"{name}_region_{k}": v for k, v in e.items()})
     m.update(metrics.region_times(run.t[s][::10], K, eps, regions))
     m["limited_fraction"] = float(run.limited[s].mean())
+    if run.plant is not None:
+        m["plant"] = metrics.plant_metrics(run.plant, run.QD[s], float(run.t[1] - run.t[0]))
     m.update(metrics.timing_metrics(run.step_ns))
     return m
 
@@ -317,6 +320,7 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
                      "measure": "sigma6 of J (units of J), region sigma6 <= eps"}),
         "closed_loop_settings": {k: (list(v) if isinstance(v, tuple) else v)
                                  for k, v in loop_kw.items()},
+        **({"plant": plant_description(sc.dt)} if loop_kw.get("plant") == "dynamic" else {}),
         "region_times_s": metrics.region_times(traj.t, K, eps, region_names(arm)),
         "min_sigma6": float(sigma6.min()),
         "min_manipulability": float(np.abs(np.linalg.det(J)).min() if J.shape[2] == 6 else
