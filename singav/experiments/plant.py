@@ -311,6 +311,21 @@ class DynamicPlant:
         self._mark_limits(i)
         if not sat.any():
             self.z += (ref - self.qd) * self.dt
+        self.qdd_peak[i] = self._integrate(tau)
+        self._i += 1
+        return self.q.copy()
+
+    def apply_torque(self, tau: ArrayLike) -> Array:
+        """Advance one control period with the joint torques ``tau`` (N m, held, not clipped:
+        the open-loop plant); the new joint angles (rad).
+        """
+        self._integrate(_validate.vector(tau, self.arm.n_joints, "tau"))
+        return self.q.copy()
+
+    def _integrate(self, tau: Array) -> Array:
+        """Step 3 of the module docstring over one control period with ``tau`` (N m) held;
+        the largest |q̈| (rad/s²) of each joint over its substeps.
+        """
         peak = np.zeros_like(tau)
         q, qd, h = self.q, self.qd, self.h
         model, data = self.model, self.data
@@ -320,10 +335,8 @@ class DynamicPlant:
             qd = qd + h * qdd
             q = q + h * qd
             q, qd = self._end_stop(q, qd)
-        self.qdd_peak[i] = peak
         self.q, self.qd = q, qd
-        self._i += 1
-        return q.copy()
+        return peak
 
     def _end_stop(self, q: Array, qd: Array) -> tuple[Array, Array]:
         """A joint past its limit: put back at the limit, its rate towards it zeroed."""
