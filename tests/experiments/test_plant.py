@@ -273,3 +273,48 @@ def test_mujoco_closed_loop_metrics_agree(ur5, monkeypatch):
     for key, v in ea.items():
         assert eb[key] == pytest.approx(v, rel=1e-2), key
     assert a.outcome == b.outcome == "tracked"
+
+
+def _akb_model():
+    """Robotics Toolbox's mdl_puma560akb built directly: the modified-DH table of Armstrong,
+    Khatib & Burdick 1986 (theta, d, a, alpha) with its link masses, centres of mass and
+    inertias in its own link frames, and Jm G² as armature."""
+    table = [(0, 0, 0, 0), (0, 0.2435, 0, -np.pi / 2), (0, -0.0934, 0.4318, 0),
+             (0, 0.4331, -0.0203, np.pi / 2), (0, 0, 0, -np.pi / 2), (0, 0, 0, np.pi / 2)]
+    mass = [0, 17.4, 4.8, 0.82, 0.34, 0.09]
+    com = [(0, 0, 0), (0.068, 0.006, -0.016), (0, -0.070, 0.014), (0, 0, -0.019), (0, 0, 0),
+           (0, 0, 0.032)]
+    diag = [(0, 0, 0.35), (0.13, 0.524, 0.539), (0.066, 0.0125, 0.066), (1.8e-3, 1.8e-3, 1.3e-3),
+            (0.3e-3, 0.3e-3, 0.4e-3), (0.15e-3, 0.15e-3, 0.04e-3)]
+    jm = [291e-6, 409e-6, 299e-6, 35e-6, 35e-6, 35e-6]
+    gear = [-62.6111, 107.815, -53.7063, 76.0364, 71.923, 76.686]
+    model = pin.Model()
+    parent = 0
+    for i, (_, d, a, alpha) in enumerate(table):
+        placement = pin.SE3(pin.utils.rotate("x", alpha), np.array([a, 0.0, 0.0])) * pin.SE3(
+            np.eye(3), np.array([0.0, 0.0, d]))
+        parent = model.addJoint(parent, pin.JointModelRZ(), placement, f"j{i + 1}")
+        model.appendBodyToJoint(parent, pin.Inertia(mass[i], np.array(com[i], float),
+                                                    np.diag(diag[i])), pin.SE3.Identity())
+    model.armature[:] = np.array(jm) * np.array(gear) ** 2
+    return model
+
+
+def test_puma_inertias_converted_to_singavs_frames(puma):
+    """The PUMA 560's dynamics.json entry (in singav's frames) gives the dynamics of the AKB
+    model in its own frames: gravity torques and mass matrix at the same arm pose (AKB's q =
+    singav's q - (0, 0, pi, 0, 0, 0)) agree to 0.5 % of their largest entries, the geometry's
+    differences (AKB's d4 = 0.4331 m against Craig's 0.4318 m) bounding the rest."""
+    akb = _akb_model()
+    da = akb.createData()
+    plant = plant_model(puma).model
+    dp = plant.createData()
+    rng = np.random.default_rng(5)
+    for q in puma.random_configurations(20, rng):
+        qa = q - np.array([0, 0, np.pi, 0, 0, 0])
+        ga = pin.computeGeneralizedGravity(akb, da, qa)
+        gp = pin.computeGeneralizedGravity(plant, dp, q)
+        assert np.abs(gp - ga).max() <= 5e-3 * np.abs(ga).max()
+        Ma = pin.crba(akb, da, qa)
+        Mp = pin.crba(plant, dp, q)
+        assert np.abs(np.triu(Mp) - np.triu(Ma)).max() <= 5e-3 * np.abs(Ma).max()
