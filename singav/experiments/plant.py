@@ -328,13 +328,16 @@ class DynamicPlant:
         """
         peak = np.zeros_like(tau)
         q, qd, h = self.q, self.qd, self.h
-        model, data = self.model, self.data
+        model, data, aba = self.model, self.data, pin.aba
+        lo, hi = self.q_min, self.q_max
+        plain = self._plain
         for _ in range(self.substeps):
-            qdd = pin.aba(model, data, self._pin_q(q), qd, tau)
+            qdd = aba(model, data, q if plain else self._pin_q(q), qd, tau)
             np.maximum(peak, np.abs(qdd), out=peak)
             qd = qd + h * qdd
             q = q + h * qd
-            q, qd = self._end_stop(q, qd)
+            if (q > hi).any() or (q < lo).any():
+                q, qd = self._end_stop(q, qd)
         self.q, self.qd = q, qd
         return peak
 
