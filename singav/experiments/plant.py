@@ -40,6 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav.exceptions import SingavError
+from singav.experiments import plant_kernels as PK
 
 Array = NDArray[np.float64]
 
@@ -182,7 +183,10 @@ class PlantSettings(NamedTuple):
     ``kv`` (1/s) and ``ki`` (1/s², None: K_v² / 4) the velocity-loop gains; ``substeps`` the
     integration steps per control period; ``qdd_max`` (rad/s², (n,), None: q̇_max /
     :data:`ACCEL_TIME`) the acceleration limits; ``tau_max`` (N m, (n,), None: the plant
-    model's) the torque limits.
+    model's) the torque limits; ``engine``: ``"auto"`` integrates in the compiled kernel
+    (:mod:`singav.experiments.plant_kernels`) on a serial chain of one-angle revolute joints,
+    with Pinocchio's ``aba`` otherwise; ``"python"`` always with Pinocchio's ``aba`` (the same
+    run to rounding).
     """
 
     kv: float = KV
@@ -190,6 +194,7 @@ class PlantSettings(NamedTuple):
     substeps: int = 10
     qdd_max: ArrayLike | None = None
     tau_max: ArrayLike | None = None
+    engine: str = "auto"
 
 
 class PlantRecord(NamedTuple):
@@ -267,6 +272,10 @@ class DynamicPlant:
         self.qd = np.zeros(nj)
         self.z = np.zeros(nj)  # the velocity error's integral (rad)
         self._plain = self.model.nq == nj  # Pinocchio q = joint angles (no continuous joint)
+        if s.engine not in ("auto", "python"):
+            raise ValueError(f"engine must be 'auto' or 'python', got {s.engine!r}")
+        self._chain = (PK.chain(self.model, arm.joint_ids)
+                       if s.engine == "auto" and self._plain else None)
         self._i = 0
         self.QD = np.full((n, nj), np.nan)
         self.tau = np.full((n, nj), np.nan)
@@ -326,6 +335,12 @@ class DynamicPlant:
         """Step 3 of the module docstring over one control period with ``tau`` (N m) held;
         the largest |q̈| (rad/s²) of each joint over its substeps.
         """
+        if self._chain is not None:
+            q, qd, peak = self.q.copy(), self.qd.copy(), np.empty(len(tau))
+            self.end_stops += PK.integrate(*self._chain, q, qd, np.ascontiguousarray(tau, float),
+                                           self.h, self.substeps, self.q_min, self.q_max, peak)
+            self.q, self.qd = q, qd
+            return peak
         peak = np.zeros_like(tau)
         q, qd, h = self.q, self.qd, self.h
         model, data, aba = self.model, self.data, pin.aba

@@ -12,6 +12,7 @@ import singav
 from singav.arms.from_urdf import build_from_urdf
 from singav.baselines.registry import solvers
 from singav.experiments import metrics, scenarios, simulate
+from singav.experiments import plant_kernels as PK
 from singav.experiments.plant import (
     LIMIT_TOL,
     DynamicPlant,
@@ -318,3 +319,40 @@ def test_puma_inertias_converted_to_singavs_frames(puma):
         Ma = pin.crba(akb, da, qa)
         Mp = pin.crba(plant, dp, q)
         assert np.abs(np.triu(Mp) - np.triu(Ma)).max() <= 5e-3 * np.abs(Ma).max()
+
+
+@pytest.mark.parametrize("name", ["ur5", "puma560", "z1", "panda"])
+def test_compiled_aba_is_pinocchios(name):
+    """The compiled articulated-body algorithm gives Pinocchio's aba (armature included) to
+    1e-12 of the largest acceleration, at random states of arms with x, y and z joint axes."""
+    arm = singav.load(name)
+    model = plant_model(arm).model
+    data = model.createData()
+    chain = PK.chain(model, arm.joint_ids)
+    assert chain is not None
+    rng = np.random.default_rng(7)
+    out = np.empty(arm.n_joints)
+    for _ in range(20):
+        q = rng.uniform(-3, 3, arm.n_joints)
+        qd = rng.normal(0, 2, arm.n_joints)
+        tau = rng.normal(0, 20, arm.n_joints)
+        a = pin.aba(model, data, q, qd, tau)
+        PK.aba(*chain, q, qd, tau, out)
+        assert np.abs(out - a).max() <= 1e-12 * max(1.0, np.abs(a).max())
+
+
+def test_compiled_integration_is_the_python_one(puma):
+    """The compiled substeps (end stops included) give the Python loop's run to rounding."""
+    q0 = Q0["puma560"].copy()
+    q0[4] = puma.q_max[4] - 0.05
+    runs = []
+    for engine in ("auto", "python"):
+        plant = DynamicPlant(puma, q0, 1e-3, 300, PlantSettings(engine=engine))
+        assert (plant._chain is not None) == (engine == "auto")
+        for _ in range(300):
+            plant.step(np.array([0.5, -0.3, 0.4, 0.2, 1.0, -0.5]))
+        runs.append(plant)
+    a, b = runs
+    assert a.end_stops == b.end_stops > 0
+    assert np.abs(a.q - b.q).max() < 1e-10 and np.abs(a.qd - b.qd).max() < 1e-8
+    assert np.allclose(a.record().tau, b.record().tau, rtol=1e-9, atol=1e-9)
