@@ -16,10 +16,12 @@ the velocity reference (:func:`singav.experiments.simulate.closed_loop` with
    torque saturates (anti-windup). With the exact model and no saturation the velocity
    error obeys ë + K_v ė + K_i e = 0 (critically damped for K_i = K_v² / 4, the default).
 3. **Integration**: τ held over the period; ``substeps`` semi-implicit Euler steps of
-   h = dt / substeps (0.1 ms by default): q̈ = ABA(q, q̇, τ) (Pinocchio), q̇ += h q̈,
-   q += h q̇. A joint that passes its limit all the same (the controller's lag) is stopped
-   there (q at the limit, its rate towards it zeroed: an inelastic end stop) and the run
-   counts it.
+   h = dt / substeps (0.1 ms by default): q̈ = ABA(q, q̇, τ), q̇ += h q̈, q += h q̇; the
+   articulated-body algorithm compiled for a serial chain of revolute joints
+   (:mod:`singav.experiments.plant_kernels`, Pinocchio's ``aba`` to 1e-12), Pinocchio's
+   ``aba`` itself for other arms (continuous joints). A joint that passes its limit all the
+   same (the controller's lag) is stopped there (q at the limit, its rate towards it zeroed:
+   an inelastic end stop) and the run counts it.
 
 Inertias (:func:`plant_model`): from the URDF where it has them (UR, Panda, Jaco2, Z1,
 xArm7, Bravo7, singav's iiwa14); the PUMA 560 and paper6r from
