@@ -27,6 +27,9 @@ COMMANDS: list[tuple[str, str, str]] = [
      "damping presets vs DLS and the direct inverse on near-miss paths (docs/defaults.md)"),
     ("matched", "matched",
      "compare the SVD-based baselines with EDR at matched smoothness (paper scenario)"),
+    ("pareto", "pareto",
+     "fronts of every method over a log grid of its damping, on benchmark paths around each "
+     "singularity; the matched rate budget per arm"),
     ("bench", "bench", "time every solver side by side (Python calls, kernels, closed loop, "
      "first call); separation batch, flop counts"),
     ("qp-plugins", "qp_plugins", "time and check every CasADi QP plugin on the baseline QP"),
