@@ -3,8 +3,11 @@
 singav's own analysis. A *point* is one member of a family on one group of benchmark paths
 (a singularity kind: its through, near-miss and leaving paths; or the unreachable target, or
 the teleoperation stream), each metric the worst (largest) value over the group's paths
-(:func:`points`). A member counts on a group's fronts only if it *tracked* every path of the
-group: rates at every sample along the path and every closed loop tracked to the end.
+(:func:`points`). A member counts on a group's fronts (``on_fronts``) only if it gave rates at
+every sample along the group's paths and neither halted nor refused in closed loop: a
+closed loop that *failed* (its pose error beyond the divergence limits, 50 mm / 0.5 rad) stays
+on them with the errors it reached (its metrics end at the failure); ``tracked``: every run
+tracked to the end.
 
 :func:`pareto` keeps the non-dominated points (both metrics minimised: no other point is at
 least as good in both and better in one). :func:`fronts` gives, per group and metric pair,
@@ -73,8 +76,13 @@ def _aggregate(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     out["step_us"] = _worst([r["loop_step_us"] for r in rows])
     stops = [s for r in rows for s in _stops(r)]
     out["tracked"] = not stops
+    out["on_fronts"] = all(_loop_failure(s) for s in stops)
     out["stops"] = stops
     return out
+
+
+def _loop_failure(stop: str) -> bool:
+    return "(loop): failed" in stop or "(noisy): failed" in stop
 
 
 def points(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -113,11 +121,11 @@ def dominated(a: tuple[float, float], b: tuple[float, float]) -> bool:
 
 def fronts(pts: Sequence[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     """Per group and metric pair: ``{"families": {family: [values on its front]}, "all":
-    [[family, value], ...]}`` over the points that tracked every path of the group.
+    [[family, value], ...]}`` over the points with ``on_fronts`` (module docstring).
     """
     out: dict[str, dict[str, Any]] = {}
     for g in dict.fromkeys(p["group"] for p in pts):
-        ok = [p for p in pts if p["group"] == g and p["tracked"]]
+        ok = [p for p in pts if p["group"] == g and p["on_fronts"]]
         for x, y in PAIRS:
             key = f"{g}: {y} vs {x}"
             xy = [(p[x], p[y]) for p in ok]

@@ -67,6 +67,9 @@ Array = NDArray[np.float64]
 SERVO_RATIO = servo.KAPPA_LOW / servo.KAPPA_HARD
 #: Grid sizes.
 GRID_NAMES = ("small", "default")
+#: Log-spaced members of the QP's default grid (the others: 10): the QP runs in Python, at
+#: ~0.25 s per 2 s path along it and ~0.5 s per closed loop, ~3/4 of the study's time with 10.
+QP_MEMBERS = 8
 
 
 class Family(NamedTuple):
@@ -111,7 +114,8 @@ def _separation(reciprocal: str) -> Callable[[Arm, float], VelocitySolver]:
 
 def families(grid: str = "default", names: Sequence[str] | None = None) -> list[Family]:
     """The families of the study with the ``grid`` (``"small"``: 3 members plus the package
-    default; ``"default"``: 10 plus the package default), optionally only ``names``.
+    default; ``"default"``: 10 plus the package default, the QP :data:`QP_MEMBERS` plus it),
+    optionally only ``names``.
 
     Raises:
         ValueError: for an unknown grid or family name.
@@ -119,6 +123,7 @@ def families(grid: str = "default", names: Sequence[str] | None = None) -> list[
     if grid not in GRID_NAMES:
         raise ValueError(f"grid must be one of {GRID_NAMES}, got {grid!r}")
     n = 3 if grid == "small" else 10
+    n_qp = 3 if grid == "small" else QP_MEMBERS
     fams = [
         Family("EDR", "s: (eps, lam0) = s x default preset", _grid(1e-2, 1e1, n, 1.0), 1.0,
                _separation("edr")),
@@ -134,7 +139,7 @@ def families(grid: str = "default", names: Sequence[str] | None = None) -> list[
                lambda arm, v: SDLS(arm, gamma_max=v, dt=DT)),
         Family("J-PARSE", "gamma", _grid(1e-4, 0.3, n, jparse.GAMMA), jparse.GAMMA,
                lambda arm, v: JParse(arm, gamma=v)),
-        Family("QP", "lambda", _grid(1e-5, 0.3, n, casadi_qp.LAMBDA), casadi_qp.LAMBDA,
+        Family("QP", "lambda", _grid(1e-5, 0.3, n_qp, casadi_qp.LAMBDA), casadi_qp.LAMBDA,
                lambda arm, v: CasadiQP(arm, lambda_=v)),
         Family("Servo", "kappa_hard (kappa_low = 17/30 kappa_hard)",
                _grid(30.0, 3e5, n, servo.KAPPA_HARD, descending=True), servo.KAPPA_HARD,

@@ -177,7 +177,7 @@ def write_figures(res: dict[str, Any], an: dict[str, Any], folder: Path) -> list
         fig, axes = plt.subplots(2, len(kinds), figsize=(3.6 * len(kinds) + 0.6, 6.4),
                                  squeeze=False)
         for j, kind in enumerate(kinds):
-            pts = [p for p in an["points"] if p["group"] == kind and p["tracked"]]
+            pts = [p for p in an["points"] if p["group"] == kind and p["on_fronts"]]
             for i, (x, y) in enumerate(pairs):
                 ax = axes[i][j]
                 _panel(ax, pts, an["matched"], x, y, an["fronts"][f"{kind}: {y} vs {x}"])

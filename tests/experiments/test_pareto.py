@@ -57,7 +57,7 @@ def test_every_front_is_non_dominated(small):
     assert an["fronts"]
     for front in an["fronts"].values():
         g, x, y = front["group"], front["x"], front["y"]
-        ok = [p for p in pts if p["group"] == g and p["tracked"]]
+        ok = [p for p in pts if p["group"] == g and p["on_fronts"]]
         for fam, values in [*front["families"].items(), ("all", None)]:
             pool = ok if values is None else [p for p in ok if p["family"] == fam]
             chosen = ([p for p in ok if [p["family"], p["value"]] in front["all"]]
