@@ -24,8 +24,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, default=Path("out/pareto"), help="output folder")
     add_force_argument(p)
     p.add_argument("--grid", choices=("small", "default"), default="default",
-                   help="grid size: default (10 log-spaced members per family plus the "
-                   "package default) or small (3 plus the package default)")
+                   help="grid size: default (10 log-spaced members per family, the QP 8; "
+                   "the package default one of them) or small (3)")
     p.add_argument("--seed", type=seed, default=0,
                    help="seed of the benchmark paths (0: the stored ones) and of the noise")
     p.add_argument("--workers", type=positive_int, default=None,

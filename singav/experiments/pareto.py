@@ -97,8 +97,13 @@ def _log(lo: float, hi: float, n: int) -> Array:
 
 def _grid(lo: float, hi: float, n: int, default: float, descending: bool = False,
           ) -> tuple[float, ...]:
-    """The log grid with the package default added, least damping first."""
-    v = sorted({float(x) for x in _log(lo, hi, n)} | {float(default)})
+    """The n-member log grid over [lo, hi] (ends exact) with the package default in place of
+    its log-nearest member (within half a grid step), least damping first.
+    """
+    g = _log(lo, hi, n)
+    g[0], g[-1] = lo, hi
+    g[int(np.argmin(np.abs(np.log(g) - math.log(default))))] = default
+    v = sorted(float(x) for x in g)
     return tuple(reversed(v)) if descending else tuple(v)
 
 
@@ -113,9 +118,8 @@ def _separation(reciprocal: str) -> Callable[[Arm, float], VelocitySolver]:
 
 
 def families(grid: str = "default", names: Sequence[str] | None = None) -> list[Family]:
-    """The families of the study with the ``grid`` (``"small"``: 3 members plus the package
-    default; ``"default"``: 10 plus the package default, the QP :data:`QP_MEMBERS` plus it),
-    optionally only ``names``.
+    """The families of the study with the ``grid`` (``"small"``: 3 members; ``"default"``: 10,
+    the QP :data:`QP_MEMBERS`; the package default one of them), optionally only ``names``.
 
     Raises:
         ValueError: for an unknown grid or family name.

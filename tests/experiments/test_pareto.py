@@ -117,4 +117,4 @@ def test_cli_writes_its_files(tmp_path):
     with (out / "points.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     paths = [p for p in B.paths("paper6r") if p.kind == "wrist"]
-    assert len(rows) == len(paths) * (4 + 1)  # EDR's small grid (3 + default) and direct
+    assert len(rows) == len(paths) * (3 + 1)  # EDR's small grid (3 members) and direct
