@@ -21,6 +21,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 
 from singav.experiments import bench_paths as B  # noqa: E402
 from singav.experiments import fronts as F  # noqa: E402
@@ -164,6 +165,11 @@ def _panel(ax: Any, pts: list[dict[str, Any]], matched: dict[str, Any], x: str, 
                 ax.plot(*xy, "*", color=c, ms=11, mec="black", mew=0.5)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    for axis, (lo, hi) in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        axis.set_minor_formatter(NullFormatter())  # the minor labels overprint each other
+        if hi < 10.0 * lo:  # less than a decade: widen it so that major ticks are labelled
+            mid = (lo * hi) ** 0.5
+            (ax.set_xlim if axis is ax.xaxis else ax.set_ylim)(mid / 10 ** 0.75, mid * 10 ** 0.75)
     ax.grid(True, which="major", alpha=0.3)
 
 
