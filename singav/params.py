@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
+import weakref
 from functools import cache
 from importlib import resources
 
@@ -16,8 +17,17 @@ import numpy as np
 
 from singav.reciprocals import EDR_PEAK, EPS_RANGE, LAM0_RANGE, check_damping
 
-__all__ = ["EPS_RANGE", "LAM0_RANGE", "PAPER_EPS", "DampingParams", "check_damping",
-           "default_for", "preset", "presets", "resolve"]
+__all__ = ["COVERAGE_SAMPLES", "COVERAGE_SEED", "EPS_RANGE", "LAM0_RANGE", "PAPER_EPS",
+           "DampingParams", "check_damping", "default_for", "joint_sample", "preset", "presets",
+           "region_coverage", "resolve"]
+
+#: Size and seed of the joint-space sample on which the default rule measures how much of the
+#: arm its regions cover (:func:`joint_sample`).
+COVERAGE_SAMPLES = 4096
+COVERAGE_SEED = 0
+
+#: Per arm: (key of its limits and unscaled regions, the default rule's coverage scale).
+_SCALES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 @dataclass(frozen=True)
@@ -109,9 +119,40 @@ def _finite_limits(arm, joints: tuple[int, ...]) -> np.ndarray:
     return qd
 
 
+def joint_sample(arm, n: int = COVERAGE_SAMPLES, seed: int = COVERAGE_SEED) -> np.ndarray:
+    """A seeded uniform sample (n, 6) rad of the arm's joint space within its position limits.
+
+    A joint whose range is wider than one turn (or unlimited) is sampled over one turn from its
+    lower limit (or over [-π, π]): the singular factors are 2π-periodic in every joint.
+    """
+    lo, hi = np.asarray(arm.q_min, dtype=float), np.asarray(arm.q_max, dtype=float)
+    lo = np.where(np.isfinite(lo), lo, -math.pi)
+    hi = np.minimum(np.where(np.isfinite(hi), hi, math.pi), lo + 2.0 * math.pi)
+    return np.random.default_rng(seed).uniform(lo, hi, size=(n, len(lo)))
+
+
+def region_coverage(arm, eps, n: int = COVERAGE_SAMPLES, seed: int = COVERAGE_SEED) -> float:
+    """Share (0-1) of a uniform sample of the joint space (:func:`joint_sample`) inside the
+    union of the singular regions |k_i| ≤ ε_i (ε in the factors' units, k1, k2 m, k3 = sin θ5).
+    """
+    ratio = _distance_ratios(arm, n, seed, tuple(float(e) for e in eps))
+    return float(np.mean(ratio <= 1.0))
+
+
+def _distance_ratios(arm, n: int, seed: int, eps: tuple[float, float, float]) -> np.ndarray:
+    """min_i |k_i| / ε_i at every sample of :func:`joint_sample` (sample inside the union of the
+    regions scaled by s exactly where this is ≤ s).
+    """
+    from singav.separation import SeparationSolver  # the separation imports this module
+
+    Q = joint_sample(arm, n, seed)
+    K = SeparationSolver(arm, "edr", params="paper").solve(Q, np.zeros_like(Q)).factors
+    return np.min(np.abs(K) / np.asarray(eps), axis=1)
+
+
 def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> DampingParams:
     """Singav's own default damping of an arm, from its velocity limits and geometry (not the
-    paper's; the rule in ``damping.json``, docs/derivations.md section 6).
+    paper's; the rule in ``damping.json``, docs/derivations.md section 6, docs/defaults.md).
 
     λ0_i = ε_i/2, and ε_i is the smallest region whose EDR reciprocal bound B_i keeps
     B1 v ≤ qd1_max, B2 (L/a2) v ≤ min(qd2_max, qd3_max), B3 w ≤ min(qd4_max, qd6_max) for a
@@ -119,11 +160,13 @@ def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> 
     :meth:`~singav.arms.family.ArmFamily.sizing`. With λ0 = ε/2 the bound of
     :func:`~singav.reciprocals.peak_reciprocal` is B = 1/(ε g), g = sqrt(c² + 1) - c.
 
-    The nominal command is (v_nom, w_nom) = (0.1 m/s, 0.5 rad/s), scaled down for slow arms to
-    what their wrist allows: if it would need a wrist region ε3 wider than ``eps3_max`` = 0.5
-    (|sin θ5| ≤ 0.5, i.e. |θ5| ≤ 30°), both components are multiplied by s = eps3_max / ε3, so
-    that ε3 = eps3_max (and ε1, ε2 scale by s too). Given ``v_nom``/``w_nom`` are used as they
-    are, without that scaling.
+    The nominal command is (v_nom, w_nom) = (0.1 m/s, 0.5 rad/s), scaled down where the regions
+    it needs would cover too much of the arm: if their union covers more than ``coverage``
+    (0.22) of a seeded uniform sample of the joint space within limits (:func:`joint_sample`,
+    4096 configurations, seed 0), both components are multiplied by the s < 1 at which the
+    union covers exactly that share (ε1, ε2, ε3 all scale by s). 0.22 on this sample keeps the
+    union ≤ 25 % on any other sample of its size (3 standard errors: 2 %). Given
+    ``v_nom``/``w_nom`` are used as they are, without that scaling.
 
     Args:
         arm: the :class:`~singav.Arm`.
@@ -148,15 +191,34 @@ def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> 
     qd = _finite_limits(arm, (0, 1, 2, 3, 5))
     a2, L = arm.family.sizing(arm)
     eps = (v / (g * qd[0]), v * L / (a2 * g * min(qd[1], qd[2])), w / (g * min(qd[3], qd[5])))
-    cap = float(rule["eps3_max"])
-    if scaled and eps[2] > cap:
-        s = cap / eps[2]
-        eps = (s * eps[0], s * eps[1], cap)
+    if scaled:
+        s = _coverage_scale(arm, eps, float(rule["coverage"]))
+        eps = (s * eps[0], s * eps[1], s * eps[2])
     if eps[2] >= 1.0:
         raise ValueError(f"{arm.name}: w_nom = {w:g} rad/s needs a wrist region eps3 = "
                          f"{eps[2]:.3g} ≥ 1 with the wrist limits min(qd4, qd6) = "
                          f"{min(qd[3], qd[5]):.3g} rad/s; pass a smaller w_nom")
     return DampingParams(eps, tuple(ratio * e for e in eps), name="default")
+
+
+def _coverage_scale(arm, eps: tuple[float, float, float], coverage: float) -> float:
+    """The factor s ≤ 1 by which ``eps`` shrinks so that the union of the regions covers at
+    most ``coverage`` of :func:`joint_sample` (1 where it already does); cached per arm and
+    limits.
+    """
+    key = (np.asarray(arm.q_min, dtype=float).tobytes(), np.asarray(arm.q_max, dtype=float)
+           .tobytes(), eps, coverage)
+    cached = _SCALES.get(arm)
+    if cached is not None and cached[0] == key:
+        return cached[1]
+    ratio = np.sort(_distance_ratios(arm, COVERAGE_SAMPLES, COVERAGE_SEED, eps))
+    m = int(math.floor(coverage * len(ratio)))  # samples allowed inside
+    s = 1.0 if m >= len(ratio) or ratio[m] > 1.0 else float(ratio[m]) * (1.0 - 1e-9)
+    try:
+        _SCALES[arm] = (key, s)
+    except TypeError:  # an arm that cannot be weakly referenced: not cached
+        pass
+    return s
 
 
 def resolve(params: str | DampingParams, arm=None) -> DampingParams:

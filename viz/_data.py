@@ -11,6 +11,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from singav.params import PAPER_EPS, preset
+
 Array = NDArray[np.float64]
 
 #: Names of the three singular regions, in the order of the factors [k1, k2, k3].
@@ -61,6 +63,16 @@ def check_desired(desired: ArrayLike | None, n: int) -> Array | None:
     if not np.all(np.isfinite(d)):
         raise ValueError("desired contains NaN or infinite positions")
     return d
+
+
+def default_eps(arm) -> tuple[float, ...]:
+    """The region thresholds drawn when none are given: those of the arm's ``default`` damping
+    preset (:func:`singav.params.preset`), the regions of ``SeparationSolver(arm)`` and of
+    ``singav compare``; for an arm without a family (no factors, nothing drawn) the paper's.
+    """
+    if getattr(arm, "family", True) is None:
+        return PAPER_EPS
+    return preset("default", arm).eps
 
 
 def check_eps(eps: ArrayLike, n: int = 3) -> Array:

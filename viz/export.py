@@ -13,7 +13,6 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from singav._deprecation import renamed_attribute, renamed_keyword
-from singav.params import PAPER_EPS
 from singav.viz import _data
 from singav.viz._frames import FramePlan, plan_frames
 from singav.viz._meshes import load_visual_model
@@ -127,7 +126,7 @@ def animate(
     runs: Mapping[str, ArrayLike],
     *,
     desired: ArrayLike | None = None,
-    eps: ArrayLike = PAPER_EPS,
+    eps: ArrayLike | None = None,
     out: str | Path | None = None,
     fps: float = 30.0,
     spacing: float | None = None,
@@ -154,8 +153,9 @@ def animate(
         t: (N,) sample times (s), strictly increasing.
         runs: {solver name: Q (N, 6) joint angles (rad)}, the closed-loop runs along one path.
         desired: (N, 3) desired tool positions (m) in the base frame, or ``None``.
-        eps: region thresholds (eps1 [m], eps2 [m], eps3 [1]) for [k1, k2, k3]; default the
-            paper preset's (:data:`singav.params.PAPER_EPS`).
+        eps: region thresholds (eps1 [m], eps2 [m], eps3 [1]) for [k1, k2, k3]: pass those of
+            the damping that produced the runs; default (``None``) the arm's ``default``
+            preset's, the damping of ``SeparationSolver(arm)`` (:func:`viz._data.default_eps`).
         out: file to write (parent directories are created); ``None`` returns the HTML text.
         fps: coarse frame rate (frames/s of animation time) outside the singular regions;
             inside each region visited, frames at 4x this rate, at least 12 per visit (see
@@ -175,6 +175,8 @@ def animate(
         ValueError: bad shapes, t not strictly increasing, NaN/inf, bad eps/fps/spacing.
     """
     eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "animate")
+    if eps is None:
+        eps = _data.default_eps(arm)
     fps = _data.check_positive(fps, "fps")
     inputs = check_inputs(arm, t, runs, desired, eps, spacing, warn_ratio)
     while True:

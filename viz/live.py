@@ -21,7 +21,6 @@ import zmq
 from numpy.typing import ArrayLike
 
 from singav._deprecation import renamed_keyword
-from singav.params import PAPER_EPS
 from singav.viz import _data
 from singav.viz.export import check_inputs, populate
 
@@ -179,7 +178,7 @@ def serve(
     runs: Mapping[str, ArrayLike],
     *,
     desired: ArrayLike | None = None,
-    eps: ArrayLike = PAPER_EPS,
+    eps: ArrayLike | None = None,
     fps: float = 30.0,
     spacing: float | None = None,
     warn_ratio: float = 10.0,
@@ -205,6 +204,8 @@ def serve(
         ValueError: bad inputs (checked before the server starts). RuntimeError: no server.
     """
     eps = renamed_keyword(eps, epsilon, "epsilon", "eps", "serve")
+    if eps is None:
+        eps = _data.default_eps(arm)
     fps = _data.check_positive(fps, "fps")
     inputs = check_inputs(arm, t, runs, desired, eps, spacing, warn_ratio)  # fail first
     viewer = start_server(host, port, timeout)

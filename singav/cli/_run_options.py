@@ -33,16 +33,21 @@ def add_force_argument(p: argparse.ArgumentParser) -> None:
                    "of a new output is moved aside to NAME.bak-DATE and named)")
 
 
-def add_run_arguments(p: argparse.ArgumentParser, default_out: Path | None) -> None:
-    """Options of a scenario run (solvers, damping, animation, noise, workers, output)."""
+def add_run_arguments(p: argparse.ArgumentParser, default_out: Path | None,
+                      params: str = "default") -> None:
+    """Options of a scenario run (solvers, damping, animation, noise, workers, output);
+    ``params`` the default damping preset (``"default"``, the one of the API; ``singav
+    reproduce`` keeps the paper's).
+    """
     p.add_argument("--out", type=Path, default=default_out,
                    help="output folder" + ("" if default_out else " (default: out/SCENARIO)"))
     add_force_argument(p)
     p.add_argument("--solvers", nargs="+", default=None, metavar="NAME",
                    help="solver names (default: all; see `singav compare --list`)")
-    p.add_argument("--params", default="paper",
+    p.add_argument("--params", default=params,
                    help="damping preset of the separation solvers and the singular regions: "
-                   "paper or default (per robot, docs/defaults.md)")
+                   "default (per robot, docs/defaults.md) or paper (the paper's); default: "
+                   f"{params}")
     p.add_argument("--no-animation", action="store_true", help="skip animation.html")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--noise", type=nonneg_float, nargs=2, default=(0.0, 0.0),

@@ -19,18 +19,19 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--solvers", nargs="+", default=None, metavar="NAME",
                    help="solvers to animate (default: the paper's three methods for the "
                    "scenario's arm: sep-exact sep-dr sep-edr on PUMA arms, the -dir forms on UR)")
+    p.add_argument("--params", default="default",
+                   help="damping preset of the separation solvers, whose regions the page "
+                   "draws: default (per robot, docs/defaults.md) or paper")
 
 
 def add_common_arguments(parser: argparse.ArgumentParser) -> None:
     """Frame rate, region thresholds and layout of the animation."""
-    from singav.params import preset
-
     parser.add_argument("--fps", type=positive_float, default=30.0,
                         help="animation frames per second")
-    parser.add_argument("--epsilon", type=positive_float, nargs=3,
-                        default=list(preset("paper").eps),
+    parser.add_argument("--epsilon", type=positive_float, nargs=3, default=None,
                         metavar=("EPS1_M", "EPS2_M", "EPS3"),
-                        help="singular-region thresholds for k1 (m), k2 (m), k3 (the paper's)")
+                        help="singular-region thresholds drawn for k1 (m), k2 (m), k3 "
+                        "(default: the regions of the --params preset that ran)")
     parser.add_argument("--spacing", type=nonneg_float, default=None,
                         help="distance between the arms along y (m); default: automatic")
     parser.add_argument("--warn-ratio", type=positive_float, default=10.0,
@@ -43,7 +44,10 @@ def check_viz_options(args: argparse.Namespace) -> Any:
     from singav.baselines.registry import names as solver_names
     from singav.cli._run_options import check_animation_meshes, resolve_scenario
 
+    from singav.params import presets
+
     known("solver(s)", args.solvers, solver_names())
+    known("damping preset", args.params, presets())
     if args.warn_ratio <= 1.0:
         raise ValueError(f"--warn-ratio must be > 1, got {args.warn_ratio!r}")
     sc = resolve_scenario(args.scenario)
@@ -51,9 +55,10 @@ def check_viz_options(args: argparse.Namespace) -> Any:
     return sc
 
 
-def scenario_runs(args: argparse.Namespace, sc: Any = None) -> tuple[Any, Any, Any, Any]:
-    """(arm, t, runs, desired) of the closed-loop runs of ``args.solvers`` on the scenario
-    (``sc``, or ``args.scenario`` checked by :func:`check_viz_options`).
+def scenario_runs(args: argparse.Namespace, sc: Any = None) -> tuple[Any, Any, Any, Any, Any]:
+    """(arm, t, runs, desired, eps) of the closed-loop runs of ``args.solvers`` on the scenario
+    (``sc``, or ``args.scenario`` checked by :func:`check_viz_options`) with the damping preset
+    ``args.params``; ``eps`` the regions to draw: ``args.epsilon`` if given, else the run's.
     """
     from singav.baselines.registry import paper_trio
     from singav.experiments import outputs, runner
@@ -62,5 +67,6 @@ def scenario_runs(args: argparse.Namespace, sc: Any = None) -> tuple[Any, Any, A
     arm = sc.arm()
     default = paper_trio(arm) if arm.family is not None else outputs.BASELINE_ONLY_ANIMATED
     names = list(args.solvers or default)
-    res = runner.run(sc, names, modes=("closed_loop",))
-    return outputs.animation_inputs(res, names)
+    res = runner.run(sc, names, modes=("closed_loop",), params=args.params)
+    eps = args.epsilon if args.epsilon is not None else res.summary["damping"]["eps"]
+    return (*outputs.animation_inputs(res, names), eps)

@@ -31,10 +31,10 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--out {args.out} must end in .html")
     check_viz_options(args)
     with Output(args.out, force=args.force, command="animate", kind="file") as o:
-        arm, t, runs, desired = scenario_runs(args)
+        arm, t, runs, desired, eps = scenario_runs(args)
         from singav.viz import animate
 
-        animate(arm, t, runs, desired=desired, eps=args.epsilon, out=o.path,
+        animate(arm, t, runs, desired=desired, eps=eps, out=o.path,
                 fps=args.fps, spacing=args.spacing, warn_ratio=args.warn_ratio,
                 play=not args.no_play)
     size = args.out.stat().st_size / 1e6

@@ -26,7 +26,7 @@ SCENARIOS = ("paper", "paper-nearmiss")
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Options of ``singav reproduce``."""
-    add_run_arguments(p, Path("out/paper"))
+    add_run_arguments(p, Path("out/paper"), params="paper")
 
 
 def scenario_dir(out: Path, name: str) -> Path:

@@ -20,7 +20,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="sampling step along the lines (s)")
     p.add_argument("--solvers", nargs="+", default=None, metavar="NAME",
                    help="solver names (default: all)")
-    p.add_argument("--params", default="paper", help="damping preset: paper or default")
+    p.add_argument("--params", default="default",
+                   help="damping preset: default (per robot, the API's) or paper")
     p.add_argument("--out", type=Path, default=Path("out/stats"), help="output folder")
     add_force_argument(p)
     p.add_argument("--miss", nargs=3, type=nonneg_float, default=None,

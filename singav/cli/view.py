@@ -19,10 +19,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Serve the animation until Ctrl-C; the server is stopped on the way out."""
-    arm, t, runs, desired = scenario_runs(args)
+    arm, t, runs, desired, eps = scenario_runs(args)
     from singav.viz import serve
 
-    viewer = serve(arm, t, runs, desired=desired, eps=args.epsilon, fps=args.fps,
+    viewer = serve(arm, t, runs, desired=desired, eps=eps, fps=args.fps,
                    spacing=args.spacing, warn_ratio=args.warn_ratio, play=not args.no_play,
                    host=args.host, port=args.port)
     with viewer:

@@ -218,12 +218,13 @@ def _do_keyed(task: tuple[str, str]):
 def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | None = None, *,
         progress: bool = True, loop: dict[str, Any] | None = None,
         modes: tuple[str, ...] = ("along_path", "closed_loop"), workers: int | None = None,
-        log=sys.stderr, params: str = "paper") -> Results:
+        log=sys.stderr, params: str | DampingParams = "default") -> Results:
     """Run ``scenario`` (a stored name or a :class:`~singav.experiments.scenarios.Scenario`,
     e.g. from :func:`~singav.experiments.scenarios.load_file`) for the named solvers (default:
     all) along the path and in closed loop (``modes`` may drop one of the two), in ``workers``
-    processes (default: one per core), with the damping preset ``params`` (also the singular
-    regions of the metrics and figures).
+    processes (default: one per core), with the damping ``params`` (a preset name, default the
+    per-robot ``"default"`` of the API, or a :class:`~singav.params.DampingParams`; also the
+    singular regions of the metrics and figures).
 
     With several workers the per-step compute times are measured while the other cores run
     solvers too; ``singav bench`` measures them alone.

@@ -30,7 +30,7 @@ from singav.params import preset
 
 def random_line_stats(robot: str = "paper6r", n: int = 12, seed: int = 0,
                       solver_names: list[str] | None = None, dt: float = 0.01,
-                      params: str = "paper", progress: bool = False,
+                      params: str = "default", progress: bool = False,
                       log=sys.stderr, miss: tuple[float, float, float] | None = None,
                       ) -> dict[str, Any]:
     """Run every solver along ``n`` seeded random singular lines of ``robot``; aggregate.

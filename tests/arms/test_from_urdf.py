@@ -26,7 +26,7 @@ from singav.arms.puma._kernels import (
     separated_dh_mapped,
     separated_dh_mapped_batch,
 )
-from singav.params import default_for, preset
+from singav.params import COVERAGE_SAMPLES, default_for, preset, region_coverage
 from singav.reciprocals import DR, EDR, EDR_PEAK, peak_reciprocal
 
 
@@ -237,24 +237,41 @@ def _targets(arm, p, v, w):
             B[2] * w / min(qd[3], qd[5]))
 
 
+def _check_coverage_rule(arm) -> float:
+    """The default preset is the nominal command's regions scaled by one s <= 1, s < 1 only
+    where the unscaled union covers more than 22 % of the rule's sample, and then covering
+    22 % of it to one sample; returns s.
+    """
+    p = preset("default", arm)
+    tenth = default_for(arm, v_nom=0.01, w_nom=0.05)  # a given command is not scaled
+    np.testing.assert_allclose(_targets(arm, tenth, 0.01, 0.05), 1.0, rtol=1e-9)
+    full = 10.0 * np.array(tenth.eps)  # the rule is linear in the command (ε3 may pass 1)
+    s = p.eps[2] / full[2]
+    np.testing.assert_allclose(_targets(arm, p, 0.1 * s, 0.5 * s), 1.0, rtol=1e-9)
+    assert p.lam0 == pytest.approx(tuple(e / 2 for e in p.eps), rel=1e-15)
+    cover = region_coverage(arm, p.eps)  # the rule's own sample (seed 0, 4096)
+    assert cover <= 0.22
+    if s < 1.0:
+        assert region_coverage(arm, full) > 0.22
+        assert cover >= 0.22 - 1.5 / COVERAGE_SAMPLES
+    else:
+        assert s == 1.0
+    return s
+
+
 def test_default_damping_from_the_urdf_limits(tmp_path):
     arm = singav.from_urdf(write_urdf(tmp_path), "tool")
-    p = preset("default", arm)
-    assert p.eps[2] < 0.5  # a fast wrist: the nominal command is not scaled
-    np.testing.assert_allclose(_targets(arm, p, 0.1, 0.5), 1.0, rtol=1e-9)
-    assert p.lam0 == pytest.approx(tuple(e / 2 for e in p.eps), rel=1e-15)
+    _check_coverage_rule(arm)
 
 
 def test_default_damping_scales_the_command_for_a_slow_wrist(tmp_path):
+    fast = _check_coverage_rule(singav.from_urdf(write_urdf(tmp_path), "tool"))
     slow = {"j4": "0.3", "j5": "0.3", "j6": "0.25"}
     path = _with_velocities(write_urdf(tmp_path), slow, tmp_path / "slow.urdf")
     arm = singav.from_urdf(path, "tool")
-    p = preset("default", arm)
-    g = np.sqrt(EDR_PEAK**2 + 1) - EDR_PEAK  # k* = g ε for λ0 = ε/2
-    s = 0.5 / (0.5 / (g * 0.25))  # eps3_max over the unscaled ε3
-    assert s < 1 and p.eps[2] == pytest.approx(0.5, rel=1e-12)
-    np.testing.assert_allclose(_targets(arm, p, 0.1 * s, 0.5 * s), 1.0, rtol=1e-9)
-    assert singav.SeparationSolver(arm, "edr", params="default").params == p
+    s = _check_coverage_rule(arm)
+    assert s < fast  # the slow wrist's wider unscaled region is cut back further
+    assert singav.SeparationSolver(arm, "edr", params="default").params == preset("default", arm)
 
 
 def test_default_damping_names_a_missing_limit_and_the_ways_out(tmp_path):

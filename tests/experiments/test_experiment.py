@@ -20,7 +20,8 @@ EPS = np.array(preset("paper").eps)
 
 @pytest.fixture(scope="module")
 def res():
-    return runner.run("paper", TRIO + ["sep-edr-dir", "dls", "sdls", "servo"], progress=False)
+    return runner.run("paper", TRIO + ["sep-edr-dir", "dls", "sdls", "servo"], progress=False,
+                      params="paper")
 
 
 def _inside(res):
@@ -199,7 +200,7 @@ def test_nearmiss_wrist_peaks_direct_spikes_and_edr_within_bound(tmp_path):
     at least 10x EDR's and hundreds of times the path's nominal rate; DR and EDR stay within
     rate_bound() at every sample."""
     nm = runner.run("paper-nearmiss", ["sep-exact", "sep-dr", "sep-edr"], progress=False,
-                        modes=("along_path",))
+                    modes=("along_path",), params="paper")
     peaks = stored_runs.wrist_peaks(load_runs(stored_runs.write_runs(nm, tmp_path / "r.npz")))
     d, e = peaks["sep-exact"], peaks["sep-edr"]
     for j in ("4", "6"):

@@ -18,7 +18,7 @@ from helpers import CHROMIUM, CHROMIUM_ARGS, SEEK_JS, png_pixels, require_chromi
 from singav import viz
 from singav.cli import main as singav_main
 from singav.experiments import outputs, runner
-from singav.params import PAPER_EPS
+from singav.params import PAPER_EPS, preset
 from singav.viz import _data, _frames
 from singav.viz._animation import FLOAT32_EXT
 
@@ -105,16 +105,16 @@ def page_animation(html: str) -> dict[str, dict[str, np.ndarray]]:
     return out
 
 
-def check_page_frames(html: str, arm, t: np.ndarray, runs: dict) -> int:
-    """Every region each run enters has >= N frames of its tool track inside (or every sample
-    of a shorter visit); returns the number of visits checked."""
+def check_page_frames(html: str, arm, t: np.ndarray, runs: dict, eps=EPS) -> int:
+    """Every region |k_i| <= eps_i each run enters has >= N frames of its tool track inside (or
+    every sample of a shorter visit); returns the number of visits checked."""
     anim = page_animation(html)
     nodes = _data.node_names(list(runs))
     checked = 0
     for (name, q), node in zip(runs.items(), nodes, strict=True):
         times = anim[f"/meshcat/singav/solvers/{node}/tool"][".position"] + t[0]
         k = np.array([arm.factors(qi) for qi in q])
-        inside = np.abs(k) <= EPS
+        inside = np.abs(k) <= np.asarray(eps)
         for i in range(3):
             d = np.diff(np.concatenate([[0], inside[:, i].astype(int), [0]]))
             for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1, strict=True):
@@ -129,13 +129,13 @@ def check_page_frames(html: str, arm, t: np.ndarray, runs: dict) -> int:
 @pytest.fixture(scope="module")
 def paper_inputs():
     res = runner.run("paper", list(runner.PAPER_TRIO), modes=("closed_loop",),
-                         progress=False)
+                     progress=False, params="paper")
     return outputs.animation_inputs(res, list(runner.PAPER_TRIO))
 
 
 def test_paper_page_has_frames_in_every_region(paper_inputs, tmp_path):
     arm, t, runs, desired = paper_inputs
-    path = viz.animate(arm, t, runs, desired=desired, out=tmp_path / "paper.html")
+    path = viz.animate(arm, t, runs, desired=desired, eps=PAPER_EPS, out=tmp_path / "paper.html")
     assert path.stat().st_size < 20e6
     checked = check_page_frames(path.read_text(encoding="utf-8"), arm, t, runs)
     assert checked >= 5  # elbow for all three runs, wrist for DR and EDR
@@ -151,18 +151,20 @@ def jaco2_page(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def jaco2_runs():
-    """The runs the CLI animates, recomputed the same way (same call, deterministic: no
-    noise, seed 0)."""
+    """The runs the CLI animates, recomputed the same way (same call, the same ``default``
+    damping, deterministic: no noise, seed 0)."""
     res = runner.run("jaco2", list(runner.PAPER_TRIO), modes=("closed_loop",),
-                         progress=False)
+                     progress=False)
     return outputs.animation_inputs(res, list(runner.PAPER_TRIO))
 
 
 def test_jaco2_animate_cli_page_has_frames_in_every_region(jaco2_page, jaco2_runs):
-    """The CLI page: under 20 MB, and frames in every region visit."""
+    """The CLI page: under 20 MB, and frames in every visit of the regions it draws (the
+    ``default`` preset's, which ran)."""
     assert jaco2_page.stat().st_size < 20e6
     arm, t, runs, _ = jaco2_runs
-    assert check_page_frames(jaco2_page.read_text(encoding="utf-8"), arm, t, runs) >= 3
+    eps = preset("default", arm).eps
+    assert check_page_frames(jaco2_page.read_text(encoding="utf-8"), arm, t, runs, eps) >= 3
 
 
 def test_jaco2_compare_cli_runs_end_to_end(tmp_path):
