@@ -30,16 +30,26 @@ def test_default_needs_arm():
 
 
 def test_default_rule_meets_its_rate_targets(arm):
-    """The per-robot default keeps B_i x nominal speed at the velocity limits (its definition)."""
+    """The per-robot default keeps B_i x (s x nominal command) at the velocity limits (its
+    definition), with one scale s <= 1 for the three factors: 1 where the unscaled regions
+    cover at most 22 % of the rule's joint-space sample, else the scale at which they do.
+    """
+    from singav.params import region_coverage
     from singav.separation import SeparationSolver
 
     p = preset("default", arm)
     assert p.lam0 == pytest.approx(tuple(e / 2 for e in p.eps))
     B = SeparationSolver(arm, "edr", params=p).reciprocal_bounds()
     L = np.hypot(arm.family.dh.a3, arm.family.dh.d4)
-    assert B[0] * 0.1 == pytest.approx(arm.qd_max[0], rel=1e-9)
-    assert B[1] * L / arm.family.dh.a2 * 0.1 == pytest.approx(min(arm.qd_max[1:3]), rel=1e-9)
-    assert B[2] * 0.5 == pytest.approx(min(arm.qd_max[3], arm.qd_max[5]), rel=1e-9)
+    s = np.array([B[0] * 0.1 / arm.qd_max[0],
+                  B[1] * L / arm.family.dh.a2 * 0.1 / min(arm.qd_max[1:3]),
+                  B[2] * 0.5 / min(arm.qd_max[3], arm.qd_max[5])])
+    np.testing.assert_allclose(s, s[0], rtol=1e-9)  # B ∝ 1/ε: one scale of the command
+    s = 1.0 / s[0]
+    assert s <= 1.0 + 1e-12
+    assert region_coverage(arm, p.eps) <= 0.22
+    unscaled = region_coverage(arm, tuple(e / s for e in p.eps))
+    assert (unscaled > 0.22) == (s < 1.0 - 1e-12)
 
 
 def test_unknown_preset():
