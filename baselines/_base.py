@@ -186,6 +186,17 @@ class PinocchioSolver:
                              "task: qd0 must be None")
         self.qd0 = nullspace.check_qd0(qd0, self.n)
 
+    #: The solver's own damping region in words (``None``: it has none: it damps everywhere,
+    #: or nowhere), see :meth:`damping_region`.
+    REGION: ClassVar[str | None] = None
+
+    def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_] | None:
+        """Where the solver's own damping (or slowdown, or singular branch) acts, from the
+        singular values ``sigma`` (N, 6) of J (units of J, descending) at N configurations:
+        a mask (N,), or ``None`` for a solver without such a region (here: none).
+        """
+        return None
+
     def describe(self) -> dict[str, Any]:
         """The solver's parameters by name (units in each class's docstring), under the keys
         ``summary.json`` stores them with (:attr:`STORED_NAMES`); the null-space task, if any,

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from singav._deprecation import renamed_attribute, renamed_keyword
 from singav.baselines._base import (
@@ -116,6 +116,12 @@ class DLS(PinocchioSolver):
                         backend: str = "compiled") -> DLS:
         """Constant-damping DLS ``q̇ = (JᵀJ + λ² I)⁻¹ Jᵀ ẋ`` (``eps = inf``), λ in units of J."""
         return cls(arm, lambda_max=lambda_, eps=np.inf, backend=backend)
+
+    REGION = "σ6 < ε"
+
+    def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_]:
+        """Where the variable damping acts: σ6 < ε (all of J's configurations for ε = inf)."""
+        return np.asarray(sigma, dtype=float)[:, -1] < self.eps
 
     def damping(self, sigma_min: float) -> float:
         """Squared damping λ² (units of J²) for the smallest singular value ``sigma_min``."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from singav.baselines._base import Array, PinocchioSolver, check_nonnegative, check_twist, svd
 from singav.baselines._compiled import check_backend, kernel_for
@@ -108,6 +108,12 @@ class JParse(PinocchioSolver):
 
     name = "jparse"
     PARAMS = ("gamma", "gain_position", "gain_angular", "backend")
+    REGION = "σ6 ≤ γ σ1 (singular branch)"
+
+    def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_]:
+        """Where J-PARSE is in its singular branch: some σ_i ≤ γ σ_1, i.e. σ6 ≤ γ σ_1."""
+        s = np.asarray(sigma, dtype=float)
+        return s[:, -1] <= self.gamma * s[:, 0]
     NULL_SPACE = True
     nominal_call_us = 40.0
 

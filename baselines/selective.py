@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from singav._deprecation import renamed_attribute, renamed_keyword
 from singav.baselines._base import (
@@ -111,6 +111,12 @@ class SelectiveDamping(PinocchioSolver):
             raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
         self.variant = variant
         self.backend = check_backend(backend)
+
+    REGION = "σ6 < ε"
+
+    def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_]:
+        """Where a singular value is damped: σ6 < ε (some σ_i < ε)."""
+        return np.asarray(sigma, dtype=float)[:, -1] < self.eps
 
     @property
     def epsilon(self) -> float:

@@ -6,7 +6,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav.baselines._base import Array, PinocchioSolver, check_positive, check_twist, svd
@@ -115,6 +115,12 @@ class ServoScaling(PinocchioSolver):
 
     name = "servo"
     PARAMS = ("kappa_low", "kappa_hard", "leaving_multiplier", "step_scale", "backend")
+    REGION = "κ > κ_low (slowdown or hard stop)"
+
+    def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_]:
+        """Where MoveIt's scaling slows the command (or stops it): κ = σ1/σ6 > κ_low."""
+        s = np.asarray(sigma, dtype=float)
+        return s[:, 0] > self.kappa_low * s[:, -1]
     nominal_call_us = 28.0
 
     def __init__(self, arm: Arm, *, kappa_low: float = KAPPA_LOW,

@@ -148,10 +148,26 @@ def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
     return s
 
 
+def measures_line(s: dict[str, Any]) -> str:
+    """σ6 and κ = σ1/σ6 of J along the reference path (the summary's events)."""
+    ev = s["events"]
+    return (f"along the path σ6 of J = {ev['sigma6_min']:.3g}-{ev['sigma6_max']:.3g} (min at "
+            f"{ev['sigma6_min_s']:.3f} s), κ = σ1/σ6 = {ev['kappa_min']:.4g}-"
+            f"{ev['kappa_max']:.4g} (κ(q0) = {ev['kappa_q0']:.4g})")
+
+
+def own_regions_line(s: dict[str, Any]) -> str:
+    """The share of the path inside each method's own damping region (summary "own_region")."""
+    parts = [f"{n} {100 * m['own_region']['share']:.3g} %" for n, m in s["methods"].items()
+             if "own_region" in m]
+    return ("share of the path inside each method's own damping region: "
+            + (", ".join(parts) if parts else "no method with a region ran"))
+
+
 def print_report(s: dict[str, Any], out: Path, total: float) -> None:
     """The terminal report of one scenario run written to ``out``."""
     ev = s["events"]
-    if "sigma6_min" in ev:  # an arm without a family: σ_6 is its measure
+    if "measure" in s["damping"]:  # an arm without a family: σ_6 is its measure
         print(_wrap(f"{s['scenario']['name']} on {s['robot']} (baseline-only): min σ6 of J = "
                     f"{ev['sigma6_min']:.2e} at {ev['sigma6_min_s']:.3f} s; near-singular "
                     f"region σ6 <= {s['damping']['eps'][0]:g}"))
@@ -163,8 +179,10 @@ def print_report(s: dict[str, Any], out: Path, total: float) -> None:
                     f"{ev['boundary_touch_s']:.3f} s; min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm; "
                     f"wrist crossings (θ5 = 0) at {crossings[0]}; shoulder crossings (k1 = 0) "
                     f"at {crossings[1]}"))
+    print(_wrap(measures_line(s)))
     print(compact_table(s))
     print(f"(empty: not applicable; full table in {out / 'comparison.md'})")
+    print(_wrap(own_regions_line(s)))
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())
     print(_wrap(f"stages: {stages}; total {total:.1f} s"))
 

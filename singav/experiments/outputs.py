@@ -27,6 +27,7 @@ from singav.params import PAPER_EPS, preset
 COLUMNS = [
     ("method", None),
     ("path: outcome", ("along_path", "outcome")),
+    ("path in own region (%)", ("own_region", "share")),
     ("path: peak rate (rad/s)", ("along_path", "max_peak_rate")),
     ("path: max jump (rad/s)", ("along_path", "max_jump_all")),
     ("path: wrist-region ang. err RMS (deg/s)",
@@ -65,7 +66,7 @@ def columns(summary: dict[str, Any]) -> list:
     """The table columns of a run: :data:`COLUMNS`, or :data:`SIGMA_COLUMNS` for an arm without
     a family (its summary's events give σ6).
     """
-    return SIGMA_COLUMNS if "sigma6_min" in summary["events"] else COLUMNS
+    return SIGMA_COLUMNS if "measure" in summary["damping"] else COLUMNS
 def _short(why: str | None) -> str:
     """A reason for a table cell: the halt's own text, an exception's name and the start of
     its message, a divergence's first words.
@@ -97,6 +98,9 @@ def outcome_cell(m: dict[str, Any], mode: str) -> str:
 def _cell(m: dict, key, missing: str = "—") -> str:
     if key[1] == "outcome":
         return outcome_cell(m, key[0])
+    if key[0] == "own_region":  # a share of the path, in %; none: the method has no region
+        own = m.get("own_region")
+        return f"{100 * own['share']:.3g}" if own else "none"
     v = m.get(key[0], {}).get(key[1])
     if v is None:
         stopped = outcome_cell(m, key[0])  # no numbers: say why, not "not applicable"
@@ -177,12 +181,12 @@ def write_figures(res: Results, out: Path) -> list[Path]:
         tag = f"scenario {name!r}, preset {params.name!r}"
         written = [plots.fig2_error_coefficient(params, out / "fig2_error_coefficient.png"),
                    plots.fig3_singular_factors(t, K, params, out / "fig3_singular_factors.png",
-                                               s["events"])]
+                                               s["events"], res.sigma_ref)]
     else:  # baseline-only: σ_6 instead of the factors, no damped reciprocal
         eps = (SIGMA_EPS,)
         tag = f"scenario {name!r}, {arm.name}: baseline-only"
         written = [plots.fig3_sigma_min(t, K[:, 0], SIGMA_EPS, out / "fig3_sigma_min.png",
-                                        f"σ6 of J along the path ({tag})")]
+                                        f"σ6 of J along the path ({tag})", res.sigma_ref)]
     trio = [n for n in paper_trio(arm) if n in res.path_runs]
     others = [n for n in res.path_runs if n not in trio]
     notes = branch_switches(res, eps)

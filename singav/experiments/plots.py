@@ -219,19 +219,61 @@ def fig2_error_coefficient(params: DampingParams, path: Path) -> Path:
     return _save(fig, path)
 
 
-def fig3_singular_factors(t, K, params: DampingParams, path: Path, events=None) -> Path:
-    """Fig. 3: (a) forearm factors k1, k2 (mm), (b) wrist factor k3 along the path, with a zoom
-    column per singular window; the event lines (boundary touch, wrist passage) are drawn only
-    where the path enters that region, and labelled.
+#: The σ6 and κ panels of Fig. 3 show σ6 down to, and κ up to, these (an exact singularity
+#: would flatten the rest of the path).
+SIGMA_SHOWN = 1e-6
+KAPPA_SHOWN = 1e6
+
+
+def sigma_kappa_row(row, t: ArrayLike, sigma: ArrayLike) -> list:
+    """σ6 (left axis, log) and κ = σ1/σ6 (right axis, log) of J along the path in each panel of
+    ``row``, with the baselines' package-default thresholds on them (DLS / selective
+    ε = 0.05 on σ6; MoveIt Servo κ_low = 17, κ_hard = 30); the legend handles.
+    """
+    from singav.baselines.dls import EPS as DLS_EPS
+    from singav.baselines.servo import KAPPA_HARD, KAPPA_LOW
+    from singav.experiments.regions import condition_numbers
+
+    t, S = np.asarray(t), np.asarray(sigma, float)
+    kappa = np.minimum(condition_numbers(S), KAPPA_SHOWN)
+    s6 = np.maximum(S[:, -1], SIGMA_SHOWN)
+    handles: list = []
+    for ax in row:
+        handles += ax.semilogy(t, s6, color="#7570b3", label=(
+            f"σ6 of J (units of J, left; shown down to {SIGMA_SHOWN:g})"))
+        ax.set_ylim(float(s6.min()) / 1.5, max(float(s6.max()), DLS_EPS) * 1.5)
+        handles.append(ax.axhline(DLS_EPS, color="#7570b3", ls=":", lw=1,
+                                  label=f"DLS ε = {DLS_EPS:g} on σ6 (package default)"))
+        tw = ax.twinx()
+        handles += tw.semilogy(t, kappa, color="#d95f02", label=(
+            f"κ = σ1/σ6 (right; shown up to {KAPPA_SHOWN:g})"))
+        for k, ls in ((KAPPA_LOW, "--"), (KAPPA_HARD, "-.")):
+            handles.append(tw.axhline(k, color="#d95f02", ls=ls, lw=1, label=(
+                f"Servo κ = {k:g} ({'slowdown' if k == KAPPA_LOW else 'hard stop'}, "
+                "package default)")))
+        lo = min(float(kappa.min()), KAPPA_LOW)
+        tw.set_ylim(lo / 1.5, max(float(kappa.max()), KAPPA_HARD) * 1.5)
+        tw.tick_params(axis="y", labelsize=7, colors="#d95f02")
+    row[0].set_ylabel("σ6")
+    return handles
+
+
+def fig3_singular_factors(t, K, params: DampingParams, path: Path, events=None,
+                          sigma=None) -> Path:
+    """Fig. 3: (a) forearm factors k1, k2 (mm), (b) wrist factor k3 along the path, and (c),
+    with ``sigma`` (N, 6) the singular values of J, σ6 and κ = σ1/σ6 (:func:`sigma_kappa_row`),
+    with a zoom column per singular window; the event lines (boundary touch, wrist passage)
+    are drawn only where the path enters that region, and labelled.
     """
     t, K = np.asarray(t), np.asarray(K)
     eps = params.eps
     wins = singular_windows(t, K, eps)
-    fig, axes = _grid(2, wins, row_h=2.6)
+    fig, axes = _grid(2 if sigma is None else 3, wins, row_h=2.6)
     handles = _region_handles(K, eps) + _window_handles(wins)
-    for ax in axes.ravel():
+    for r, ax in enumerate(axes.ravel()):
         shade_regions(ax, t, K, eps)
-        ax.axhline(0, color="k", lw=0.5)
+        if r < 2 * axes.shape[1]:  # the factors' rows (the σ6 row is logarithmic)
+            ax.axhline(0, color="k", lw=0.5)
         ax.grid(alpha=0.3)
     for ax in axes[0]:
         handles += ax.plot(t, K[:, 0] * 1e3, color="#1f77b4", label="k1 (internal), mm")
@@ -268,6 +310,10 @@ def fig3_singular_factors(t, K, params: DampingParams, path: Path, events=None) 
     axes[0, 0].set_title("(a) forearm singular factors", fontsize=10)
     axes[1, 0].set_ylabel("k3 (1)")
     axes[1, 0].set_title("(b) wrist singular factor", fontsize=10)
+    if sigma is not None:
+        handles += sigma_kappa_row(axes[2], t, sigma)
+        axes[2, 0].set_title("(c) smallest singular value σ6 and condition number κ of J",
+                             fontsize=10)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     _legend(fig, handles, ncol=3)
@@ -275,19 +321,24 @@ def fig3_singular_factors(t, K, params: DampingParams, path: Path, events=None) 
     return _save(fig, path)
 
 
-def fig3_sigma_min(t, sigma: ArrayLike, eps: float, path: Path, title: str) -> Path:
+def fig3_sigma_min(t, sigma: ArrayLike, eps: float, path: Path, title: str,
+                   singular_values=None) -> Path:
     """Fig. 3 for an arm without a family: σ_6 of the Jacobian along the path (units of J),
-    with the near-singular region σ_6 ≤ ε and a zoom column per visit of it.
+    with the near-singular region σ_6 ≤ ε and a zoom column per visit of it; with
+    ``singular_values`` (N, 6) of J a second row, σ6 and κ = σ1/σ6 (:func:`sigma_kappa_row`).
     """
     t = np.asarray(t)
     K = np.asarray(sigma, float).reshape(-1, 1)
     wins = singular_windows(t, K, (eps,))
-    fig, axes = _grid(1, wins, row_h=2.6)
+    fig, axes = _grid(1 if singular_values is None else 2, wins, row_h=2.6)
     handles = _region_handles(K, (eps,)) + _window_handles(wins)
     for ax in axes.ravel():
         shade_regions(ax, t, K, (eps,))
         ax.grid(alpha=0.3)
+    for ax in axes[0]:
         handles += ax.plot(t, K[:, 0], color="#7570b3", label="σ6 of J (units of J)")
+    if singular_values is not None:
+        handles += sigma_kappa_row(axes[1], t, singular_values)
     for c, w in enumerate(wins, start=1):
         sel = (t >= w.t0) & (t <= w.t1)
         axes[0, c].set_ylim(0.0, max(float(K[sel, 0].max()), eps) * 1.1)

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from singav.baselines.registry import SEPARATION, takes_period
 from singav.baselines.registry import names as registry_names
 from singav.baselines.registry import solvers as build_solvers
-from singav.experiments import metrics, scenarios
+from singav.experiments import metrics, regions, scenarios
 from singav.experiments.measures import (
     SIGMA_EPS,
     measures,
@@ -67,6 +67,7 @@ class Results(NamedTuple):
     loop_runs: dict[str, LoopRun]
     params: DampingParams | None = None  # the damping of the run (None: no family)
     scenario: scenarios.Scenario | None = None  # the scenario run (None: stored, by name)
+    sigma_ref: Array | None = None  # singular values (N, 6) of J along the reference path
 
 
 #: Along the path: the summary keys of each outcome other than tracked (count, first times,
@@ -240,6 +241,7 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
     traj, Q = sc.track(arm)
     J = np.array([arm.jacobian(q) for q in Q])
     u6, sigma6 = metrics.least_singular_directions(J)
+    S = regions.singular_values(J)
     if separable(arm):
         ev = path_events(arm, traj, Q)
         K, damping = ev.factors, preset(params, arm)
@@ -300,6 +302,9 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
     for name in loop_runs:
         methods[name]["closed_loop"] = _loop_metrics(loop_runs[name], arm, eps)
     for name, s in solvers.items():
+        own = regions.own_region(s, K, S)
+        if own is not None:
+            methods[name]["own_region"] = own._asdict()
         methods[name]["parameters"] = _describe(s)
         if "closed_loop" in modes and by_mode["closed_loop"][name] is not s:
             methods[name]["parameters_closed_loop"] = _describe(by_mode["closed_loop"][name])
@@ -311,7 +316,7 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
                      "(Px, Py, Pz) m", "tf": sc.tf, "ts": sc.ts, "dt": sc.dt,
                      "provenance": sc.provenance},
         "q0": [float(v) for v in sc.q0],
-        "events": _events(ev, traj.t, sigma6),
+        "events": {**_events(ev, traj.t, sigma6), **regions.path_measures(traj.t, S)},
         "damping": ({"preset": damping.name, "eps": list(damping.eps),
                      "lam0": list(damping.lam0)} if damping is not None else
                     {"preset": not_applicable(arm), "eps": [SIGMA_EPS],
@@ -326,7 +331,7 @@ def run(scenario: str | scenarios.Scenario = "paper", solver_names: list[str] | 
         "stages_s": stages,
         "workers": n_workers,
     }
-    return Results(summary, traj.t, Q, K, path_runs, loop_runs, damping, sc)
+    return Results(summary, traj.t, Q, K, path_runs, loop_runs, damping, sc, S)
 
 
 def _events(ev, t: Array, sigma6: Array) -> dict[str, Any]:
