@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
 import weakref
+from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 

@@ -13,6 +13,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from singav._deprecation import renamed_attribute, renamed_keyword
+from singav.params import PAPER_EPS
 from singav.viz import _data
 from singav.viz._frames import FramePlan, plan_frames
 from singav.viz._meshes import load_visual_model

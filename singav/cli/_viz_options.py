@@ -43,7 +43,6 @@ def check_viz_options(args: argparse.Namespace) -> Any:
     """Check every option before any simulation (one line, exit status 2); the scenario."""
     from singav.baselines.registry import names as solver_names
     from singav.cli._run_options import check_animation_meshes, resolve_scenario
-
     from singav.params import presets
 
     known("solver(s)", args.solvers, solver_names())

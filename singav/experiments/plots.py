@@ -258,6 +258,29 @@ def sigma_kappa_row(row, t: ArrayLike, sigma: ArrayLike) -> list:
     return handles
 
 
+def _fig3_events(axes, K, eps, events, wins) -> list:
+    """Fig. 3's event lines (boundary touch, wrist crossings or near miss); their handles."""
+    handles: list = []
+    if abs(events["boundary_k2_m"]) <= eps[1]:
+        tb = events["boundary_touch_s"]
+        for ax in axes[0]:
+            handles.append(ax.axvline(tb, color="k", ls=":", lw=1, label=(
+                f"boundary touch, t = {tb:.3f} s (min |k2| = "
+                f"{abs(events['boundary_k2_m']) * 1e3:.1e} mm)")))
+    for tw in events.get("wrist_crossings_s", []):
+        for ax in axes[1]:
+            handles.append(ax.axvline(tw, color="k", ls="--", lw=1,
+                                      label=f"wrist crossing θ5 = 0, t = {tw:.3f} s"))
+    wr = [w for w in wins if w.name == "wrist"]
+    if wr and not events.get("wrist_crossings_s"):
+        k3min = float(np.min(np.abs(K[:, 2])))
+        for w in wr:
+            for ax in axes[1]:
+                handles.append(ax.axvline(w.t_min, color="k", ls="-.", lw=1, label=(
+                    f"wrist near miss, min |k3| = {k3min:.1e} at t = {w.t_min:.3f} s")))
+    return handles
+
+
 def fig3_singular_factors(t, K, params: DampingParams, path: Path, events=None,
                           sigma=None) -> Path:
     """Fig. 3: (a) forearm factors k1, k2 (mm), (b) wrist factor k3 along the path, and (c),
@@ -289,23 +312,7 @@ def fig3_singular_factors(t, K, params: DampingParams, path: Path, events=None,
         axes[row, c].set_ylim(min(y.min(), -eps[i] * scale) - pad,
                               max(y.max(), eps[i] * scale) + pad)
     if events is not None:
-        if abs(events["boundary_k2_m"]) <= eps[1]:
-            tb = events["boundary_touch_s"]
-            for ax in axes[0]:
-                handles.append(ax.axvline(tb, color="k", ls=":", lw=1, label=(
-                    f"boundary touch, t = {tb:.3f} s (min |k2| = "
-                    f"{abs(events['boundary_k2_m']) * 1e3:.1e} mm)")))
-        for tw in events.get("wrist_crossings_s", []):
-            for ax in axes[1]:
-                handles.append(ax.axvline(tw, color="k", ls="--", lw=1,
-                                          label=f"wrist crossing θ5 = 0, t = {tw:.3f} s"))
-        wr = [w for w in wins if w.name == "wrist"]
-        if wr and not events.get("wrist_crossings_s"):
-            k3min = float(np.min(np.abs(K[:, 2])))
-            for w in wr:
-                for ax in axes[1]:
-                    handles.append(ax.axvline(w.t_min, color="k", ls="-.", lw=1, label=(
-                        f"wrist near miss, min |k3| = {k3min:.1e} at t = {w.t_min:.3f} s")))
+        handles += _fig3_events(axes, K, eps, events, wins)
     axes[0, 0].set_ylabel("k (mm)")
     axes[0, 0].set_title("(a) forearm singular factors", fontsize=10)
     axes[1, 0].set_ylabel("k3 (1)")

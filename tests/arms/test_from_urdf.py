@@ -27,7 +27,7 @@ from singav.arms.puma._kernels import (
     separated_dh_mapped_batch,
 )
 from singav.params import COVERAGE_SAMPLES, default_for, preset, region_coverage
-from singav.reciprocals import DR, EDR, EDR_PEAK, peak_reciprocal
+from singav.reciprocals import DR, EDR, peak_reciprocal
 
 
 # ----------------------------------------------------------------------------- refusals
