@@ -305,7 +305,7 @@ def test_cli_animate_and_view_options(paper6r, data, tmp_path, capsys, monkeypat
     args = parser.parse_args(["--out", str(out), "--fps", "10", "--epsilon", "2e-3", "2e-3",
                               "0.06"])
     assert args.epsilon == [2e-3, 2e-3, 0.06]
-    monkeypatch.setattr(animate, "scenario_runs", lambda a: (paper6r, *data))
+    monkeypatch.setattr(animate, "scenario_runs", lambda a: (paper6r, *data, a.epsilon))
     assert animate.run(args) == 0
     assert out.exists() and str(out) in capsys.readouterr().out
     parser = argparse.ArgumentParser()
