@@ -165,8 +165,12 @@ def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> 
     (0.22) of a seeded uniform sample of the joint space within limits (:func:`joint_sample`,
     4096 configurations, seed 0), both components are multiplied by the s < 1 at which the
     union covers exactly that share (ε1, ε2, ε3 all scale by s). 0.22 on this sample keeps the
-    union ≤ 25 % on any other sample of its size (3 standard errors: 2 %). Given
-    ``v_nom``/``w_nom`` are used as they are, without that scaling.
+    union ≤ 25 % on any other sample of its size (3 standard errors: 2 %). The scale is never
+    below ``min_command_scale`` (0.3: a command of 0.03 m/s, 0.15 rad/s, what the benchmark's
+    near-miss lines ask of the wrist centre), so that a slow arm stays within its velocity
+    limits on them at the price of wider regions (docs/defaults.md: the Jaco2); and never above
+    the one that makes ε3 = ``eps3_max`` (0.5, |θ5| ≤ 30°: a wrist too slow even for the floor
+    command). Given ``v_nom``/``w_nom`` are used as they are, without that scaling.
 
     Args:
         arm: the :class:`~singav.Arm`.
@@ -192,7 +196,8 @@ def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> 
     a2, L = arm.family.sizing(arm)
     eps = (v / (g * qd[0]), v * L / (a2 * g * min(qd[1], qd[2])), w / (g * min(qd[3], qd[5])))
     if scaled:
-        s = _coverage_scale(arm, eps, float(rule["coverage"]))
+        s = min(max(_coverage_scale(arm, eps, float(rule["coverage"])),
+                    float(rule["min_command_scale"])), float(rule["eps3_max"]) / eps[2])
         eps = (s * eps[0], s * eps[1], s * eps[2])
     if eps[2] >= 1.0:
         raise ValueError(f"{arm.name}: w_nom = {w:g} rad/s needs a wrist region eps3 = "

@@ -32,7 +32,7 @@ from singav.arms.arm import Arm
 from singav.arms.catalogue import load, robots
 from singav.experiments.random_lines import random_lines
 from singav.experiments.simulate import along_path
-from singav.experiments.trajectory import Trajectory, track_ik
+from singav.experiments.trajectory import DT, Trajectory, track_ik
 from singav.params import DampingParams, preset, region_coverage
 from singav.separation import SeparationSolver
 
@@ -59,13 +59,12 @@ def scaled(params: DampingParams, s: float) -> DampingParams:
                          name=f"default x {s:g}")
 
 
-def line_result(arm: Arm, solver: SeparationSolver, traj: Trajectory, Q: Array,
+def line_result(arm: Arm, solver: SeparationSolver, traj: Trajectory, Q: Array, J: Array,
                 kind: str) -> dict[str, float]:
     """Peak rate / limit and the loss (mm on shoulder and elbow lines, deg on wrist lines) of
-    ``solver`` along one line.
+    ``solver`` along one line (configurations Q, their Jacobians J).
     """
     r = along_path(solver, traj, Q)
-    J = np.array([arm.jacobian(q) for q in Q])
     e = np.einsum("nij,nj->ni", J, r.QD) - traj.twist
     dt = float(traj.t[1] - traj.t[0])
     if kind == "wrist":
@@ -85,9 +84,9 @@ def dominated(rows: dict[float, dict[str, float]], margin: float = MARGIN) -> li
 
 
 def arm_sweep(arm: Arm, miss: float = 1e-3, seed: int = 0,
-              scales: tuple[float, ...] = SCALES) -> dict[str, Any]:
-    """The sweep on one arm (module docstring): per line kind, per scale, the two axes; the
-    dominating scales; the coverage per scale.
+              scales: tuple[float, ...] = SCALES, dt: float = DT) -> dict[str, Any]:
+    """The sweep on one arm (module docstring) with the lines sampled every ``dt`` (s): per
+    line kind, per scale, the two axes; the dominating scales; the coverage per scale.
     """
     base = preset("default", arm)
     members = {s: scaled(base, s) for s in scales}
@@ -101,7 +100,7 @@ def arm_sweep(arm: Arm, miss: float = 1e-3, seed: int = 0,
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # a kind left out: said below
-            made = random_lines(arm, 3, seed, miss=(miss, miss, miss))
+            made = random_lines(arm, 3, seed, miss=(miss, miss, miss), dt=dt)
     except RuntimeError as exc:  # no near-miss line within the joint limits
         out["no_lines"] = str(exc)
         return out
@@ -109,7 +108,8 @@ def arm_sweep(arm: Arm, miss: float = 1e-3, seed: int = 0,
         traj = line.trajectory()
         Q = track_ik(arm, traj, line.q0)
         kind = line.expected["kind"]
-        rows = {s: line_result(arm, solver, traj, Q, kind) for s, solver in sv.items()}
+        J = np.array([arm.jacobian(q) for q in Q])
+        rows = {s: line_result(arm, solver, traj, Q, J, kind) for s, solver in sv.items()}
         lines[kind] = {"rows": rows, "dominated_by": dominated(rows),
                        "loss_unit": "deg" if kind == "wrist" else "mm"}
     return out

@@ -238,9 +238,9 @@ def _targets(arm, p, v, w):
 
 
 def _check_coverage_rule(arm) -> float:
-    """The default preset is the nominal command's regions scaled by one s <= 1, s < 1 only
-    where the unscaled union covers more than 22 % of the rule's sample, and then covering
-    22 % of it to one sample; returns s.
+    """The default preset is the nominal command's regions scaled by one s in [0.3, 1], s < 1
+    only where the unscaled union covers more than 22 % of the rule's sample, and then covering
+    22 % of it to one sample unless s is at its floor 0.3; returns s.
     """
     p = preset("default", arm)
     tenth = default_for(arm, v_nom=0.01, w_nom=0.05)  # a given command is not scaled
@@ -250,12 +250,16 @@ def _check_coverage_rule(arm) -> float:
     np.testing.assert_allclose(_targets(arm, p, 0.1 * s, 0.5 * s), 1.0, rtol=1e-9)
     assert p.lam0 == pytest.approx(tuple(e / 2 for e in p.eps), rel=1e-15)
     cover = region_coverage(arm, p.eps)  # the rule's own sample (seed 0, 4096)
-    assert cover <= 0.22
-    if s < 1.0:
+    assert s <= 1.0 + 1e-12 and p.eps[2] <= 0.5 * (1 + 1e-12)
+    if s < 1.0 - 1e-12:
         assert region_coverage(arm, full) > 0.22
-        assert cover >= 0.22 - 1.5 / COVERAGE_SAMPLES
-    else:
-        assert s == 1.0
+    if p.eps[2] >= 0.5 * (1 - 1e-12):  # the wrist cap: below the floor if need be
+        assert s == pytest.approx(0.5 / full[2], rel=1e-12)
+    elif s > 0.3 + 1e-12:  # not at the floor: the coverage cap holds, and binds where s < 1
+        assert cover <= 0.22
+        assert s > 1.0 - 1e-12 or cover >= 0.22 - 1.5 / COVERAGE_SAMPLES
+    else:  # at the floor: the cap would have asked for less
+        assert s == pytest.approx(0.3, rel=1e-12) and cover > 0.22
     return s
 
 
