@@ -61,8 +61,9 @@ def svd(J: ArrayLike) -> tuple[Array, Array, Array]:
 def damping_schedule(sigma: ArrayLike, eps: float, lambda_max: float) -> Array:
     """Squared damping ``λ² = (1 - (σ/ε)²) λ_max²`` for ``σ < ε``, else ``0``.
 
-    The variable-damping schedule of Nakamura & Hanafusa (1986) and Chiaverini, Siciliano &
-    Egeland (1994), applied elementwise. ``eps = inf`` gives the constant ``λ_max²``.
+    The variable-damping schedule on the singular value of Maciejewski & Klein (1988, "numerical
+    filtering"), as reviewed by Chiaverini, Siciliano & Egeland (1994), for the damped inverse
+    of Nakamura & Hanafusa (1986) and Wampler (1986); applied elementwise. ``eps = inf`` gives the constant ``λ_max²``.
 
     Args:
         sigma: singular value(s), units of J.
@@ -186,6 +187,9 @@ class PinocchioSolver:
                              "task: qd0 must be None")
         self.qd0 = nullspace.check_qd0(qd0, self.n)
 
+    #: The thresholds the package ships (its "package default"), by attribute: describe() says
+    #: whether the solver runs with them ("thresholds": "package default" or "custom").
+    PACKAGE_DEFAULTS: ClassVar[dict[str, float]] = {}
     #: The solver's own damping region in words (``None``: it has none: it damps everywhere,
     #: or nowhere), see :meth:`damping_region`.
     REGION: ClassVar[str | None] = None
@@ -199,10 +203,14 @@ class PinocchioSolver:
 
     def describe(self) -> dict[str, Any]:
         """The solver's parameters by name (units in each class's docstring), under the keys
-        ``summary.json`` stores them with (:attr:`STORED_NAMES`); the null-space task, if any,
-        as ``qd0`` (its description).
+        ``summary.json`` stores them with (:attr:`STORED_NAMES`); whether its thresholds are
+        the package defaults (:attr:`PACKAGE_DEFAULTS`, key ``thresholds``); the null-space
+        task, if any, as ``qd0`` (its description).
         """
         out = {self.STORED_NAMES.get(k, k): getattr(self, k) for k in self.PARAMS}
+        if self.PACKAGE_DEFAULTS:
+            same = all(getattr(self, k) == v for k, v in self.PACKAGE_DEFAULTS.items())
+            out["thresholds"] = "package default" if same else "custom"
         if self.qd0 is not None:
             out["qd0"] = nullspace.describe_qd0(self.qd0)
         return out

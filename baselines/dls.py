@@ -1,4 +1,5 @@
-"""Damped least squares with SVD and variable damping (Nakamura & Hanafusa; Chiaverini et al.)."""
+"""Damped least squares with SVD (Nakamura & Hanafusa; Wampler) and the σ-based variable damping
+of Maciejewski & Klein (reviewed by Chiaverini et al.)."""
 
 from __future__ import annotations
 
@@ -60,15 +61,19 @@ class DLS(PinocchioSolver):
     ``λ² = (1 - (σ_6/ε)²) λ_max²`` if ``σ_6 < ε``, else ``λ = 0`` (the exact inverse).
 
     References: Y. Nakamura, H. Hanafusa, "Inverse kinematic solutions with singularity
-    robustness for robot manipulator control", ASME J. Dyn. Syst. Meas. Control 108 (1986);
-    S. Chiaverini, B. Siciliano, O. Egeland, "Review of the damped least-squares inverse
-    kinematics with experiments on an industrial robot manipulator", IEEE Trans. Control Syst.
-    Technol. 2(2), 1994 (the schedule above).
+    robustness for robot manipulator control", ASME J. Dyn. Syst. Meas. Control 108 (1986)
+    (the damped inverse; their damping follows the manipulability); A. A. Maciejewski,
+    C. A. Klein, "Numerical filtering for the operation of robotic manipulators through
+    kinematically singular configurations", J. Robotic Systems 5(6), 1988 (the schedule above,
+    on the smallest singular value); S. Chiaverini, B. Siciliano, O. Egeland, "Review of the
+    damped least-squares inverse kinematics with experiments on an industrial robot
+    manipulator", IEEE Trans. Control Syst. Technol. 2(2), 1994 (its review, with a
+    σ6 estimate).
 
     Units: σ_i are the singular values of the SI Jacobian, which mixes m/rad (position rows)
     and rad/rad (orientation rows); ``λ_max`` and ``ε`` are in the same units. The cited papers
-    tune ``ε`` and ``λ_max`` to their robots; the defaults here, ``λ_max = 0.05`` and
-    ``ε = 0.05``, are chosen for the two arms of this package (σ_1 ≈ 1.5-1.9; random
+    tune ``ε`` and ``λ_max`` to their robots; the package defaults here, ``λ_max = 0.05`` and
+    ``ε = 0.05``, are chosen for the two DH arms of this package (σ_1 ≈ 1.5-1.9; random
     configurations have σ_6 ≈ 0.01-0.3): damping acts only in the last few percent of σ_1,
     and the largest gain ``1/(2 λ_max) = 10`` bounds |q̇| by 10 |ẋ| in every direction.
 
@@ -118,6 +123,7 @@ class DLS(PinocchioSolver):
         return cls(arm, lambda_max=lambda_, eps=np.inf, backend=backend)
 
     REGION = "σ6 < ε"
+    PACKAGE_DEFAULTS = {"lambda_max": LAMBDA_MAX, "eps": EPS}
 
     def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_]:
         """Where the variable damping acts: σ6 < ε (all of J's configurations for ε = inf)."""

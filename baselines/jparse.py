@@ -109,6 +109,7 @@ class JParse(PinocchioSolver):
     name = "jparse"
     PARAMS = ("gamma", "gain_position", "gain_angular", "backend")
     REGION = "σ6 ≤ γ σ1 (singular branch)"
+    PACKAGE_DEFAULTS = {"gamma": GAMMA}
 
     def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_]:
         """Where J-PARSE is in its singular branch: some σ_i ≤ γ σ_1, i.e. σ6 ≤ γ σ_1."""

@@ -106,6 +106,7 @@ class SDLS(PinocchioSolver):
 
     name = "sdls"
     PARAMS = ("gamma_max", "dt", "backend")
+    PACKAGE_DEFAULTS = {"gamma_max": GAMMA_MAX}
     nominal_call_us = 80.0
 
     def __init__(self, arm: Arm, *, gamma_max: float = GAMMA_MAX, dt: float = DT,

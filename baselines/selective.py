@@ -113,6 +113,7 @@ class SelectiveDamping(PinocchioSolver):
         self.backend = check_backend(backend)
 
     REGION = "σ6 < ε"
+    PACKAGE_DEFAULTS = {"lambda_max": LAMBDA_MAX, "eps": EPS}
 
     def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_]:
         """Where a singular value is damped: σ6 < ε (some σ_i < ε)."""

@@ -116,6 +116,7 @@ class ServoScaling(PinocchioSolver):
     name = "servo"
     PARAMS = ("kappa_low", "kappa_hard", "leaving_multiplier", "step_scale", "backend")
     REGION = "κ > κ_low (slowdown or hard stop)"
+    PACKAGE_DEFAULTS = {"kappa_low": KAPPA_LOW, "kappa_hard": KAPPA_HARD}
 
     def damping_region(self, sigma: ArrayLike) -> NDArray[np.bool_]:
         """Where MoveIt's scaling slows the command (or stops it): κ = σ1/σ6 > κ_low."""

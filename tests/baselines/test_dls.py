@@ -111,7 +111,8 @@ def test_epsilon_is_the_deprecated_spelling_of_eps(paper6r):
     with pytest.warns(DeprecationWarning, match="epsilon= is deprecated, use eps="):
         s = DLS(paper6r, epsilon=0.02)
     assert s.eps == 0.02 and s.describe() == {"lambda_max": LAMBDA_MAX, "epsilon": 0.02,
-                                              "backend": "compiled"}
+                                              "backend": "compiled", "thresholds": "custom"}
+    assert DLS(paper6r).describe()["thresholds"] == "package default"
     assert repr(s) == "DLS('paper6r', lambda_max=0.05, eps=0.02, backend='compiled')"
     with pytest.warns(DeprecationWarning, match=r"DLS.epsilon is deprecated, use eps"):
         assert s.epsilon == 0.02
