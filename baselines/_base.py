@@ -63,7 +63,8 @@ def damping_schedule(sigma: ArrayLike, eps: float, lambda_max: float) -> Array:
 
     The variable-damping schedule on the singular value of Maciejewski & Klein (1988, "numerical
     filtering"), as reviewed by Chiaverini, Siciliano & Egeland (1994), for the damped inverse
-    of Nakamura & Hanafusa (1986) and Wampler (1986); applied elementwise. ``eps = inf`` gives the constant ``λ_max²``.
+    of Nakamura & Hanafusa (1986) and Wampler (1986); applied elementwise. ``eps = inf`` gives
+    the constant ``λ_max²``.
 
     Args:
         sigma: singular value(s), units of J.

@@ -1,5 +1,6 @@
 """Damped least squares with SVD (Nakamura & Hanafusa; Wampler) and the σ-based variable damping
-of Maciejewski & Klein (reviewed by Chiaverini et al.)."""
+of Maciejewski & Klein (reviewed by Chiaverini et al.).
+"""
 
 from __future__ import annotations
 

@@ -16,12 +16,12 @@ WIDTH = 100
 
 #: Columns of the terminal summary: (short header, header of outputs.COLUMNS).
 COMPACT = [
-    ("path peak rad/s", "path: peak rate (rad/s)"),
-    ("loop peak rad/s", "loop: peak rate (rad/s)"),
+    ("path rad/s", "path: peak rate (rad/s)"),
+    ("loop rad/s", "loop: peak rate (rad/s)"),
     ("pos RMS mm", "loop: pos err RMS (mm)"),
     ("ori RMS deg", "loop: ori err RMS (deg)"),
-    ("loop outcome", "loop: outcome"),
     ("step µs", "step median (µs)"),
+    ("loop outcome", "loop: outcome"),  # last, left-aligned: its reasons run long
 ]
 
 
@@ -88,10 +88,13 @@ def compact_table(summary: dict[str, Any]) -> str:
     idx = [header.index(full) for _, full in COMPACT]
     all_rows = outputs.table_rows(summary, missing="")
     na = [r for r in all_rows if r[1].startswith("n/a")]  # not applicable to the arm
-    rows = [[r[0]] + [_compact(r[i]) for i in idx] for r in all_rows if r not in na]
+    outcome = [c == "loop outcome" for c, _ in COMPACT]  # the column that keeps the reasons
+    rows = [[r[0]] + [_compact(r[i], keep) for i, keep in zip(idx, outcome, strict=True)]
+            for r in all_rows if r not in na]
     head = ["solver"] + [c for c, _ in COMPACT]
     widths = [max(len(x) for x in col) for col in zip(head, *rows, strict=False)]
-    lines = ["  ".join(x.rjust(w) if j else x.ljust(w) for j, (x, w) in
+    last = len(head) - 1
+    lines = ["  ".join(x.rjust(w) if 0 < j < last else x.ljust(w) for j, (x, w) in
                        enumerate(zip(r, widths, strict=True))) for r in [head, *rows]]
     lines = [line.rstrip()[:WIDTH] for line in lines]
     if na:
@@ -99,12 +102,15 @@ def compact_table(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _compact(cell: str, width: int = 28) -> str:
+def _compact(cell: str, reason: bool = False, width: int = 28) -> str:
     """A cell for the terminal summary: a failure without its reason (comparison.md has it),
-    any text cut to ``width`` characters.
+    and outside the outcome column (``reason``) a halt or refusal by its word alone; any text
+    cut to ``width`` characters.
     """
     if cell.startswith("failed at ") and " (" in cell:
         cell = cell.split(" (", 1)[0]
+    if not reason and cell.startswith(("halted at ", "refused at ")):
+        cell = cell.split(" at ", 1)[0]  # the outcome column says when and why
     return cell if len(cell) <= width else cell[:width - 1] + "…"
 
 
@@ -181,7 +187,8 @@ def print_report(s: dict[str, Any], out: Path, total: float) -> None:
                     f"at {crossings[1]}"))
     print(_wrap(measures_line(s)))
     print(compact_table(s))
-    print(f"(empty: not applicable; full table in {out / 'comparison.md'})")
+    print(f"(rad/s: peak joint rate; empty: not applicable; full table in "
+          f"{out / 'comparison.md'})")
     print(_wrap(own_regions_line(s)))
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())
     print(_wrap(f"stages: {stages}; total {total:.1f} s"))
