@@ -28,6 +28,33 @@ def _inside(res):
     return np.abs(res.K_ref) <= EPS
 
 
+def test_sigma6_kappa_and_each_methods_own_region_along_the_path(res, tmp_path):
+    """σ6 and κ of J along the path in the events (from J's SVD at every sample); each
+    method's share of the path inside its own region: the separation's factor regions (the
+    samples with some |k_i| ≤ ε_i), DLS / selective σ6 < ε, J-PARSE σ6 ≤ γ σ1, Servo κ > κ_low;
+    none for the exact inverse and SDLS; the table shows them in %."""
+    ev = res.summary["events"]
+    S = res.sigma_ref
+    s6, kappa = S[:, -1], S[:, 0] / np.maximum(S[:, -1], 1e-300)
+    assert ev["sigma6_min"] == pytest.approx(s6.min(), abs=1e-18)
+    assert ev["sigma6_max"] == pytest.approx(s6.max(), rel=1e-12) and ev["sigma6_max"] < 0.05
+    assert ev["kappa_q0"] == pytest.approx(kappa[0], rel=1e-12) and ev["kappa_min"] > 30
+    m = res.summary["methods"]
+    inside = _inside(res).any(axis=1).mean()
+    assert 0 < inside < 1
+    for name in ("sep-dr", "sep-edr", "sep-edr-dir"):
+        assert m[name]["own_region"]["share"] == pytest.approx(inside, rel=1e-12)
+    for name in ("dls", "servo"):  # the package defaults' thresholds cover the whole path
+        assert m[name]["own_region"]["share"] == 1.0
+    assert "own_region" not in m["sep-exact"] and "own_region" not in m["sdls"]
+    outputs.write_outputs(res, tmp_path)
+    head = [h for h, _ in outputs.COLUMNS]
+    rows = {r[0]: r for r in outputs.table_rows(res.summary)}
+    col = head.index("path in own region (%)")
+    assert rows["dls"][col] == "100" and rows["sep-exact"][col] == "none"
+    assert float(rows["sep-edr"][col]) == pytest.approx(100 * inside, rel=1e-3)
+
+
 def test_events_at_the_papers_times(res):
     ev = res.summary["events"]
     assert abs(ev["boundary_touch_s"] - 3.30) <= 0.05 and abs(ev["boundary_k2_m"]) <= 1e-5
