@@ -159,3 +159,27 @@ def test_halts_and_refusals_are_marked_with_their_reason(monkeypatch, tmp_path):
         assert any("refused at 1.2 s (singular) ◆" in x for x in labels)
         squares = [ln for ln in lines if ln.get_marker() == "s"]
         assert squares and all(ln.get_xdata()[0] == 0.0 for ln in squares)
+
+
+def test_fig3_draws_sigma6_and_kappa_with_the_package_default_thresholds(monkeypatch, tmp_path):
+    """With the singular values, Fig. 3 gets a third row: σ6 and κ = σ1/σ6 of J (log axes,
+    clipped at 1e-6 and 1e6 where the path meets an exact singularity) and the thresholds of
+    DLS (ε = 0.05) and Servo (κ = 17, 30), each labelled a package default."""
+    figs, _ = _capture(monkeypatch)
+    t, K, _ = _synthetic()
+    S = np.column_stack([np.full_like(t, 1.5)] + [np.full_like(t, 0.5)] * 4
+                        + [np.abs(t - 15.4) * 1e-3])  # σ6 = 0 exactly at one sample
+    plots.fig3_singular_factors(t, K, preset("paper"), tmp_path / "f.png", sigma=S)
+    plots.fig3_singular_factors(t, K, preset("paper"), tmp_path / "g.png")
+    with_s, without = figs
+    assert len(with_s.axes) > len(without.axes)
+    lines = {ln.get_label(): ln for ax in with_s.axes for ln in ax.get_lines()}
+    s6 = next(ln for k, ln in lines.items() if k.startswith("σ6 of J"))
+    kap = next(ln for k, ln in lines.items() if k.startswith("κ = σ1/σ6"))
+    np.testing.assert_allclose(s6.get_ydata(), np.maximum(S[:, -1], plots.SIGMA_SHOWN))
+    np.testing.assert_allclose(kap.get_ydata(), np.minimum(S[:, 0] / np.maximum(
+        S[:, -1], 1e-300), plots.KAPPA_SHOWN))
+    assert s6.axes.get_yscale() == "log" and kap.axes.get_yscale() == "log"
+    marks = [k for k in lines if "package default" in k]
+    assert any("DLS ε = 0.05" in k for k in marks)
+    assert any("κ = 17" in k for k in marks) and any("κ = 30" in k for k in marks)
