@@ -139,7 +139,7 @@ def region_coverage(arm, eps, n: int = COVERAGE_SAMPLES, seed: int = COVERAGE_SE
     return float(np.mean(ratio <= 1.0))
 
 
-def _distance_ratios(arm, n: int, seed: int, eps: tuple[float, float, float]) -> np.ndarray:
+def _distance_ratios(arm, n: int, seed: int, eps: tuple[float, ...]) -> np.ndarray:
     """min_i |k_i| / ε_i at every sample of :func:`joint_sample` (sample inside the union of the
     regions scaled by s exactly where this is ≤ s).
     """
