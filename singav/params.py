@@ -15,7 +15,7 @@ from importlib import resources
 
 import numpy as np
 
-from singav.reciprocals import EDR_PEAK, EPS_RANGE, LAM0_RANGE, check_damping
+from singav.reciprocals import CODES, EDR_PEAK, EPS_RANGE, LAM0_RANGE, check_damping
 
 __all__ = ["COVERAGE_SAMPLES", "COVERAGE_SEED", "EPS_RANGE", "LAM0_RANGE", "PAPER_EPS",
            "DampingParams", "check_damping", "default_for", "joint_sample", "preset", "presets",
@@ -143,11 +143,12 @@ def _distance_ratios(arm, n: int, seed: int, eps: tuple[float, ...]) -> np.ndarr
     """min_i |k_i| / ε_i at every sample of :func:`joint_sample` (sample inside the union of the
     regions scaled by s exactly where this is ≤ s).
     """
-    from singav.separation import SeparationSolver  # the separation imports this module
-
-    Q = joint_sample(arm, n, seed)
-    K = SeparationSolver(arm, "edr", params="paper").solve(Q, np.zeros_like(Q)).factors
-    return np.min(np.abs(K) / np.asarray(eps), axis=1)
+    Q = np.ascontiguousarray(joint_sample(arm, n, seed))
+    family = arm.family  # its separated inverse's batch kernel: the factors in its diagnostics
+    form = family.separated(arm, CODES["edr"], family.variants[0], preset("paper").as_array())
+    out, diag = np.empty_like(Q), np.empty_like(Q)
+    form.batch(Q, np.zeros_like(Q), form.constants, out, diag)
+    return np.min(np.abs(diag[:, :3]) / np.asarray(eps), axis=1)
 
 
 def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> DampingParams:

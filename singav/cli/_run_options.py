@@ -187,8 +187,8 @@ def print_report(s: dict[str, Any], out: Path, total: float) -> None:
                     f"at {crossings[1]}"))
     print(_wrap(measures_line(s)))
     print(compact_table(s))
-    print(f"(rad/s: peak joint rate; empty: not applicable; full table in "
-          f"{out / 'comparison.md'})")
+    print(_wrap(f"(rad/s: peak joint rate; empty: not applicable; full table in "
+                f"{out / 'comparison.md'})"))
     print(_wrap(own_regions_line(s)))
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())
     print(_wrap(f"stages: {stages}; total {total:.1f} s"))
