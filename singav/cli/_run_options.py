@@ -16,22 +16,22 @@ WIDTH = 100
 
 #: Columns of the terminal summary: (short header, header of outputs.COLUMNS).
 COMPACT = [
-    ("path peak rad/s", "path: peak rate (rad/s)"),
-    ("loop peak rad/s", "loop: peak rate (rad/s)"),
+    ("path rad/s", "path: peak rate (rad/s)"),
+    ("loop rad/s", "loop: peak rate (rad/s)"),
     ("pos RMS mm", "loop: pos err RMS (mm)"),
     ("ori RMS deg", "loop: ori err RMS (deg)"),
-    ("loop outcome", "loop: outcome"),
     ("step µs", "step median (µs)"),
+    ("loop outcome", "loop: outcome"),  # last, left-aligned: its reasons run long
 ]
 #: On the dynamic plant: the loop's columns and the plant's.
 COMPACT_PLANT = [
     ("loop peak rad/s", "loop: peak rate (rad/s)"),
     ("pos RMS mm", "loop: pos err RMS (mm)"),
-    ("loop outcome", "loop: outcome"),
     ("τ/τmax", "dyn: peak τ/τmax"),
     ("τ sat s", "dyn: τ saturated (s)"),
     ("at limit s", "dyn: at a position limit (s)"),
     ("peak q̈", "dyn: peak q̈ (rad/s²)"),
+    ("loop outcome", "loop: outcome"),  # last, left-aligned: its reasons run long
 ]
 
 
@@ -43,16 +43,21 @@ def add_force_argument(p: argparse.ArgumentParser) -> None:
                    "of a new output is moved aside to NAME.bak-DATE and named)")
 
 
-def add_run_arguments(p: argparse.ArgumentParser, default_out: Path | None) -> None:
-    """Options of a scenario run (solvers, damping, animation, noise, workers, output)."""
+def add_run_arguments(p: argparse.ArgumentParser, default_out: Path | None,
+                      params: str = "default") -> None:
+    """Options of a scenario run (solvers, damping, animation, noise, workers, output);
+    ``params`` the default damping preset (``"default"``, the one of the API; ``singav
+    reproduce`` keeps the paper's).
+    """
     p.add_argument("--out", type=Path, default=default_out,
                    help="output folder" + ("" if default_out else " (default: out/SCENARIO)"))
     add_force_argument(p)
     p.add_argument("--solvers", nargs="+", default=None, metavar="NAME",
                    help="solver names (default: all; see `singav compare --list`)")
-    p.add_argument("--params", default="paper",
+    p.add_argument("--params", default=params,
                    help="damping preset of the separation solvers and the singular regions: "
-                   "paper or default (per robot, docs/defaults.md)")
+                   "default (per robot, docs/defaults.md) or paper (the paper's); default: "
+                   f"{params}")
     p.add_argument("--no-animation", action="store_true", help="skip animation.html")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--noise", type=nonneg_float, nargs=2, default=(0.0, 0.0),
@@ -98,10 +103,13 @@ def compact_table(summary: dict[str, Any]) -> str:
     idx = [header.index(full) for _, full in compact]
     all_rows = outputs.table_rows(summary, missing="")
     na = [r for r in all_rows if r[1].startswith("n/a")]  # not applicable to the arm
-    rows = [[r[0]] + [_compact(r[i]) for i in idx] for r in all_rows if r not in na]
+    outcome = [c == "loop outcome" for c, _ in compact]  # the column that keeps the reasons
+    rows = [[r[0]] + [_compact(r[i], keep) for i, keep in zip(idx, outcome, strict=True)]
+            for r in all_rows if r not in na]
     head = ["solver"] + [c for c, _ in compact]
     widths = [max(len(x) for x in col) for col in zip(head, *rows, strict=False)]
-    lines = ["  ".join(x.rjust(w) if j else x.ljust(w) for j, (x, w) in
+    last = len(head) - 1
+    lines = ["  ".join(x.rjust(w) if 0 < j < last else x.ljust(w) for j, (x, w) in
                        enumerate(zip(r, widths, strict=True))) for r in [head, *rows]]
     lines = [line.rstrip()[:WIDTH] for line in lines]
     if na:
@@ -109,12 +117,15 @@ def compact_table(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _compact(cell: str, width: int = 28) -> str:
+def _compact(cell: str, reason: bool = False, width: int = 28) -> str:
     """A cell for the terminal summary: a failure without its reason (comparison.md has it),
-    any text cut to ``width`` characters.
+    and outside the outcome column (``reason``) a halt or refusal by its word alone; any text
+    cut to ``width`` characters.
     """
     if cell.startswith("failed at ") and " (" in cell:
         cell = cell.split(" (", 1)[0]
+    if not reason and cell.startswith(("halted at ", "refused at ")):
+        cell = cell.split(" at ", 1)[0]  # the outcome column says when and why
     return cell if len(cell) <= width else cell[:width - 1] + "…"
 
 
@@ -161,10 +172,26 @@ def execute(sc: Any, args: argparse.Namespace, folder: Path) -> dict[str, Any]:
     return s
 
 
+def measures_line(s: dict[str, Any]) -> str:
+    """σ6 and κ = σ1/σ6 of J along the reference path (the summary's events)."""
+    ev = s["events"]
+    return (f"along the path σ6 of J = {ev['sigma6_min']:.3g}-{ev['sigma6_max']:.3g} (min at "
+            f"{ev['sigma6_min_s']:.3f} s), κ = σ1/σ6 = {ev['kappa_min']:.4g}-"
+            f"{ev['kappa_max']:.4g} (κ(q0) = {ev['kappa_q0']:.4g})")
+
+
+def own_regions_line(s: dict[str, Any]) -> str:
+    """The share of the path inside each method's own damping region (summary "own_region")."""
+    parts = [f"{n} {100 * m['own_region']['share']:.3g} %" for n, m in s["methods"].items()
+             if "own_region" in m]
+    return ("share of the path inside each method's own damping region: "
+            + (", ".join(parts) if parts else "no method with a region ran"))
+
+
 def print_report(s: dict[str, Any], out: Path, total: float) -> None:
     """The terminal report of one scenario run written to ``out``."""
     ev = s["events"]
-    if "sigma6_min" in ev:  # an arm without a family: σ_6 is its measure
+    if "measure" in s["damping"]:  # an arm without a family: σ_6 is its measure
         print(_wrap(f"{s['scenario']['name']} on {s['robot']} (baseline-only): min σ6 of J = "
                     f"{ev['sigma6_min']:.2e} at {ev['sigma6_min_s']:.3f} s; near-singular "
                     f"region σ6 <= {s['damping']['eps'][0]:g}"))
@@ -174,10 +201,14 @@ def print_report(s: dict[str, Any], out: Path, total: float) -> None:
         print(_wrap(f"{s['scenario']['name']} on {s['robot']} (damping "
                     f"{s['damping']['preset']}): min |k2| = {abs(ev['boundary_k2_m']):.2e} m at "
                     f"{ev['boundary_touch_s']:.3f} s; min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm; "
-                    f"wrist crossings (θ5 = 0) at {crossings[0]}{_k3_min(ev)}; shoulder "
-                    f"crossings (k1 = 0) at {crossings[1]}"))
+    outcome = [c == "loop outcome" for c, _ in compact]  # the column that keeps the reasons
+    rows = [[r[0]] + [_compact(r[i], keep) for i, keep in zip(idx, outcome, strict=True)]
+            for r in all_rows if r not in na]
+    head = ["solver"] + [c for c, _ in compact]
     print(compact_table(s))
-    print(f"(empty: not applicable; full table in {out / 'comparison.md'})")
+    print(_wrap(f"(rad/s: peak joint rate; empty: not applicable; full table in "
+                f"{out / 'comparison.md'})"))
+    print(_wrap(own_regions_line(s)))
     stages = ", ".join(f"{k[:-2].replace('_', ' ')} {v:.1f} s" for k, v in s["stages_s"].items())
     print(_wrap(f"stages: {stages}; total {total:.1f} s"))
 
