@@ -201,10 +201,9 @@ def print_report(s: dict[str, Any], out: Path, total: float) -> None:
         print(_wrap(f"{s['scenario']['name']} on {s['robot']} (damping "
                     f"{s['damping']['preset']}): min |k2| = {abs(ev['boundary_k2_m']):.2e} m at "
                     f"{ev['boundary_touch_s']:.3f} s; min |k1| = {ev['k1_min_m'] * 1e3:.2f} mm; "
-    outcome = [c == "loop outcome" for c, _ in compact]  # the column that keeps the reasons
-    rows = [[r[0]] + [_compact(r[i], keep) for i, keep in zip(idx, outcome, strict=True)]
-            for r in all_rows if r not in na]
-    head = ["solver"] + [c for c, _ in compact]
+                    f"wrist crossings (θ5 = 0) at {crossings[0]}{_k3_min(ev)}; shoulder "
+                    f"crossings (k1 = 0) at {crossings[1]}"))
+    print(_wrap(measures_line(s)))
     print(compact_table(s))
     print(_wrap(f"(rad/s: peak joint rate; empty: not applicable; full table in "
                 f"{out / 'comparison.md'})"))
