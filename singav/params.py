@@ -77,7 +77,10 @@ def preset(name: str, arm=None) -> DampingParams:
     """A named preset: ``"paper"`` (the paper's numbers, in m) or ``"default"`` (computed
     from the arm's velocity limits and geometry).
 
-    ``"default"`` needs the ``arm``: see :func:`default_for`.
+    ``"default"`` needs the ``arm``: see :func:`default_for`. A family whose factors need
+    their own sizing gives its own presets of these names
+    (:meth:`~singav.arms.family.ArmFamily.damping_preset`; SRS arms:
+    :mod:`singav.arms.srs.damping`).
 
     Raises:
         ValueError: for an unknown name, or ``"default"`` without an arm.
@@ -87,6 +90,10 @@ def preset(name: str, arm=None) -> DampingParams:
     tab = _presets()
     if name.startswith("_") or name not in tab:
         raise ValueError(f"unknown damping preset {name!r}; known: {', '.join(presets())}")
+    family = getattr(arm, "family", None)
+    own = None if family is None else family.damping_preset(arm, name)
+    if own is not None:  # a family whose factors need their own sizing (SRS arms)
+        return own
     if name == "default":
         if arm is None:
             raise ValueError('the "default" preset is computed from an arm: pass the arm')
@@ -125,6 +132,9 @@ def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> 
     that ε3 = eps3_max (and ε1, ε2 scale by s too). Given ``v_nom``/``w_nom`` are used as they
     are, without that scaling.
 
+    A family with its own rule (:meth:`~singav.arms.family.ArmFamily.damping_preset`, SRS
+    arms) gives it instead (the nominal command then is the family's).
+
     Args:
         arm: the :class:`~singav.Arm`.
         v_nom: nominal linear speed (m/s), > 0; default the rule's (scaled).
@@ -136,6 +146,9 @@ def default_for(arm, v_nom: float | None = None, w_nom: float | None = None) -> 
     """
     from singav import _validate
 
+    own = arm.family.damping_preset(arm, "default") if arm.family is not None else None
+    if own is not None:  # the family's own rule (SRS arms: singav.arms.srs.damping)
+        return own
     rule = _presets()["default"]
     ratio = float(rule["lam0_over_eps"])
     if ratio != 0.5:

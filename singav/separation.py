@@ -31,7 +31,8 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import NamedTuple, NoReturn
+from collections.abc import Callable
+from typing import Any, NamedTuple, NoReturn
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -63,17 +64,26 @@ _reciprocal = reciprocal.py_func  # eq. (22) in Python: one formula, no compiled
 _F64 = np.dtype(np.float64)
 
 
-def _check_inputs(q: Array, twist: Array) -> None:
-    """``ValueError`` naming the argument (and the row of a batch) unless q holds angles within
+def _check_inputs(q: Array, twist: Array, n: int = 6) -> None:
+    """``ValueError`` naming the argument (and the row of a batch) unless q holds n angles within
     :data:`~singav._validate.ANGLE_MAX` and twist components within
     :data:`~singav._validate.TWIST_MAX`, all finite.
     """
     if q.ndim == 1:
-        _validate.angles(q, "q")
+        _validate.angles(q, "q", n)
         _validate.twist(twist, "twist")
     else:
-        _validate.angle_batch(q, "q")
+        _validate.angle_batch(q, "q", n)
         _validate.twist_batch(twist, "twist")
+
+
+def _task_rate(value: float, name: str = "psi_dot") -> float:
+    """A finite rate (rad/s) within :data:`~singav._validate.TWIST_MAX`, or ``ValueError``."""
+    v = _validate.real_number(value, name)
+    if not abs(v) <= _validate.TWIST_MAX:
+        raise ValueError(f"{name} must be finite and within {_validate.TWIST_MAX:g} rad/s, got "
+                         f"{value!r}")
+    return v
 
 
 class SeparationResult(NamedTuple):
@@ -107,11 +117,21 @@ class SeparationSolver:
             (``arm.family.variants``; default: the family's first, "paper" on PUMA arms,
             "direction" on UR arms, whose elbow has that form only).
 
-    ``joint_velocity(q, twist)`` takes q (6,) rad and twist = [v; w] (6,) (m/s, rad/s; tool
-    point, base frame) and returns joint rates (6,) rad/s; with q, twist of shape (N, 6) it
-    returns (N, 6) from one compiled loop. The single call is compiled too (numba), so its cost
-    is the arithmetic plus one dispatch (C-contiguous float64 vectors go straight to the
-    kernel; anything else is validated and converted first). With ``reciprocal="exact"`` an
+        psi_dot: on arms of a redundant family (SRS arms, :attr:`~singav.arms.family.ArmFamily.
+            task_coordinate`: the arm angle ψ, docs/srs.md) the commanded arm-angle rate ψ̇
+            (rad/s): a number, or a function ``psi_dot(q) -> float`` of the joint angles
+            (rad) called once per configuration (then batches run row by row and there is no
+            compiled step). Default 0: the arm angle is held. ``None`` on the other families
+            (a value is refused).
+        rule: on SRS arms, a :class:`~singav.arms.srs.separation.ShoulderRule` (singav's own
+            ψ̇ rule against the shoulder factor, docs/srs.md eq. 17) added to ``psi_dot``, or
+            ``None`` (default: no rule).
+
+    ``joint_velocity(q, twist)`` takes q (n,) rad (n = ``arm.n_joints``: 6, or 7 on SRS arms)
+    and twist = [v; w] (6,) (m/s, rad/s; tool point, base frame) and returns joint rates (n,)
+    rad/s; with q (N, n), twist (N, 6) it returns (N, n) from one compiled loop. The single
+    call is compiled too (numba), so its cost is the arithmetic plus one dispatch (C-contiguous
+    float64 vectors go straight to the kernel; anything else is validated and converted first). With ``reciprocal="exact"`` an
     exactly singular configuration raises :class:`~singav.SingularConfiguration`; input beyond
     the accepted magnitudes (:mod:`singav._validate`) raises ``ValueError``.
     """
@@ -121,7 +141,9 @@ class SeparationSolver:
     nominal_call_us = 1.0
 
     def __init__(self, arm: Arm, reciprocal: str = "edr", params: str | DampingParams = "default",
-                 variant: str | None = None) -> None:
+                 variant: str | None = None, *,
+                 psi_dot: float | Callable[[Array], float] | None = None,
+                 rule: Any = None) -> None:
         if not isinstance(arm, Arm):
             raise ValueError(f"arm must be a singav.Arm, got {type(arm).__name__}")
         if not isinstance(reciprocal, str) or reciprocal not in CODES:
@@ -135,20 +157,37 @@ class SeparationSolver:
         if not isinstance(variant, str) or variant not in variants:
             raise ValueError(f"variant must be one of {list(variants)} for the "
                              f"{arm.family.name} family, got {variant!r}")
+        task = arm.family.task_coordinate != ""
+        if not task and (psi_dot is not None or rule is not None):
+            raise ValueError(f"psi_dot and rule apply to arms with an extra task coordinate "
+                             f"(SRS arms); the {arm.family.name} family has none: pass None")
         self.arm = arm
         self._family = arm.family
+        self._n = arm.n_joints
+        self._task = task
+        self.rule = rule
+        self._psi_fn: Callable[[Array], float] | None = None
+        psi0 = 0.0
+        if callable(psi_dot):
+            self._psi_fn = psi_dot
+        elif psi_dot is not None:
+            psi0 = _task_rate(psi_dot)
+        #: the arm-angle rate held by the solver (rad/s; SRS arms with a constant psi_dot)
+        self.psi_dot = psi_dot if task else None
         self.reciprocal = reciprocal
         self.variant = variant
         self.params = resolve(params, arm)
         # the exact rates do not depend on the elbow form: one name, "sep-exact"
         self.name = f"sep-{reciprocal}" + ("-dir" if variant == "direction"
-                                           and reciprocal != "exact" else "")
+                                           and reciprocal != "exact" else "") + (
+                                               "-psi" if rule is not None else "")
         self._code = CODES[reciprocal]
         self._p = self.params.as_array()
         self._scratch = np.empty((1, 6))  # diagnostics of a batch that does not return them
         self._eps_list = list(self.params.eps)
         #: the compiled separated inverse serving the solver (the family's)
-        self.form = arm.family.separated(arm, self._code, variant, self._p)
+        self.form = (arm.family.separated_task(arm, self._code, variant, self._p, psi0, rule)
+                     if task else arm.family.separated(arm, self._code, variant, self._p))
         if self._code != EXACT:
             for msg in arm.family.damping_warnings(arm, self.params):
                 warnings.warn(msg, stacklevel=2)
@@ -156,6 +195,8 @@ class SeparationSolver:
                                                      self.form.constants)
         #: views of the diagnostics a single call leaves in the constants (k, λ)
         self._diag_views = (self._c[-6:-3], self._c[-3:])
+        if self._psi_fn is not None:  # ψ̇ per configuration: set before each kernel call
+            self.joint_velocity = self._joint_velocity_fn  # type: ignore[method-assign]
 
     def __repr__(self) -> str:
         return (f"SeparationSolver({self.arm.name!r}, reciprocal={self.reciprocal!r}, "
@@ -167,13 +208,23 @@ class SeparationSolver:
         compiled loops; status 1 input beyond the bounds, 2 non-finite output (the exact
         reciprocal at a singular configuration), 3 not (6,) vectors.
         """
+        if self._psi_fn is not None:
+            raise ValueError(f"{self.name}: a function psi_dot runs in Python; pass a number for "
+                             "a compiled step")
         return CompiledStep(compiled_for(self._kernel, STEP_SIGNATURE), self._c.copy())
 
     def describe(self) -> dict:
         """The solver's parameters: reciprocal, variant, damping (ε, λ0 in the factors' units)."""
-        return {"reciprocal": self.reciprocal, "variant": self.variant,
-                "damping": {"preset": self.params.name, "eps": list(self.params.eps),
-                            "lam0": list(self.params.lam0)}}
+        out: dict[str, Any] = {"reciprocal": self.reciprocal, "variant": self.variant,
+                               "damping": {"preset": self.params.name,
+                                           "eps": list(self.params.eps),
+                                           "lam0": list(self.params.lam0)}}
+        if self._task:
+            psi = self.psi_dot
+            out["psi_dot"] = ("function of q" if callable(psi) else
+                              0.0 if psi is None else float(psi))
+            out["rule"] = None if self.rule is None else dict(self.rule._asdict())
+        return out
 
     # ------------------------------------------------------------------ calls
     def _raise(self, status: int, q: Array, twist: Array, row: int | None = None) -> NoReturn:
@@ -186,7 +237,7 @@ class SeparationSolver:
         reciprocal at a factor |k_i| < ``SINGULAR_TOL``; anything else is a
         :class:`~singav.SolverFailure`.
         """
-        _check_inputs(q, twist)  # raises ValueError for the input's own faults
+        _check_inputs(q, twist, self._n)  # raises ValueError for the input's own faults
         if status == 1:  # pragma: no cover - the validators and the kernel test the same bounds
             raise ValueError(f"q and twist must be finite, |q_i| ≤ {_validate.ANGLE_MAX:g} rad "
                              f"and |twist_i| ≤ {_validate.TWIST_MAX:g}")
@@ -220,7 +271,7 @@ class SeparationSolver:
                 and q.dtype is _F64 and twist.dtype is _F64):
             # fast path: float64 arrays go straight to the kernel, which checks shape (6,) and
             # finiteness itself (status 3: not a (6,) vector, 1: not finite)
-            out = _empty(6)
+            out = _empty(self._n)
             st = self._kernel(q, twist, self._c, out)
             if st:
                 if st == 3:
@@ -229,35 +280,57 @@ class SeparationSolver:
             return out
         return self._general(q, twist)
 
+    def _joint_velocity_fn(self, q: ArrayLike, twist: ArrayLike) -> Array:
+        """:meth:`joint_velocity` with ψ̇ = psi_dot(q) (a function) set before each kernel call
+        (batches row by row).
+        """
+        assert self._psi_fn is not None and self.form.task_at is not None
+        qa = _validate.vector_or_batch(q, self._n, "q")
+        tw = _validate.vector_or_batch(twist, 6, "twist")
+        if qa.ndim != tw.ndim or qa.shape[:-1] != tw.shape[:-1]:
+            raise ValueError(f"q {qa.shape} and twist {tw.shape} must have the same number of "
+                             "rows")
+        Q, TW = np.atleast_2d(qa), np.atleast_2d(tw)
+        out = np.empty((Q.shape[0], self._n))
+        for i in range(Q.shape[0]):
+            qi, ti = np.ascontiguousarray(Q[i]), np.ascontiguousarray(TW[i])
+            _check_inputs(qi, ti, self._n)
+            self._c[self.form.task_at] = _task_rate(self._psi_fn(qi), "psi_dot(q)")
+            st = self._kernel(qi, ti, self._c, out[i])
+            if st:
+                self._raise(st, qi, ti, None if qa.ndim == 1 else i)
+        return out[0] if qa.ndim == 1 else out
+
     def _general(self, q: ArrayLike, twist: ArrayLike) -> Array:
         """Validated path: any array-like, (6,) or (N, 6)."""
         if (type(q) is _ndarray and type(twist) is _ndarray
-                and q.dtype is _F64 and twist.dtype is _F64 and q.ndim == 2
-                and q.shape == twist.shape and q.shape[1] == 6):
+                and q.dtype is _F64 and twist.dtype is _F64 and q.ndim == 2 and twist.ndim == 2
+                and q.shape[0] == twist.shape[0] and q.shape[1] == self._n
+                and twist.shape[1] == 6):
             return self._batch(q, twist, diagnostics=False)[0]  # finiteness: kernel status 1
-        q = _validate.vector_or_batch(q, 6, "q")
+        q = _validate.vector_or_batch(q, self._n, "q")
         twist = _validate.vector_or_batch(twist, 6, "twist")
         if q.ndim == 1 and twist.ndim == 1:
             q, twist = np.ascontiguousarray(q), np.ascontiguousarray(twist)
-            out = np.empty(6)
+            out = np.empty(self._n)
             st = self._kernel(q, twist, self._c, out)
             if st:
                 self._raise(st, q, twist)
             return out
-        if q.shape != twist.shape:
+        if q.shape[:-1] != twist.shape[:-1] or q.ndim != twist.ndim:
             raise ValueError(f"q {q.shape} and twist {twist.shape} must have the same shape")
         return self._batch(q, twist, diagnostics=False)[0]
 
     def _batch(self, Q: Array, TW: Array, diagnostics: bool = True) -> tuple[Array, Array]:
-        """Rates (N, 6) and diagnostics (N, 6; a (1, 6) scratch without ``diagnostics``)."""
+        """Rates (N, n) and diagnostics (N, 6; a (1, 6) scratch without ``diagnostics``)."""
         n = Q.shape[0]
-        out = np.empty((n, 6))
+        out = np.empty((n, self._n))
         diag = np.empty((n, 6)) if diagnostics else self._scratch
         try:
             st = self._batch_kernel(np.ascontiguousarray(Q), np.ascontiguousarray(TW), self._c,
                                     out, diag)
         except ValueError:  # a family's Python kernel refusing a row: name the row instead
-            _check_inputs(Q, TW)
+            _check_inputs(Q, TW, self._n)
             raise
         if st:
             bad = np.flatnonzero(~np.all(np.isfinite(out), axis=1))
@@ -269,18 +342,20 @@ class SeparationSolver:
 
         Accepts (6,) or (N, 6) like :meth:`joint_velocity`; fields then gain a leading N axis.
         """
+        if self._psi_fn is not None:
+            return self._solve_fn(q, twist)
         if (type(q) is _ndarray and type(twist) is _ndarray and q.dtype is _F64
                 and twist.dtype is _F64 and q.ndim == 1 and twist.ndim == 1):
-            out = _empty(6)
-            st = self._kernel(q, twist, self._c, out)  # status 3: not (6,) vectors
+            out = _empty(self._n)
+            st = self._kernel(q, twist, self._c, out)  # status 3: not (n,) and (6,) vectors
             if st == 0:
                 return self._single_result(out)
             if st != 3:
                 self._raise(st, q, twist)
-        q = _validate.vector_or_batch(q, 6, "q")
+        q = _validate.vector_or_batch(q, self._n, "q")
         twist = _validate.vector_or_batch(twist, 6, "twist")
         single = q.ndim == 1
-        if q.ndim != twist.ndim or (not single and q.shape != twist.shape):
+        if q.ndim != twist.ndim or (not single and q.shape[0] != twist.shape[0]):
             raise ValueError(f"q {q.shape} and twist {twist.shape} must have the same shape")
         qd, diag = self._batch(np.atleast_2d(q), np.atleast_2d(twist))
         k, lam = diag[:, :3], diag[:, 3:]
@@ -293,6 +368,20 @@ class SeparationSolver:
         if single:
             return SeparationResult(*(f[0] for f in res))
         return res
+
+    def _solve_fn(self, q: ArrayLike, twist: ArrayLike) -> SeparationResult:
+        """:meth:`solve` with ψ̇ = psi_dot(q) (a function): row by row."""
+        qa = _validate.vector_or_batch(q, self._n, "q")
+        tw = _validate.vector_or_batch(twist, 6, "twist")
+        Q, TW = np.atleast_2d(qa), np.atleast_2d(tw)
+        if qa.ndim != tw.ndim or Q.shape[0] != TW.shape[0]:
+            raise ValueError(f"q {qa.shape} and twist {tw.shape} must have the same number of "
+                             "rows")
+        rows = [self._single_result(self._joint_velocity_fn(Q[i], TW[i]))
+                for i in range(Q.shape[0])]
+        if qa.ndim == 1:
+            return rows[0]
+        return SeparationResult(*(np.array(f) for f in zip(*rows, strict=True)))
 
     def _single_result(self, qd: Array) -> SeparationResult:
         """The result of a single call from the diagnostics [k1, k2, k3, λ1, λ2, λ3] its kernel
@@ -335,7 +424,17 @@ class SeparationSolver:
                    f"a standard damping λ0_i = 0 leaves 1/k undamped (lam0 = "
                    f"{list(self.params.lam0)})")
             raise ValueError(f"{self.name}: rate_bound has no finite value: {why}")
-        bound = self._family.rate_bound(self.arm, twist, B, self.variant)
+        if self._task:
+            if self._psi_fn is not None:
+                raise ValueError(f"{self.name}: rate_bound needs a constant psi_dot, not a "
+                                 "function of q")
+            gain = 0.0 if self.rule is None else float(self.rule.gain)
+            psi = self.psi_dot
+            bound = self._family.task_rate_bound(self.arm, twist, B, self.variant,
+                                                 0.0 if psi is None or callable(psi)
+                                                 else float(psi), gain)
+        else:
+            bound = self._family.rate_bound(self.arm, twist, B, self.variant)
         if not np.all(np.isfinite(bound)):  # pragma: no cover - finite by the ranges above
             raise SolverFailure(f"{self.name}: non-finite rate bound {bound}")
         return bound

@@ -64,6 +64,8 @@ class SeparatedForm(NamedTuple):
         row: the row function the single call runs, ``row(q, twist, c, diag) -> (status,
             rates)`` (numba, with its ``py_func``), for operation counts; ``None`` for forms
             whose single call has no separate row function.
+        task_at: the offset in ``constants`` of the extra task coordinate's rate (a redundant
+            family's :meth:`ArmFamily.separated_task`, rad/s), or ``None``.
 
     Status: 0 ok, 1 non-finite input, 2 non-finite output (an exact reciprocal at a singular
     configuration), 3 arguments that are not (6,) vectors (single call only).
@@ -74,6 +76,7 @@ class SeparatedForm(NamedTuple):
     constants: Array
     params_at: int
     row: Callable[..., tuple] | None = None
+    task_at: int | None = None
 
 
 class CompiledFK(NamedTuple):
@@ -126,6 +129,9 @@ class ArmFamily(ABC):
     closed_form: ClassVar[bool] = False
     #: How :meth:`parameters` are labelled in listings, e.g. ``"DH (m)"``.
     parameters_label: ClassVar[str] = "parameters"
+    #: The extra task coordinate of a redundant family's separated inverse (e.g. the SRS
+    #: arm angle), whose rate :meth:`separated_task` takes; empty for the six-joint families.
+    task_coordinate: ClassVar[str] = ""
 
     @property
     def description(self) -> str:
@@ -185,6 +191,33 @@ class ArmFamily(ABC):
         :mod:`singav.reciprocals`), ``variant`` and damping p = [ε1, λ0_1, ε2, λ0_2, ε3,
         λ0_3].
         """
+
+    def separated_task(self, arm: Arm, code: int, variant: str, p: Array, task_rate: float,
+                       rule: Any) -> SeparatedForm:
+        """:meth:`separated` with the rate of the family's extra task coordinate
+        (:attr:`task_coordinate`; rad/s) held in the constants, and the family's rule on it
+        (``rule``, or None), for families of redundant arms. ``ValueError`` by default.
+        """
+        raise ValueError(f"{arm.name}: the {self.name} family has no extra task coordinate")
+
+    def task_rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str,
+                        task_rate: float, rule_gain: float) -> Array:
+        """:meth:`rate_bound` with the extra task coordinate's rate and the rule's gain
+        (:meth:`separated_task`). ``ValueError`` by default.
+        """
+        raise ValueError(f"{arm.name}: the {self.name} family has no extra task coordinate")
+
+    def task_rule(self) -> Any:
+        """The family's default rule on its extra task coordinate (the registry's ``-psi``
+        solvers), or None (the default: no such rule).
+        """
+        return None
+
+    def damping_preset(self, arm: Arm, name: str) -> DampingParams | None:
+        """The family's own damping preset ``name`` ("paper", "default") where its factors
+        need their own sizing, or None (the default): the presets of :mod:`singav.params`.
+        """
+        return None
 
     @abstractmethod
     def rate_bound(self, arm: Arm, twist: Array, B: Array, variant: str) -> Array:

@@ -30,6 +30,7 @@ from singav.arms.arm import Arm
 from singav.arms.family import ArmFamily
 from singav.arms.locking import describe_locked
 from singav.arms.puma import PumaCoordinateFree
+from singav.arms.srs.family import SRSFamily
 from singav.arms.tolerance import Tolerance
 from singav.arms.tolerance import tolerance as tolerance_from
 from singav.arms.ur import URCoordinateFree
@@ -39,7 +40,7 @@ from singav.exceptions import PatternError
 #: The families that can serve an arm read from a URDF, tried in this order (each on arms of its
 #: own number of joints, :attr:`~singav.arms.family.ArmFamily.n_joints`). A new family, also
 #: one of redundant arms, is one folder plus one line here.
-URDF_FAMILIES: list[type[ArmFamily]] = [PumaCoordinateFree, URCoordinateFree]
+URDF_FAMILIES: list[type[ArmFamily]] = [PumaCoordinateFree, URCoordinateFree, SRSFamily]
 
 
 def detect_family(model: pin.Model, joint_ids: tuple[int, ...],
