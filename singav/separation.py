@@ -131,9 +131,10 @@ class SeparationSolver:
     and twist = [v; w] (6,) (m/s, rad/s; tool point, base frame) and returns joint rates (n,)
     rad/s; with q (N, n), twist (N, 6) it returns (N, n) from one compiled loop. The single
     call is compiled too (numba), so its cost is the arithmetic plus one dispatch (C-contiguous
-    float64 vectors go straight to the kernel; anything else is validated and converted first). With ``reciprocal="exact"`` an
-    exactly singular configuration raises :class:`~singav.SingularConfiguration`; input beyond
-    the accepted magnitudes (:mod:`singav._validate`) raises ``ValueError``.
+    float64 vectors go straight to the kernel; anything else is validated and converted first).
+    With ``reciprocal="exact"`` an exactly singular configuration raises
+    :class:`~singav.SingularConfiguration`; input beyond the accepted magnitudes
+    (:mod:`singav._validate`) raises ``ValueError``.
     """
 
     #: timed calls in ``singav bench``; one call's order of magnitude (µs) for scheduling.
