@@ -40,6 +40,14 @@ SEPARATION: dict[str, tuple[str, str]] = {
     "sep-edr-dir": ("edr", "direction"),
 }
 
+#: The separation with the family's rule on its extra task coordinate (singav's own; SRS
+#: arms: the ψ̇ rule against the shoulder factor, docs/srs.md eq. 17): name → (reciprocal,
+#: variant), offered where the family has such a rule (:meth:`ArmFamily.task_rule`).
+SEPARATION_RULE: dict[str, tuple[str, str]] = {
+    "sep-exact-psi": ("exact", "direction"),
+    "sep-edr-dir-psi": ("edr", "direction"),
+}
+
 #: The baselines: registry name → class, built with its documented defaults.
 BASELINES: dict[str, Callable[[Arm], VelocitySolver]] = {
     "direct": DirectInverse,
@@ -106,7 +114,21 @@ def solver_factories(params: str | DampingParams = "default", qd0: QD0 = None,
             return PERIODIC[name](arm, period, **kw)
         return build
 
+    def with_rule(reciprocal: str, variant: str) -> SolverFactory:
+        def build(arm: Arm) -> VelocitySolver:
+            rule = None if arm.family is None else arm.family.task_rule()
+            if rule is None:
+                raise ValueError(f"{arm.name}: its family has no rule on an extra task "
+                                 "coordinate (the -psi solvers serve SRS arms)")
+            if qd0 is not None:
+                raise ValueError(f"sep-{reciprocal}-psi (SeparationSolver) does not support a "
+                                 "null-space task: qd0 must be None")
+            return SeparationSolver(arm, reciprocal=reciprocal, params=params,
+                                    variant=variant, rule=rule)
+        return build
+
     out = {name: separation(r, v) for name, (r, v) in SEPARATION.items()}
+    out.update({name: with_rule(r, v) for name, (r, v) in SEPARATION_RULE.items()})
     out.update({name: baseline(cls) for name, cls in BASELINES.items()})
     if period is not None:
         out.update({name: periodic(name, period) for name in PERIODIC})
@@ -118,10 +140,13 @@ def offered(arm: Arm, name: str) -> bool:
     (``arm.family.variants``; the exact reciprocal takes the family's own variant, as its
     rates do not depend on it); True for every baseline (they need only the Jacobian), and only
     for them on an arm without a family; the redundant-arm methods (:data:`REDUNDANT`) on arms
-    of more than six joints.
+    of more than six joints; the ``-psi`` solvers (:data:`SEPARATION_RULE`) on arms whose
+    family has a rule on an extra task coordinate (SRS arms).
     """
     if name in REDUNDANT:
         return arm.n_joints > 6 and (name != "pink" or pink_ik.available())
+    if name in SEPARATION_RULE:
+        return arm.family is not None and arm.family.task_rule() is not None
     if name not in SEPARATION:
         return True
     if arm.family is None:
@@ -143,7 +168,7 @@ def paper_trio(arm: Arm) -> tuple[str, str, str]:
 
 def names() -> list[str]:
     """Registry names of every solver, in registry order."""
-    return [*SEPARATION, *BASELINES]
+    return [*SEPARATION, *SEPARATION_RULE, *BASELINES]
 
 
 def _as_names(names_: str | Iterable[str] | None) -> list[str] | None:

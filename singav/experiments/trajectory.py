@@ -290,7 +290,7 @@ def sign_changes(t: ArrayLike, k: ArrayLike) -> Array:
 
 def events(arm: Arm, traj: Trajectory, Q: ArrayLike) -> Events:
     """Boundary touch, wrist and shoulder crossings of the joint path ``Q`` along ``traj``."""
-    Q = _validate.batch(Q, 6, "Q")
+    Q = _validate.batch(Q, arm.n_joints, "Q")
     if len(Q) != len(traj):
         raise ValueError(f"Q has {len(Q)} samples, traj has {len(traj)}")
     K = np.array([arm.factors(q) for q in Q])
