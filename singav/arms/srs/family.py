@@ -61,10 +61,7 @@ def _check_exact(Z: Array, P: Array, tol: Tolerance) -> tuple[float, float]:
                                        min(tol.distance, EXACT.distance))
         return a, d
     except PatternError as exc:
-        try:
-            check_srs_axes(Z, P, tol.angle, tol.distance)
-        except PatternError:
-            raise exc from None
+        check_srs_axes(Z, P, tol.angle, tol.distance)  # beyond the tolerance: named there
         raise PatternError(f"{exc}; within the tolerance ({tol.angle:g} rad, {tol.distance:g} m),"
                            " but the SRS family serves only arms within 1e-10 of its pattern "
                            "(no true-arm form is derived for it)") from None
