@@ -202,7 +202,7 @@ class ServoScaling(PinocchioSolver):
         (zero rates by design), as ``"κ = 417 ≥ 30"``; ``None`` where it moves. κ is the one
         :meth:`joint_velocity` uses (the hook of :mod:`singav.solver`).
         """
-        q, twist = _validate.angles(q, "q"), check_twist(twist)
+        q, twist = _validate.angles(q, "q", self.n), check_twist(twist)
         step = self._step()
         if step is not None:
             step.run(np.ascontiguousarray(q), np.ascontiguousarray(twist))
