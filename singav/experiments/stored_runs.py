@@ -40,8 +40,8 @@ def _damping_of(summary: dict[str, Any], name: str, K: Array) -> Array:
     NaN for a solver without a separated damping (the baselines, the exact inverse).
     """
     d = summary["methods"].get(name, {}).get("parameters", {}).get("damping")
-    if not d or summary["methods"][name]["parameters"].get("reciprocal") == "exact" \
-            or K.shape[1] != 3:
+    if not isinstance(d, dict) or summary["methods"][name]["parameters"].get(
+            "reciprocal") == "exact" or K.shape[1] != 3:  # a baseline's "damping" is its own
         return np.full(K.shape, np.nan)
     return np.column_stack([R.schedule(K[:, i], d["eps"][i], d["lam0"][i]) for i in range(3)])
 
