@@ -1,7 +1,8 @@
 """Reconstruction of the stored scenarios of the redundant arms (panda, iiwa14; singav's own).
 
-No family separates these arms (baseline-only), so their singular configurations are found
-on their Jacobians: where σ_6, the smallest singular value of the 6 x 7 Jacobian, vanishes.
+Their singular configurations are found on their Jacobians (the Panda is baseline-only; the
+iiwa, an SRS arm, is built the same way): where σ_6, the smallest singular value of the 6 x 7
+Jacobian, vanishes.
 Moving one joint reaches only the elbow (stretched arm); the wrist and the shoulder of a
 7-joint arm need two: the iiwa's wrist is θ6 = 0 with θ5 = ±π/2, its shoulder θ2 = 0 with
 θ3 = ±π/2 (each alone leaves the redundancy to restore the lost direction); the Panda's
@@ -14,7 +15,9 @@ that moves the singular joints through q*, :func:`_line_through`; q0 from the li
 back from q*), a line that ends with the elbow almost stretched, a near miss of the wrist (q*
 with the wrist joint moved by a small angle and q̇* keeping it), a start at q* leaving along
 q̇* (the *leaving* case of MoveIt Servo's scaling), and a teleoperation stream whose keyframe
-twists are those of a joint motion through q* (:mod:`singav.experiments.teleop`).
+twists are those of a joint motion through q* (:mod:`singav.experiments.teleop`). On the iiwa
+also near misses of the shoulder (joint 2 moved off q*) and of the elbow (a line that ends
+with the elbow bent, σ_6 = 0.05).
 :data:`SCENARIOS` maps each scenario name to its construction.
 """
 
@@ -36,7 +39,7 @@ from singav.experiments.trajectory import StraightLine, pose_coordinates
 Array = NDArray[np.float64]
 
 _PROVENANCE = ("reconstructed: not in the paper (it has no redundant arm); singav's own "
-               "scenario for a baseline-only arm, built by "
+               "scenario for a redundant arm, built by "
                "singav.experiments.reconstruct.redundant.{}()")
 _GOLD = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -106,6 +109,12 @@ SPECS: dict[str, dict[str, Any]] = {
 _TIMING = {"tf": 10.0, "ts": 1.0, "dt": 1e-3}
 
 
+def _kind(robot: str) -> str:
+    """How the arm is served, for the descriptions: "SRS arm" or "baseline-only"."""
+    fam = load(robot).family
+    return "baseline-only" if fam is None else f"{fam.name.upper()} arm"
+
+
 def _entry(robot: str, method: str, description: str, x0: Array, xe: Array, q0: Array,
            expected: dict[str, Any], construction: dict[str, Any]) -> dict[str, Any]:
     return {"robot": robot, "description": description,
@@ -132,7 +141,7 @@ def reconstruct_through(robot: str, kind: str) -> dict[str, Any]:
     qd = np.array(spec[f"{kind}_qd"])
     x0, xe, q0 = _through(arm, q_star, qd)
     return _entry(robot, "reconstruct_through", (
-        f"{robot} (baseline-only, singav's own): a line through its {kind} singular "
+        f"{robot} ({_kind(robot)}, singav's own): a line through its {kind} singular "
         f"configuration (sigma6 = 0 at q*, joints {[j + 1 for j in spec[kind + '_joints']]}) "
         "at t = 5 s, the pose rate of a joint motion through it"), x0, xe, q0,
         {"sigma6_min_lt": 0.02, "sigma6_min_t": 5.0, "sigma6_min_t_tol": 0.5},
@@ -170,7 +179,7 @@ def reconstruct_elbow(robot: str, sigma_end: float = 1e-3) -> dict[str, Any]:
     x0, xe = pose_coordinates(arm.fk(q_start)), pose_coordinates(arm.fk(q_end))
     xe[:3] = x0[:3] + (xe[:3] - x0[:3] + math.pi) % (2 * math.pi) - math.pi
     return _entry(robot, "reconstruct_elbow", (
-        f"{robot} (baseline-only, singav's own): ends with the elbow almost stretched, "
+        f"{robot} ({_kind(robot)}, singav's own): ends with the elbow almost stretched, "
         f"sigma6 = {sigma_end:g} at t = 10 s (the workspace boundary: every configuration "
         "reaching the end pose is near-singular)"), x0, xe, q_start,
         {"sigma6_end_lt": 5 * sigma_end}, {"q_start": q_start.tolist(),
@@ -178,23 +187,28 @@ def reconstruct_elbow(robot: str, sigma_end: float = 1e-3) -> dict[str, Any]:
                                            "sigma_end": sigma_end})
 
 
-def reconstruct_nearmiss(robot: str, miss: float = 0.03) -> dict[str, Any]:
-    """A near miss of the wrist: q* with its wrist joint moved by ``miss`` rad, and a line
-    through its pose at t = 5 s along the pose rate of q̇* without that joint's rate.
+def reconstruct_nearmiss(robot: str, miss: float = 0.03, kind: str = "wrist",
+                         ) -> dict[str, Any]:
+    """A near miss of the ``kind`` ("wrist" or "shoulder") singular configuration: q* with
+    its first singular joint moved by ``miss`` rad, and a line through its pose at t = 5 s along
+    the pose rate of q̇* without that joint's rate.
     """
     arm, spec = load(robot), SPECS[robot]
-    joints = spec["wrist_joints"]
-    q_star = singular_point(arm, np.array(spec["wrist_q"]), joints)
+    joints = spec[f"{kind}_joints"]
+    q_star = singular_point(arm, np.array(spec[f"{kind}_q"]), joints)
     q_m = q_star.copy()
     q_m[joints[0]] += miss
-    qd = np.array(spec["wrist_qd"])
+    qd = np.array(spec[f"{kind}_qd"])
     qd[joints[0]] = 0.0
     x0, xe, q0 = _through(arm, q_m, qd)
+    construction = {"q_star": [float(v) for v in q_star], "miss_rad": miss,
+                    "qd_star": qd.tolist()}
+    if kind != "wrist":
+        construction["kind"] = kind
     return _entry(robot, "reconstruct_nearmiss", (
-        f"{robot} (baseline-only, singav's own): near miss of the wrist singular configuration "
-        f"(its joint {joints[0] + 1} {miss:g} rad off it at t = 5 s)"), x0, xe, q0,
-        {"sigma6_min_gt": 1e-3, "sigma6_min_lt": 0.1},
-        {"q_star": [float(v) for v in q_star], "miss_rad": miss, "qd_star": qd.tolist()})
+        f"{robot} ({_kind(robot)}, singav's own): near miss of the {kind} singular "
+        f"configuration (its joint {joints[0] + 1} {miss:g} rad off it at t = 5 s)"), x0, xe,
+        q0, {"sigma6_min_gt": 1e-3, "sigma6_min_lt": 0.1}, construction)
 
 
 def reconstruct_leaving(robot: str) -> dict[str, Any]:
@@ -204,7 +218,7 @@ def reconstruct_leaving(robot: str) -> dict[str, Any]:
     qd = np.array(spec["wrist_qd"])
     x0, xe = _line_through(arm, q_star, qd, 0.0, 0.5)
     return _entry(robot, "reconstruct_leaving", (
-        f"{robot} (baseline-only, singav's own): starts at its wrist singular configuration "
+        f"{robot} ({_kind(robot)}, singav's own): starts at its wrist singular configuration "
         "(sigma6 = 0) and leaves it"), x0, xe, q_star,
         {"sigma6_start_lt": 1e-5}, {"q_star": [float(v) for v in q_star],
                                      "qd_star": qd.tolist(), "scale": 0.5})
@@ -224,7 +238,7 @@ def reconstruct_teleop(robot: str, step: float = 0.5) -> dict[str, Any]:
     twists[0] = twists[-1] = 0.0
     q0 = q_star - 5.0 * qd
     entry = _entry(robot, "reconstruct_teleop", (
-        f"{robot} (baseline-only, singav's own): a teleoperation stream (keyframes every "
+        f"{robot} ({_kind(robot)}, singav's own): a teleoperation stream (keyframes every "
         f"{step:g} s, linear between them) that drives the tool past the wrist singular "
         "configuration near t = 5 s"), pose_coordinates(arm.fk(q0)),
         pose_coordinates(arm.fk(q0)), q0, {"sigma6_min_lt": 0.05},
@@ -254,3 +268,6 @@ for _robot, _tag in (("panda", "panda"), ("iiwa14", "iiwa")):
         f"{_tag}-wrist-leaving": partial(reconstruct_leaving, _robot),
         f"{_tag}-teleop": lambda r=_robot: _with_end(reconstruct_teleop(r)),
     })
+#: The SRS arm's near misses of the shoulder and the elbow (beside the wrist's).
+SCENARIOS["iiwa-shoulder-nearmiss"] = partial(reconstruct_nearmiss, "iiwa14", kind="shoulder")
+SCENARIOS["iiwa-elbow-nearmiss"] = partial(reconstruct_elbow, "iiwa14", sigma_end=0.05)
