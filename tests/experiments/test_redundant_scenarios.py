@@ -1,5 +1,5 @@
-"""The stored scenarios of the redundant arms (panda, iiwa14; baseline-only) and a run on one:
-σ_6 along the reference path as built, a reconstruction equal to the stored entry, the
+"""The stored scenarios of the redundant arms (panda baseline-only, iiwa14 an SRS arm) and a
+run on one: σ_6 along the reference path as built, a reconstruction equal to the stored entry, the
 separation shown as not applicable in the tables.
 
 Checked from the STORED poses (singav/data/scenarios.json); the reference paths are tracked on
@@ -25,8 +25,8 @@ def test_random_lines_refuse_a_baseline_only_arm_by_name():
     import singav
     from singav.experiments.random_lines import random_lines
 
-    with pytest.raises(ValueError, match=r"iiwa14 is a baseline-only arm \(puma: serves"):
-        random_lines(singav.load("iiwa14"), 1)
+    with pytest.raises(ValueError, match=r"panda is a baseline-only arm \(puma: serves"):
+        random_lines(singav.load("panda"), 1)
 
 
 def test_every_arm_has_its_six_scenarios():
@@ -34,13 +34,15 @@ def test_every_arm_has_its_six_scenarios():
     for arm in ("panda", "iiwa"):
         assert {f"{arm}-{k}" for k in ("wrist", "shoulder", "elbow", "wrist-nearmiss",
                                        "wrist-leaving", "teleop")} <= set(NAMES)
+    assert {"iiwa-shoulder-nearmiss", "iiwa-elbow-nearmiss"} <= set(NAMES)
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_the_stored_path_has_the_properties_it_was_built_for(name):
     sc = scenarios.get(name)
     arm = sc.arm()
-    assert sc.q0.shape == (arm.n_joints,) and arm.baseline_only
+    assert sc.q0.shape == (arm.n_joints,) == (7,)
+    assert arm.baseline_only == (arm.name == "panda")
     assert sc.provenance.startswith("reconstructed")
     # a line tracked every 10 ms; a stream at its own step, checked every 10 ms
     traj = sc.line().sample(10 * sc.dt) if sc.stream is None else sc.trajectory()
