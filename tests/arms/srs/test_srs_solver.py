@@ -143,7 +143,9 @@ def _reference_axis_configurations(iiwa) -> list[np.ndarray]:
         P = kinematics.points(g, q)
         return (P[2] - P[0])[0] * math.cos(q[0]) + (P[2] - P[0])[1] * math.sin(q[0])
 
-    lo, hi = -1.2, 0.0
+    # W on axis 1 at |θ2| = β, the angle at S of the triangle S, E, W (0.49 rad here)
+    lo, hi = (0.2, 0.8) if dx(0.2) * dx(0.8) < 0 else (-0.8, -0.2)
+    assert dx(lo) * dx(hi) < 0
     for _ in range(200):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if dx(lo) * dx(mid) > 0 else (lo, mid)
@@ -216,6 +218,14 @@ def test_twist_error_only_along_the_damped_direction(iiwa, raw):
         if j < 3:
             d = iiwa.family.error_directions(iiwa, q)[j]
             r = r - d * (d @ r) / (d @ d)
+        worst = max(worst, np.linalg.norm(r) / (1.0 + np.linalg.norm(qd)))
+    # the reference factor alone (the wrist point on and near axis 1): the twist stays exact
+    for q in _reference_axis_configurations(iiwa)[1:]:
+        k = _all_factors(iiwa, q)
+        assert np.all(k[:3] > eps) and k[3] <= eps[0]
+        tw = rng.normal(size=6)
+        qd = sol.joint_velocity(q, tw)
+        r = _pin_jacobian(raw, q) @ qd - tw
         worst = max(worst, np.linalg.norm(r) / (1.0 + np.linalg.norm(qd)))
     assert min(seen[:3]) >= 100
     assert worst < 1e-10
