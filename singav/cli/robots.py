@@ -19,7 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--q", type=float, nargs=6, metavar="RAD",
                    default=[0.3, -0.8, 0.6, 0.4, 0.7, -0.2],
                    help="with --details: joint configuration (rad) of the six-joint arms at "
-                   "which to print k1, k2, k3")
+                   "which to print k1, k2, k3 (seven-joint arms: joint 7 at 0)")
     p.add_argument("--urdf", default=None, metavar="PATH",
                    help="describe the arm of this URDF instead (with --tool)")
     p.add_argument("--tool", default=None, metavar="FRAME", help="tool frame of the --urdf arm")
@@ -84,9 +84,12 @@ def _details(arm, q) -> None:
     if arm.family is None:
         print("  no singular factors (no family separates it); its measure is sigma6 of J")
         return
+    if arm.n_joints != len(q):  # a seven-joint family: --q with joint 7 at 0
+        q = np.r_[q, np.zeros(arm.n_joints - len(q))][:arm.n_joints]
     k = arm.factors(q)
-    print(f"  at q = {np.array2string(q, precision=3)} rad: k1 = {k[0]:+.4f} m, "
-          f"k2 = {k[1]:+.4f} m, k3 = {k[2]:+.4f}")
+    u = [f" {x}" if x != "1" else "" for x in arm.family.factor_units]
+    print(f"  at q = {np.array2string(q, precision=3)} rad: k1 = {k[0]:+.4f}{u[0]}, "
+          f"k2 = {k[1]:+.4f}{u[1]}, k3 = {k[2]:+.4f}{u[2]}")
 
 
 def run(args: argparse.Namespace) -> int:
