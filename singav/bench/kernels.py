@@ -71,8 +71,8 @@ def kernel_times(solver: Any, Q: np.ndarray, TW: np.ndarray, repeats: int = 5,
     single = _best(lambda: loop(step.step, c, Q, TW, out, reps), repeats) / (reps * len(Q))
     form = getattr(solver, "form", None)
     n = batch_n
-    Qb, TWb = np.resize(Q, (n, 6)), np.resize(TW, (n, 6))
-    outb = np.empty((n, 6))
+    Qb, TWb = np.resize(Q, (n, Q.shape[1])), np.resize(TW, (n, 6))
+    outb = np.empty((n, Q.shape[1]))
     if form is not None:  # the separation solver's own batch kernel
         diag = np.empty((1, 6))
         form.batch(Qb, TWb, form.constants.copy(), outb, diag)
