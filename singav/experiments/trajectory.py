@@ -223,6 +223,12 @@ def pose_coordinates(pose: pin.SE3) -> Array:
     return np.concatenate([euler_zyx(pose.rotation), pose.translation])
 
 
+def pose_from_coordinates(x: ArrayLike) -> pin.SE3:
+    """The pose of eq. (4) coordinates (alpha, beta, gamma, Px, Py, Pz) (rad, m)."""
+    x = _validate.vector(x, 6, "x")
+    return pin.SE3(rotations_zyx(x[None, :3])[0], x[3:].copy())
+
+
 # --------------------------------------------------------------------------- IK tracking
 def track_ik(arm: Arm, traj: Trajectory, q0: ArrayLike) -> Array:
     """Joint path (N, 6) following the sampled path ``traj`` on one continuous IK branch.

@@ -98,3 +98,24 @@ def test_a_run_on_a_baseline_only_arm_shows_the_separation_as_not_applicable(tmp
     text = compact_table(s)  # the terminal summary: one line of reasons, ≤ 100 columns
     assert all(len(line) <= 100 for line in text.splitlines())
     assert "sep-edr: n/a: no arm family separates panda" in text
+
+
+@pytest.mark.parametrize("name", ["iiwa-shoulder-psi", "iiwa-shoulder-psi-nearmiss"])
+def test_the_fixed_psi_shoulder_lines_reach_the_stated_shoulder_factor(name):
+    """Poses along the stored line, solved with q0's arm angle and branches (what a solver that
+    holds ψ follows): |sin θ2| falls to the stated value (0 at t = 5 s through; 0.041 past),
+    from a start inside no damping region of the "paper" preset (|sin θ2| > 0.05).
+    """
+    from singav.experiments.trajectory import pose_from_coordinates
+
+    sc = scenarios.get(name)
+    arm = sc.arm()
+    x0, xe = np.array(sc.x0), np.array(sc.xe)
+    k = np.array([arm.factors(arm.ik(pose_from_coordinates(x0 + u * (xe - x0)), sc.q0)[0])[0]
+                  for u in np.linspace(0.0, 1.0, 201)])
+    stated = sc.expected["k_shoulder_fixed_psi_min"]
+    assert abs(np.abs(k).min() - stated) < 1e-9 and abs(k[0]) > 0.05
+    if stated == 0.0:
+        assert np.argmin(np.abs(k)) == 100  # the middle pose, t = 5 s
+    else:
+        assert 0.02 < stated < 0.05

@@ -17,7 +17,10 @@ with the wrist joint moved by a small angle and q̇* keeping it), a start at q* 
 q̇* (the *leaving* case of MoveIt Servo's scaling), and a teleoperation stream whose keyframe
 twists are those of a joint motion through q* (:mod:`singav.experiments.teleop`). On the iiwa
 also near misses of the shoulder (joint 2 moved off q*) and of the elbow (a line that ends
-with the elbow bent, σ_6 = 0.05).
+with the elbow bent, σ_6 = 0.05), and lines through and past the shoulder factor k_shoulder =
+sin θ2 = 0 for a solver that holds the arm angle (:func:`reconstruct_shoulder_fixed_psi`: the
+SRS separation with ψ̇ = 0; the σ_6-built shoulder line is crossed by the reference path, not by
+a ψ-holding motion).
 :data:`SCENARIOS` maps each scenario name to its construction.
 """
 
@@ -34,7 +37,7 @@ from singav.arms.arm import Arm
 from singav.arms.catalogue import load
 from singav.experiments.measures import sigma_min
 from singav.experiments.reconstruct.ur import _line_through, _track_from
-from singav.experiments.trajectory import StraightLine, pose_coordinates
+from singav.experiments.trajectory import StraightLine, pose_coordinates, pose_from_coordinates
 
 Array = NDArray[np.float64]
 
@@ -104,6 +107,9 @@ SPECS: dict[str, dict[str, Any]] = {
         "shoulder_qd": [0.2, 0.5, 0.0, 0.2, 0.1, 0.1, 0.2],
         "elbow_start": [0.2, 0.6, 0.1, -1.4, 0.3, 0.8, 0.2],
         "elbow_end": [0.1, 0.5, 0.05, -0.3, 0.25, 0.7, 0.15], "elbow_joint": 3,
+        # the arm plane through axis 1 (θ3 = 0): joint 2 alone turns it and holds ψ = 0
+        "shoulder_psi_q": [0.3, 0.0, 0.0, -1.2, 0.4, 0.6, 0.3],
+        "shoulder_psi_qd": [0.0, 0.5, 0.0, 0.0, 0.1, 0.1, 0.2],
     },
 }
 _TIMING = {"tf": 10.0, "ts": 1.0, "dt": 1e-3}
@@ -211,6 +217,41 @@ def reconstruct_nearmiss(robot: str, miss: float = 0.03, kind: str = "wrist",
         q0, {"sigma6_min_gt": 1e-3, "sigma6_min_lt": 0.1}, construction)
 
 
+def reconstruct_shoulder_fixed_psi(robot: str, miss: float = 0.0, turn: float = 0.0,
+                                   ) -> dict[str, Any]:
+    """A line through (``miss`` = ``turn`` = 0) or past the shoulder factor k_shoulder = 0 for
+    a solver that holds the arm angle (an SRS arm; ψ̇ = 0): q* = the guess (the arm plane
+    through axis 1, where joint 2 alone holds ψ = 0) with joint 3 at ``turn`` (rad) and joint 2
+    placed at k_shoulder = ``miss`` (:meth:`~singav.Arm.configuration_with_factors`), a line
+    through pose(q*) at t = 5 s along the pose rate of q̇*, and q0 the IK of its start pose with
+    the arm angle and branches of the joint motion's start q* - q̇*/2
+    (:meth:`~singav.arms.family.ArmFamily.ik` keeps them; the joint motion holds ψ = 0 exactly
+    when turn = 0). Through: the ψ-holding motion reaches sin θ2 = 0 at t = 5 s; past (turn
+    0.1 rad): its smallest |sin θ2| is 0.041 (``construction["k_shoulder_min"]``: IK at q0's ψ
+    along the line, 201 poses).
+    """
+    arm, spec = load(robot), SPECS[robot]
+    guess = np.array(spec["shoulder_psi_q"])
+    guess[2] = turn
+    q_star = arm.configuration_with_factors(guess, miss)
+    if q_star is None:
+        raise ValueError(f"{robot}: no configuration with k_shoulder = {miss:g}")
+    qd = np.array(spec["shoulder_psi_qd"])
+    x0, xe = _line_through(arm, q_star, qd, 0.5, 1.0)
+    sol = arm.ik(pose_from_coordinates(x0), q_star - 0.5 * qd)  # its ψ and branches
+    if len(sol) == 0:
+        raise ValueError(f"{robot}: the start pose is out of reach")
+    k_min = min(abs(float(arm.factors(arm.ik(pose_from_coordinates(x0 + u * (xe - x0)),
+                                              sol[0])[0])[0])) for u in np.linspace(0, 1, 201))
+    what = "through" if miss == 0.0 and turn == 0.0 else "past"
+    return _entry(robot, "reconstruct_shoulder_fixed_psi", (
+        f"{robot} ({_kind(robot)}, singav's own): a line {what} the shoulder factor "
+        "k_shoulder = 0 at t = 5 s for a solver that holds the arm angle (q0 and q* share it)"),
+        x0, xe, sol[0], {"k_shoulder_fixed_psi_min": k_min},
+        {"q_star": [float(v) for v in q_star], "qd_star": qd.tolist(), "s_star": 0.5,
+         "miss": miss, "turn_rad": turn, "k_shoulder_min": k_min})
+
+
 def reconstruct_leaving(robot: str) -> dict[str, Any]:
     """A start at the wrist singular configuration q*, leaving along the pose rate of q̇*."""
     arm, spec = load(robot), SPECS[robot]
@@ -271,3 +312,6 @@ for _robot, _tag in (("panda", "panda"), ("iiwa14", "iiwa")):
 #: The SRS arm's near misses of the shoulder and the elbow (beside the wrist's).
 SCENARIOS["iiwa-shoulder-nearmiss"] = partial(reconstruct_nearmiss, "iiwa14", kind="shoulder")
 SCENARIOS["iiwa-elbow-nearmiss"] = partial(reconstruct_elbow, "iiwa14", sigma_end=0.05)
+SCENARIOS["iiwa-shoulder-psi"] = partial(reconstruct_shoulder_fixed_psi, "iiwa14")
+SCENARIOS["iiwa-shoulder-psi-nearmiss"] = partial(reconstruct_shoulder_fixed_psi, "iiwa14",
+                                                  turn=0.1)
