@@ -61,7 +61,8 @@ class SRSDamping(NamedTuple):
 
 
 #: singav's placeholder damping (ε = 0.1, λ0 = ε/2 for each factor, as the default presets'
-#: λ0 = ε/2). Not sized from the arm's velocity limits (the family's default rule will be).
+#: λ0 = ε/2) of this core object. Not sized from the arm's velocity limits: the family's
+#: "default" preset is (:mod:`singav.arms.srs.damping`, through ``singav.SeparationSolver``).
 DEFAULT_DAMPING = SRSDamping((0.1, 0.1, 0.1, 0.1), (0.05, 0.05, 0.05, 0.05))
 
 
