@@ -532,12 +532,13 @@ def real_arm_cases() -> dict[str, tuple[str, str, str, str]]:
                                                                            6: "continuous"}),
                                        "tool0", "exact")
     c["kuka_7_joints"] = _case(_seven("kuka_kr6_r900"), "tool0", "refused",
-                               r"expected 6 revolute or continuous joints .* found 7")
+                               r"puma: serves 6-joint arms, this one has 7; .*srs: not an SRS"
+                               r" arm: ")
     c["gantry_prismatic"] = _case(vendor_urdf("gantry", [("0 0 0.5", "0 0 0", "1 0 0")]
                                               + ROS_I["abb_irb120"][0][:5], [("tool0",
                                                                               "0 0 0|0 0 0")],
                                               types={1: "prismatic"}),
-                                  "tool0", "refused", r"prismatic joint 1 \('joint_1'\)")
+                                  "tool0", "refused", r"joint 'joint_1' .* is prismatic")
     j, t = ROS_I["abb_irb120"]
     offset = j[:4] + [("0.302 0.06 0", "0 0 0", "0 1 0")] + j[5:]
     c["abb_wrist_offset_6cm"] = _case(vendor_urdf("abb_offset", offset, t), "tool0", "refused",

@@ -50,8 +50,8 @@ def test_refusals_name_the_blocker(name, tmp_path):
     text, tool, _, match = CASES[name]
     path = tmp_path / f"{name}.urdf"
     path.write_text(text)
-    with pytest.raises(ValueError, match=match):
-        singav.from_urdf(path, tool)
+    with pytest.raises(ValueError, match=match):  # without a family: refused, not baseline-only
+        singav.from_urdf(path, tool, require_family=True)
 
 
 @pytest.mark.parametrize("name", ACCEPTED)
