@@ -116,13 +116,13 @@ def solver_factories(params: str | DampingParams = "default", qd0: QD0 = None,
 
     def with_rule(reciprocal: str, variant: str) -> SolverFactory:
         def build(arm: Arm) -> VelocitySolver:
-            rule = None if arm.family is None else arm.family.task_rule()
-            if rule is None:
-                raise ValueError(f"{arm.name}: its family has no rule on an extra task "
-                                 "coordinate (the -psi solvers serve SRS arms)")
             if qd0 is not None:
                 raise ValueError(f"sep-{reciprocal}-psi (SeparationSolver) does not support a "
                                  "null-space task: qd0 must be None")
+            rule = None if arm.family is None else arm.family.task_rule()
+            if rule is None and arm.family is not None:  # without a family: PatternError below
+                raise ValueError(f"{arm.name}: its family has no rule on an extra task "
+                                 "coordinate (the -psi solvers serve SRS arms)")
             return SeparationSolver(arm, reciprocal=reciprocal, params=params,
                                     variant=variant, rule=rule)
         return build

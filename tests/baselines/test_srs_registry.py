@@ -26,8 +26,12 @@ def test_separation_offered_on_the_iiwa_beside_the_baselines():
 
 
 def test_rule_solvers_only_on_families_with_a_rule():
-    for name in ("puma560", "ur5", "panda"):
+    for name in ("puma560", "ur5"):
         arm = singav.load(name)
         assert not registry.offered(arm, "sep-exact-psi")
         with pytest.raises(ValueError, match="no rule on an extra task coordinate"):
             registry.solvers(arm, ["sep-exact-psi"])
+    panda = singav.load("panda")
+    assert not registry.offered(panda, "sep-edr-dir-psi")
+    with pytest.raises(singav.PatternError, match="no arm family separates this arm"):
+        registry.solvers(panda, ["sep-edr-dir-psi"])
