@@ -65,7 +65,7 @@ SINGLE_EVERY = 97
 
 
 class Samples(NamedTuple):
-    """Near-singular samples of one arm: q (N, 6) rad, twist (N, 6) m/s and rad/s."""
+    """Near-singular samples of one arm: q (N, n) rad, twist (N, 6) m/s and rad/s."""
 
     q: np.ndarray
     twist: np.ndarray
@@ -110,7 +110,7 @@ def dh_samples(arm: singav.Arm, n: int, eps: tuple[float, float, float],
     """``n`` samples of a DH arm by :meth:`singav.Arm.configuration_with_factors` (exact
     placement, eq. 14 inverted).
     """
-    Q = np.empty((n, 6))
+    Q = np.empty((n, arm.n_joints))
     done = 0
     while done < n:
         which = SETS[done % len(SETS)]
@@ -135,7 +135,7 @@ def generic_samples(arm: singav.Arm, n: int, eps: tuple[float, float, float],
     free = np.flatnonzero(~dep_any)
     lo = np.where(np.isfinite(arm.q_min), arm.q_min, -np.pi)
     hi = np.where(np.isfinite(arm.q_max), arm.q_max, np.pi)
-    Q = np.empty((n, 6))
+    Q = np.empty((n, arm.n_joints))
     done = base_count = 0
     offsets = np.array(DISTANCES)
     while done < n:
@@ -172,7 +172,7 @@ def samples_for(arm: singav.Arm, n: int, eps: tuple[float, float, float],
 
 def _rates(solver: singav.SeparationSolver, S: Samples, chunk: int = 20000,
            ) -> tuple[np.ndarray, int]:
-    """Batch rates (N, 6), NaN where a row failed, and the count of failed rows."""
+    """Batch rates (N, n), NaN where a row failed, and the count of failed rows."""
     out = np.full(S.q.shape, np.nan)
     for a in range(0, len(S.q), chunk):
         sl = slice(a, a + chunk)

@@ -117,8 +117,9 @@ def rate_bound(geom: SRSGeometry, twist: ArrayLike, psi_dot: float, B: ArrayLike
     B = _validate.vector(B, 4, "B")
     rmin = geom.rho_min if rho_min is None else _validate.positive(rho_min, "rho_min")
     Bs, Be, Bw, Br = (float(x) for x in B)
-    v, w = float(np.linalg.norm(tw[:3])), float(np.linalg.norm(tw[3:]))
-    V = v + float(np.linalg.norm(geom.tool_offset)) * w
+    # math.hypot: no underflow for tiny commands (1e-300) nor overflow for large ones
+    v, w = math.hypot(*(float(x) for x in tw[:3])), math.hypot(*(float(x) for x in tw[3:]))
+    V = v + math.hypot(*(float(x) for x in geom.tool_offset)) * w
     t4 = Be * geom.rho_max * V / (geom.d_se * geom.d_ew)
     Vp = V + geom.d_ew * t4
     O = abs(psi) + (float(rule_gain) + Br) * V / rmin
