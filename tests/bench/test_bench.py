@@ -195,9 +195,10 @@ def test_bench_json_smoke(tmp_path):
     assert r.returncode == 0, r.stderr
     data = json.loads(r.stdout)
     _finite_numbers(data)
-    from singav.baselines.registry import REDUNDANT
+    from singav.baselines.registry import REDUNDANT, SEPARATION_RULE
 
-    names = set(singav.solver_factories()) - set(REDUNDANT)  # six-joint arms
+    # six-joint arms: no redundant-arm methods, no rule on an extra task coordinate
+    names = set(singav.solver_factories()) - set(REDUNDANT) - set(SEPARATION_RULE)
     arms = ["paper6r", "puma560", "jaco2", "ur5", "urdf:myarm"]
     assert list(data["single"]) == arms and list(data["batch"]) == arms
     assert {a: x["kernel"] for a, x in data["arms"].items()} == {
