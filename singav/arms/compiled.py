@@ -70,4 +70,7 @@ def _chain(arm: Arm) -> Array | None:
 
 
 def _fk(arm: Arm) -> CompiledFK | None:
-    return None if arm.family is None else arm.family.compiled_fk(arm)
+    # the compiled loops serve six-joint arms; a seven-joint family's own FK is not used here
+    if arm.family is None or arm.n_joints != 6:
+        return None
+    return arm.family.compiled_fk(arm)

@@ -170,7 +170,7 @@ def test_tolerance_bounds_the_deviation(tmp_path):
     with pytest.raises(singav.PatternError, match=r"puma: not a PUMA-pattern arm: .* fails by "
                                                   r"[0-9.e-]+ rad \(tolerance 0\.0001 rad; "
                                                   r"singav\.from_urdf\(\.\.\., tolerance="):
-        singav.from_urdf(path, tool, tolerance=1e-4)
+        singav.from_urdf(path, tool, tolerance=1e-4, require_family=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         arm = singav.from_urdf(path, tool, tolerance=(0.005, 0.003))

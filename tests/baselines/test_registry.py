@@ -10,6 +10,7 @@ from helpers import BAD_VECTORS, SINGULAR_CASES, singular_configuration
 
 import singav
 from singav import baselines
+from singav.baselines import registry
 from singav._validate import ANGLE_MAX, TWIST_MAX
 
 #: The undamped inverses (J⁻¹ or J⁺), refused at the exact singularities.
@@ -34,8 +35,13 @@ def test_each_builds_and_satisfies_the_protocol(arm, name):
     assert repr(s).startswith(type(s).__name__)
 
 
+#: every registry name a six-joint arm builds (the -psi solvers serve SRS arms:
+#: tests/baselines/test_srs_registry.py)
+SIX = [n for n in baselines.names() if n not in registry.SEPARATION_RULE]
+
+
 @pytest.mark.parametrize("bad", BAD_VECTORS, ids=repr)
-@pytest.mark.parametrize("name", baselines.names())
+@pytest.mark.parametrize("name", SIX)
 def test_every_registered_solver_refuses_bad_inputs(paper6r, name, bad):
     s = baselines.solvers(paper6r, [name])[name]
     with pytest.raises(ValueError):
@@ -44,7 +50,7 @@ def test_every_registered_solver_refuses_bad_inputs(paper6r, name, bad):
         s.joint_velocity(np.zeros(6), bad)
 
 
-@pytest.mark.parametrize("name", baselines.names())
+@pytest.mark.parametrize("name", SIX)
 def test_every_registered_solver_describes_itself(paper6r, name):
     s = baselines.solvers(paper6r, name)[name]
     d = s.describe()

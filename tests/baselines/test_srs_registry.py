@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from helpers import BAD_VECTORS
+
 import singav
 from singav.baselines import registry
 
@@ -35,3 +37,21 @@ def test_rule_solvers_only_on_families_with_a_rule():
     assert not registry.offered(panda, "sep-edr-dir-psi")
     with pytest.raises(singav.PatternError, match="no arm family separates this arm"):
         registry.solvers(panda, ["sep-edr-dir-psi"])
+
+
+@pytest.mark.parametrize("name", sorted(registry.SEPARATION_RULE))
+def test_rule_solvers_refuse_bad_inputs_and_describe_themselves(name):
+    iiwa = singav.load("iiwa14")
+    s = registry.solvers(iiwa, [name])[name]
+    q = np.array([0.4, 1.0, 0.4, -1.2, 0.4, 1.0, 0.4])  # regular
+    for bad in BAD_VECTORS:  # bad twists; as q (7 joints here), all but the (7,) zeros
+        if not (isinstance(bad, np.ndarray) and bad.shape == (7,)):
+            with pytest.raises(ValueError):
+                s.joint_velocity(bad, np.zeros(6))
+        with pytest.raises(ValueError):
+            s.joint_velocity(q, bad)
+    with pytest.raises(ValueError, match=r"q must have shape \(7,\)"):
+        s.joint_velocity(np.zeros(6), np.zeros(6))
+    d = s.describe()
+    assert d["rule"] == {"gain": 1.0, "region": 0.2} and d["psi_dot"] == 0.0
+    assert isinstance(s.bench_calls, int) and s.bench_calls > 0 and s.nominal_call_us > 0
