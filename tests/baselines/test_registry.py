@@ -10,8 +10,8 @@ from helpers import BAD_VECTORS, SINGULAR_CASES, singular_configuration
 
 import singav
 from singav import baselines
-from singav.baselines import registry
 from singav._validate import ANGLE_MAX, TWIST_MAX
+from singav.baselines import registry
 
 #: The undamped inverses (J⁻¹ or J⁺), refused at the exact singularities.
 UNDAMPED = ("direct", "manip-grad")
