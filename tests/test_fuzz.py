@@ -242,7 +242,12 @@ def check_solver_call(arm, name, solver, q, tw):
     tw = np.asarray(tw, dtype=float)
     if name in EXACT_SOLVERS:
         J = arm.pin_jacobian(q)
-        if np.linalg.cond(J) < 1e6:
+        if np.linalg.cond(J) < 1e6 and arm.n_joints > 6 and name.startswith("sep-"):
+            # a redundant family's exact separation holds its extra task coordinate (the SRS
+            # arm angle), not the minimum norm: the twist is exact, the rates are not J⁺ twist
+            scale = np.linalg.norm(J, 2) * np.linalg.norm(qd) + np.linalg.norm(tw)
+            assert np.linalg.norm(J @ qd - tw) <= 1e-8 * scale + 1e-300
+        elif np.linalg.cond(J) < 1e6:
             ref = np.linalg.pinv(J, rcond=0.0) @ tw
             scale = np.linalg.norm(ref) + np.linalg.norm(tw)
             assert np.linalg.norm(qd - ref) <= 1e-8 * scale + 1e-300
