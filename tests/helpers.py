@@ -532,7 +532,8 @@ def real_arm_cases() -> dict[str, tuple[str, str, str, str]]:
                                                                            6: "continuous"}),
                                        "tool0", "exact")
     c["kuka_7_joints"] = _case(_seven("kuka_kr6_r900"), "tool0", "refused",
-                               r"puma: serves 6-joint arms, this one has 7")
+                               r"puma: serves 6-joint arms, this one has 7; .*srs: not an SRS"
+                               r" arm: ")
     c["gantry_prismatic"] = _case(vendor_urdf("gantry", [("0 0 0.5", "0 0 0", "1 0 0")]
                                               + ROS_I["abb_irb120"][0][:5], [("tool0",
                                                                               "0 0 0|0 0 0")],

@@ -47,7 +47,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--q", type=float, nargs=6, metavar="RAD", default=None,
                    help="with --details: joint configuration (rad) of the six-joint arms at "
                    "which to print k1, k2, k3 (default: (0.3, -0.8, 0.6, 0.4, 0.7, -0.2) "
-                   "brought within each arm's joint limits)")
+                   "brought within each arm's joint limits; seven-joint arms: joint 7 at 0)")
     p.add_argument("--urdf", default=None, metavar="PATH",
                    help="describe the arm of this URDF instead (with --tool)")
     p.add_argument("--tool", default=None, metavar="FRAME", help="tool frame of the --urdf arm")
@@ -113,8 +113,11 @@ def _details(arm, q) -> None:
     if arm.family is None:
         print("  no singular factors (no family separates it); its measure is sigma6 of J")
         return
+    if q is not None and arm.n_joints != len(q):  # a seven-joint family: joint 7 at 0
+        q = np.r_[q, np.zeros(arm.n_joints - len(q))][:arm.n_joints]
     if q is None:
-        q, changed = pose_within_limits(DEFAULT_Q, arm.q_min, arm.q_max)
+        q0 = np.r_[DEFAULT_Q, np.zeros(arm.n_joints - len(DEFAULT_Q))][:arm.n_joints]
+        q, changed = pose_within_limits(q0, arm.q_min, arm.q_max)
         where = (f" (the default pose with joint(s) {', '.join(str(i + 1) for i in changed)} "
                  "brought within the limits)" if changed else "")
     else:
@@ -122,9 +125,10 @@ def _details(arm, q) -> None:
         where = (f" (outside the joint limits at joint(s) "
                  f"{', '.join(str(i + 1) for i in outside)})" if outside.size else "")
     k = arm.factors(q)
+    u = [f" {x}" if x != "1" else "" for x in arm.family.factor_units]
     print("\n".join(textwrap.wrap(f"at q = {np.array2string(q, precision=3)} rad{where}:",
                                    WIDTH, initial_indent="  ", subsequent_indent="    ")))
-    print(f"    k1 = {k[0]:+.4f} m, k2 = {k[1]:+.4f} m, k3 = {k[2]:+.4f}")
+    print(f"    k1 = {k[0]:+.4f}{u[0]}, k2 = {k[1]:+.4f}{u[1]}, k3 = {k[2]:+.4f}{u[2]}")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -223,6 +223,12 @@ def pose_coordinates(pose: pin.SE3) -> Array:
     return np.concatenate([euler_zyx(pose.rotation), pose.translation])
 
 
+def pose_from_coordinates(x: ArrayLike) -> pin.SE3:
+    """The pose of eq. (4) coordinates (alpha, beta, gamma, Px, Py, Pz) (rad, m)."""
+    x = _validate.vector(x, 6, "x")
+    return pin.SE3(rotations_zyx(x[None, :3])[0], x[3:].copy())
+
+
 # --------------------------------------------------------------------------- IK tracking
 def track_ik(arm: Arm, traj: Trajectory, q0: ArrayLike) -> Array:
     """Joint path (N, 6) following the sampled path ``traj`` on one continuous IK branch.
@@ -290,7 +296,7 @@ def sign_changes(t: ArrayLike, k: ArrayLike) -> Array:
 
 def events(arm: Arm, traj: Trajectory, Q: ArrayLike) -> Events:
     """Boundary touch, wrist and shoulder crossings of the joint path ``Q`` along ``traj``."""
-    Q = _validate.batch(Q, 6, "Q")
+    Q = _validate.batch(Q, arm.n_joints, "Q")
     if len(Q) != len(traj):
         raise ValueError(f"Q has {len(Q)} samples, traj has {len(traj)}")
     K = np.array([arm.factors(q) for q in Q])
