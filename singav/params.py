@@ -151,6 +151,9 @@ def _distance_ratios(arm, n: int, seed: int, eps: tuple[float, ...]) -> np.ndarr
     regions scaled by s exactly where this is ≤ s).
     """
     Q = np.ascontiguousarray(joint_sample(arm, n, seed))
+    if arm.n_joints != 6:  # a seven-joint family (SRS): its factors one configuration at a time
+        K = np.array([arm.factors(q) for q in Q])
+        return np.min(np.abs(K[:, :3]) / np.asarray(eps), axis=1)
     family = arm.family  # its separated inverse's batch kernel: the factors in its diagnostics
     form = family.separated(arm, CODES["edr"], family.variants[0], preset("paper").as_array())
     out, diag = np.empty_like(Q), np.empty_like(Q)

@@ -11,7 +11,8 @@ import singav
 from singav.cli import main
 from singav.cli.robots import DEFAULT_Q, WIDTH, pose_within_limits
 
-SIX = [n for n in singav.robots() if singav.load(n).family is not None]
+SIX = [n for n in singav.robots()
+       if singav.load(n).family is not None and singav.load(n).n_joints == 6]
 
 
 @pytest.mark.parametrize("name", SIX)
@@ -61,3 +62,16 @@ def test_a_given_pose_outside_the_limits_is_named(capsys):
                  "-0.2"]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "(outside the joint limits at joint(s) 2, 3)" in out
+
+
+def test_seven_joint_family_arm_prints_its_factors_within_limits(capsys):
+    """The SRS arm's details: the default pose padded with joint 7 at 0, within its limits,
+    and the three factors of its family (dimensionless sines) as ``arm.factors`` gives them."""
+    assert main(["robots", "--details"]) == 0
+    block = next(b for b in re.split(r"\n(?=\S+: )", capsys.readouterr().out)
+                 if b.startswith("iiwa14:"))
+    arm = singav.load("iiwa14")
+    q = np.array(re.search(r"at q = \[([^\]]*)\]", block).group(1).split(), dtype=float)
+    assert q.shape == (7,) and np.all((arm.q_min <= q) & (q <= arm.q_max))
+    k = re.search(r"k1 = (\S+), k2 = (\S+), k3 = (\S+)", block)
+    np.testing.assert_allclose([float(x) for x in k.groups()], arm.factors(q), atol=2e-4)

@@ -14,6 +14,10 @@ from singav.params import default_for, preset, region_coverage
 #: Arms whose default covers more than 25 %, documented in docs/defaults.md: the command scale
 #: is at its floor (0.3), below which the sweep shows the shoulder near miss over the limit.
 COVERAGE_EXCEPTIONS = {"jaco2": 0.31}
+#: Families whose default has its own rule, not the coverage-capped one (the SRS default,
+#: singav.arms.srs.damping, sized from the velocity limits alone): their coverage is reported in
+#: docs/srs.md, not capped.
+OWN_RULE = {"iiwa14": 0.45}
 
 
 @pytest.mark.parametrize("name", default_sweep.family_arms())
@@ -25,7 +29,9 @@ def test_default_regions_cover_at_most_a_quarter_of_the_joint_space(name):
     arm = singav.load(name)
     p = preset("default", arm)
     cover = region_coverage(arm, p.eps, seed=default_sweep.COVERAGE_SEED)
-    if name in COVERAGE_EXCEPTIONS:
+    if name in OWN_RULE:
+        assert cover <= OWN_RULE[name]
+    elif name in COVERAGE_EXCEPTIONS:
         tenth = default_for(arm, v_nom=0.01, w_nom=0.05)  # the rule is linear in the command
         assert p.eps[0] / (10 * tenth.eps[0]) == pytest.approx(0.3, rel=1e-12)
         assert 0.25 < cover <= COVERAGE_EXCEPTIONS[name]
