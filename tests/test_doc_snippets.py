@@ -26,8 +26,9 @@ MARK = re.compile(r"^<!--\s*no-run:\s*(?P<reason>.*?)\s*-->\s*$")
 
 #: The blocks marked not to run: (file relative to the checkout, the block's first code line).
 NO_RUN = {
-    ("README.md", 'arm = singav.from_urdf("ur5e_calibrated.urdf", "tool0")   # a true arm: '
-                  "a calibrated UR5e"),
+    ("README.md", 'arm = singav.from_urdf("my_arm.urdf", "tool0")   # the file as your lab has it'),
+    ("docs/robots.md", 'arm = singav.from_urdf("ur5e_calibrated.urdf", "tool0")   # a true arm: '
+                       "a calibrated UR5e"),
     ("docs/scenarios.md", "from singav.experiments import scenarios"),
     ("docs/viz.md", "with viz.serve(arm, t, runs, desired=desired) as viewer:   # 127.0.0.1 only"),
 }
