@@ -11,6 +11,7 @@ import io
 import math
 import os
 import shutil
+import signal
 import xml.etree.ElementTree as ET
 from functools import cache
 from pathlib import Path
@@ -675,3 +676,11 @@ def singular_points(arm: singav.Arm, rng: np.random.Generator, n: int,
         q[j] = lo
         out.append(q.copy())
     return out
+
+
+def sigint_as_from_a_terminal() -> None:
+    """``preexec_fn`` of a child the tests interrupt: SIGINT at its default disposition, as a
+    command started from a terminal has it. A shell without job control starts background
+    commands with SIGINT ignored, and Python keeps an ignored SIGINT, so without this the
+    tests' Ctrl-C would depend on how the test run itself was started."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

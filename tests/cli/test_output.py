@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import sigint_as_from_a_terminal
 
 from singav.experiments import scenarios
 from singav.utils.outdir import MANIFEST, Output, read_manifest
@@ -76,7 +77,8 @@ def _interrupt_when(out: Path, scenario_file: Path, ready, extra=()) -> tuple[in
     """Start a run into ``out``, send SIGINT once ``ready(tmp_folder)`` holds."""
     p = subprocess.Popen(_cli("compare", "--scenario", str(scenario_file), "--out", str(out),
                               "--quiet", *SOLVERS, *extra), stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, env=_env())
+                         stderr=subprocess.PIPE, text=True, env=_env(),
+                         preexec_fn=sigint_as_from_a_terminal)
     deadline = time.monotonic() + 300
     try:
         while time.monotonic() < deadline:
@@ -114,7 +116,8 @@ def test_second_run_into_the_same_out_is_refused_naming_the_first(done, scenario
     before = _digest(out)
     first = subprocess.Popen(_cli("compare", "--scenario", str(scenario_file), "--out",
                                   str(out), "--quiet", *SOLVERS), stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True, env=_env())
+                             stderr=subprocess.PIPE, text=True, env=_env(),
+                         preexec_fn=sigint_as_from_a_terminal)
     try:
         deadline = time.monotonic() + 300
         while not any(".singav-tmp-" in q.name for q in out.parent.iterdir()):

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import sigint_as_from_a_terminal
 
 from singav.experiments import scenarios
 
@@ -89,7 +90,7 @@ def _start(out: Path, scenario_file: Path) -> subprocess.Popen:
     return subprocess.Popen(_cli("compare", "--scenario", str(scenario_file), "--out", str(out),
                                  "--quiet", *SOLVERS), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=_env(),
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=sigint_as_from_a_terminal)
 
 
 def _wait_for(p: subprocess.Popen, out: Path, ready) -> list[int]:
