@@ -1,4 +1,4 @@
-"""Speed work (issue 7): batch == single call, read-only install, ``singav bench`` smoke test.
+"""Speed: batch == single call, read-only install, ``singav bench`` smoke test.
 
 No timing thresholds here: timings depend on the machine; ``singav bench`` reports them.
 """
