@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 from singav import _validate
 from singav.arms.geometry import DIST_TOL
 from singav.jit import interpreted
+from singav.reciprocals import DR, EDR, EXACT
 
 Array = NDArray[np.float64]
 
@@ -94,6 +95,30 @@ class ChainData(NamedTuple):
     nq: tuple[int, ...]
     axes: Array
     length: float
+
+
+#: The reciprocal codes a family kernel takes (:mod:`singav.reciprocals`).
+RECIPROCAL_CODES = (EXACT, DR, EDR)
+
+
+def check_chain_damping(chain: ChainData, p: ArrayLike, code: int) -> Array:
+    """Check what a family kernel's constant array is built from: ``chain`` a
+    :class:`ChainData` from :func:`chain_from_model`, the damping
+    ``p`` = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] (finite, ≥ 0; m or 1 as the factors) and the
+    reciprocal ``code`` (:data:`RECIPROCAL_CODES`); returns ``p`` as a float64 (6,) array.
+
+    Raises:
+        ValueError: naming the bad argument.
+    """
+    if not isinstance(chain, ChainData) or chain.data.shape != (CHAIN.size,):
+        raise ValueError("chain must be a ChainData from chain_from_model")
+    p = _validate.vector(p, 6, "p")
+    if np.any(p < 0):
+        raise ValueError(f"p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] must be ≥ 0, got {p}")
+    if code not in RECIPROCAL_CODES:
+        raise ValueError(f"code must be one of {RECIPROCAL_CODES} (EXACT, DR, EDR), "
+                         f"got {code!r}")
+    return p
 
 
 def _frame_with_z(a: Array) -> Array:

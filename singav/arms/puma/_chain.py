@@ -23,13 +23,19 @@ from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
 from singav._validate import ANGLE_MAX, TWIST_MAX
-from singav.arms.chain import CHAIN, ChainData, chain_geometry_py, move, turn
+from singav.arms.chain import (
+    CHAIN,
+    ChainData,
+    chain_geometry_py,
+    check_chain_damping,
+    move,
+    turn,
+)
 from singav.arms.geometry import DIST_TOL
 from singav.arms.puma._kernels import DIRECTION, PAPER, separated_cf
 from singav.arms.puma.pattern import check_at
 from singav.jit import inlined
 from singav.kernels_common import within6
-from singav.reciprocals import DR, EDR, EXACT
 
 Array = NDArray[np.float64]
 
@@ -174,7 +180,6 @@ def separated_chain_puma_batch(Q, TWIST, c, OUT, DIAG):
     return status
 
 
-_CODES = (EXACT, DR, EDR)
 _VARIANTS = (PAPER, DIRECTION)
 
 
@@ -199,14 +204,8 @@ def chain_constants(chain: ChainData, a2: float, p: ArrayLike, code: int,
         ValueError: a bad argument, named, or a wrist centre off axes 4-5.
     """
     L = PUMA_CHAIN
-    if not isinstance(chain, ChainData) or chain.data.shape != (CHAIN.size,):
-        raise ValueError("chain must be a ChainData from chain_from_model")
+    p = check_chain_damping(chain, p, code)
     a2 = _validate.positive(a2, "a2")
-    p = _validate.vector(p, 6, "p")
-    if np.any(p < 0):
-        raise ValueError(f"p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] must be ≥ 0, got {p}")
-    if code not in _CODES:
-        raise ValueError(f"code must be one of {_CODES} (EXACT, DR, EDR), got {code!r}")
     if variant not in _VARIANTS:
         raise ValueError(f"variant must be one of {_VARIANTS} (PAPER, DIRECTION), "
                          f"got {variant!r}")

@@ -26,7 +26,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav.arms.chain import CHAIN, ChainData
+from singav.arms.chain import CHAIN, ChainData, check_chain_damping
 from singav.arms.correction import (
     PREF,
     WORK,
@@ -37,7 +37,6 @@ from singav.arms.correction import (
     twist_at,
 )
 from singav.kernels_common import cross3
-from singav.reciprocals import DR, EDR, EXACT
 
 Array = NDArray[np.float64]
 
@@ -141,9 +140,6 @@ def separated_true_puma_batch(Q, TWIST, c, OUT, DIAG):
     return corrected_batch(Q, TWIST, c, OUT, DIAG, puma_rows, SPEC)
 
 
-_CODES = (EXACT, DR, EDR)
-
-
 def true_constants(chain: ChainData, h: float, a2: float, c3sq: float, p: ArrayLike,
                    code: int) -> Array:
     """The constant array (layout :data:`PUMA_TRUE`) of :func:`separated_true_puma`.
@@ -160,13 +156,7 @@ def true_constants(chain: ChainData, h: float, a2: float, c3sq: float, p: ArrayL
         ValueError: naming the bad argument.
     """
     L = PUMA_TRUE
-    if not isinstance(chain, ChainData) or chain.data.shape != (CHAIN.size,):
-        raise ValueError("chain must be a ChainData from chain_from_model")
-    p = _validate.vector(p, 6, "p")
-    if np.any(p < 0):
-        raise ValueError(f"p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] must be ≥ 0, got {p}")
-    if code not in _CODES:
-        raise ValueError(f"code must be one of {_CODES} (EXACT, DR, EDR), got {code!r}")
+    p = check_chain_damping(chain, p, code)
     c = np.zeros(L.size)
     c[:CHAIN.size] = chain.data
     c[L.h] = h

@@ -32,13 +32,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from singav import _validate
 from singav.arms.family import ArmFamily, CompiledFK, SeparatedForm, Sizing, newton_ik
 from singav.arms.srs import bounds, damping
 from singav.arms.srs import kinematics as K
 from singav.arms.srs.kernels import DAMP, srs_constants
 from singav.arms.srs.pattern import SRSGeometry, _axes_points, check_srs_axes, check_srs_model
-from singav.arms.srs.separation import ShoulderRule
+from singav.arms.srs.separation import ShoulderRule, rule_parameters
 from singav.arms.srs.step import PSI, srs_fk_step, srs_step, srs_step_batch, step_constants
 from singav.arms.tolerance import DEFAULT_TOLERANCE, EXACT, Deviation, Tolerance
 from singav.exceptions import PatternError, UnreachablePose
@@ -242,14 +241,7 @@ class SRSFamily(ArmFamily):
                              f"(its elbow has the direction form only), got {variant!r}")
         p = np.asarray(p, dtype=float)
         p8 = np.concatenate([p[:6], p[:2]])
-        gain = region = 0.0
-        if rule is not None:
-            if not isinstance(rule, ShoulderRule):
-                raise ValueError(f"rule must be a ShoulderRule or None, got {rule!r}")
-            gain = _validate.positive(rule.gain, "rule.gain")
-            region = _validate.positive(rule.region, "rule.region")
-            if region > 1.0:
-                raise ValueError(f"rule.region must lie in (0, 1], got {rule.region!r}")
+        gain, region = rule_parameters(rule)
         c = srs_constants(self.geometry(arm).constants, p8, code, gain, region)
         return SeparatedForm(srs_step, srs_step_batch, step_constants(c, psi_dot), DAMP,
                              task_at=PSI)

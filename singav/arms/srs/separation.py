@@ -80,6 +80,25 @@ class ShoulderRule(NamedTuple):
     region: float
 
 
+def rule_parameters(rule: ShoulderRule | None) -> tuple[float, float]:
+    """(gain, region) of a :class:`ShoulderRule` for the kernels' constants, (0, 0) without
+    one.
+
+    Raises:
+        ValueError: for anything but a ShoulderRule or None, a gain that is not > 0 or a
+            region outside (0, 1], naming the field.
+    """
+    if rule is None:
+        return 0.0, 0.0
+    if not isinstance(rule, ShoulderRule):
+        raise ValueError(f"rule must be a ShoulderRule or None, got {rule!r}")
+    gain = _validate.positive(rule.gain, "rule.gain")
+    region = _validate.positive(rule.region, "rule.region")
+    if region > 1.0:
+        raise ValueError(f"rule.region must lie in (0, 1], got {rule.region!r}")
+    return gain, region
+
+
 class SRSResult(NamedTuple):
     """Result of :meth:`SRSSeparation.solve` (fields gain a leading N axis for a batch).
 
@@ -117,14 +136,7 @@ class SRSSeparation:
             raise ValueError(f"reciprocal must be one of {list(KINDS)}, got {reciprocal!r}")
         if not isinstance(damping, SRSDamping):
             raise ValueError(f"damping must be an SRSDamping, got {type(damping).__name__}")
-        gain = region = 0.0
-        if rule is not None:
-            if not isinstance(rule, ShoulderRule):
-                raise ValueError(f"rule must be a ShoulderRule or None, got {rule!r}")
-            gain = _validate.positive(rule.gain, "rule.gain")
-            region = _validate.positive(rule.region, "rule.region")
-            if region > 1.0:
-                raise ValueError(f"rule.region must lie in (0, 1], got {rule.region!r}")
+        gain, region = rule_parameters(rule)
         self.geometry = geometry
         self.reciprocal = reciprocal
         self.damping = damping

@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 from singav import _validate
 from singav._trig import sincos
 from singav._validate import ANGLE_MAX, TWIST_MAX
-from singav.arms.chain import CHAIN, ChainData, move, turn
+from singav.arms.chain import CHAIN, ChainData, check_chain_damping, move, turn
 from singav.jit import inlined
 from singav.kernels_common import (
     NAN6,
@@ -55,7 +55,7 @@ from singav.kernels_common import (
     trig5,
     within6,
 )
-from singav.reciprocals import DR, EDR, EXACT
+from singav.reciprocals import EXACT
 
 Array = NDArray[np.float64]
 
@@ -590,9 +590,6 @@ def separated_ur_batch(Q, TWIST, c, OUT, DIAG):
     return status
 
 
-_CODES = (EXACT, DR, EDR)
-
-
 def ur_constants(chain: ChainData, p: ArrayLike, code: int) -> Array:
     """The constant array (layout :data:`UR_CHAIN`) of :func:`separated_ur`.
 
@@ -605,13 +602,7 @@ def ur_constants(chain: ChainData, p: ArrayLike, code: int) -> Array:
         ValueError: naming the bad argument.
     """
     L = UR_CHAIN
-    if not isinstance(chain, ChainData) or chain.data.shape != (CHAIN.size,):
-        raise ValueError("chain must be a ChainData from chain_from_model")
-    p = _validate.vector(p, 6, "p")
-    if np.any(p < 0):
-        raise ValueError(f"p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] must be ≥ 0, got {p}")
-    if code not in _CODES:
-        raise ValueError(f"code must be one of {_CODES} (EXACT, DR, EDR), got {code!r}")
+    p = check_chain_damping(chain, p, code)
     c = np.zeros(L.size)
     c[:CHAIN.size] = chain.data
     c[L.params:L.params + 6] = p

@@ -28,7 +28,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from singav import _validate
-from singav.arms.chain import CHAIN, ChainData
+from singav.arms.chain import CHAIN, ChainData, check_chain_damping
 from singav.arms.correction import (
     PREF,
     WORK,
@@ -39,7 +39,6 @@ from singav.arms.correction import (
     twist_at,
 )
 from singav.kernels_common import cross3
-from singav.reciprocals import DR, EDR, EXACT
 
 Array = NDArray[np.float64]
 
@@ -140,9 +139,6 @@ def separated_true_ur_batch(Q, TWIST, c, OUT, DIAG):
     return corrected_batch(Q, TWIST, c, OUT, DIAG, ur_rows, SPEC)
 
 
-_CODES = (EXACT, DR, EDR)
-
-
 def true_constants(chain: ChainData, h: float, z5p: float, u2: float, u3: float, s3: float,
                    s4: float, p: ArrayLike, code: int) -> Array:
     """The constant array (layout :data:`UR_TRUE`) of :func:`separated_true_ur`.
@@ -162,13 +158,7 @@ def true_constants(chain: ChainData, h: float, z5p: float, u2: float, u3: float,
         ValueError: naming the bad argument.
     """
     L = UR_TRUE
-    if not isinstance(chain, ChainData) or chain.data.shape != (CHAIN.size,):
-        raise ValueError("chain must be a ChainData from chain_from_model")
-    p = _validate.vector(p, 6, "p")
-    if np.any(p < 0):
-        raise ValueError(f"p = [ε1, λ0_1, ε2, λ0_2, ε3, λ0_3] must be ≥ 0, got {p}")
-    if code not in _CODES:
-        raise ValueError(f"code must be one of {_CODES} (EXACT, DR, EDR), got {code!r}")
+    p = check_chain_damping(chain, p, code)
     c = np.zeros(L.size)
     c[:CHAIN.size] = chain.data
     c[L.h] = h
