@@ -684,3 +684,15 @@ def sigint_as_from_a_terminal() -> None:
     commands with SIGINT ignored, and Python keeps an ignored SIGINT, so without this the
     tests' Ctrl-C would depend on how the test run itself was started."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def short_scenario_file(folder: Path, tf: float, name: str = "shoulder") -> Path:
+    """A stored scenario's line (robot, x0, xe, q0) shortened to ``tf`` seconds (ts 1 s, dt 1 ms),
+    written as ``folder/short.toml``: a scenario file for the CLI tests."""
+    from singav.experiments import scenarios
+
+    sc = scenarios.get(name)
+    path = folder / "short.toml"
+    path.write_text(f'robot = "{sc.robot}"\nx0 = {sc.x0.tolist()}\nxe = {sc.xe.tolist()}\n'
+                    f"tf = {tf!r}\nts = 1.0\ndt = 0.001\nq0 = {sc.q0.tolist()}\n")
+    return path

@@ -14,9 +14,8 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers import sigint_as_from_a_terminal
+from helpers import short_scenario_file, sigint_as_from_a_terminal
 
-from singav.experiments import scenarios
 from singav.utils.outdir import MANIFEST, Output, read_manifest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -42,11 +41,7 @@ def _leftovers(parent: Path) -> list[str]:
 @pytest.fixture(scope="module")
 def scenario_file(tmp_path_factory) -> Path:
     """A 10 s version of the stored 'shoulder' line, as a TOML file."""
-    sc = scenarios.get("shoulder")
-    path = tmp_path_factory.mktemp("sc") / "short.toml"
-    path.write_text(f'robot = "{sc.robot}"\nx0 = {sc.x0.tolist()}\nxe = {sc.xe.tolist()}\n'
-                    f"tf = 10.0\nts = 1.0\ndt = 0.001\nq0 = {sc.q0.tolist()}\n")
-    return path
+    return short_scenario_file(tmp_path_factory.mktemp("sc"), 10.0)
 
 
 @pytest.fixture(scope="module")
